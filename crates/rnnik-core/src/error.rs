@@ -1,0 +1,198 @@
+//! The error types: one enum per domain, composed into [`Error`].
+
+use crate::Real;
+
+/// Problems in a robot description: the built-in table, a URDF, or a change made to a model.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum ModelError {
+    /// The URDF text could not be parsed.
+    #[error("malformed URDF: {reason}")]
+    MalformedUrdf {
+        /// What the parser reported.
+        reason: String,
+    },
+    /// A link named as the base or the tip does not exist in the URDF.
+    #[error("unknown link `{link}` (the URDF has: {available})")]
+    UnknownLink {
+        /// The name asked for.
+        link: String,
+        /// The links the file does have, comma separated.
+        available: String,
+    },
+    /// The tip link is not a descendant of the base link.
+    #[error("tip link `{tip}` is not below base link `{base}` in the URDF tree")]
+    TipNotBelowBase {
+        /// The base link.
+        base: String,
+        /// The tip link.
+        tip: String,
+    },
+    /// A joint on the chain has a type rnnik cannot handle.
+    #[error("joint `{joint}` on the chain is of unsupported type `{kind}` (revolute, continuous, prismatic and fixed are supported)")]
+    UnsupportedJoint {
+        /// The joint's name.
+        joint: String,
+        /// Its URDF type.
+        kind: String,
+    },
+    /// A joint's limits are NaN, infinite where they must be finite, or inverted.
+    #[error("joint `{joint}` has invalid limits: lower {lower}, upper {upper}, velocity {velocity}")]
+    InvalidLimits {
+        /// The joint's name.
+        joint: String,
+        /// Lower position limit (rad or m).
+        lower: Real,
+        /// Upper position limit (rad or m).
+        upper: Real,
+        /// Velocity limit (rad/s or m/s).
+        velocity: Real,
+    },
+    /// A joint's origin or axis is not finite, or its axis has zero length.
+    #[error("joint `{joint}` has an invalid {field}: {reason}")]
+    InvalidGeometry {
+        /// The joint's name.
+        joint: String,
+        /// `origin` or `axis`.
+        field: &'static str,
+        /// Why it is invalid.
+        reason: String,
+    },
+    /// The chain from base to tip has no movable joint.
+    #[error("the chain from `{base}` to `{tip}` has no movable joint")]
+    NoJoints {
+        /// The base link.
+        base: String,
+        /// The tip link.
+        tip: String,
+    },
+    /// A link segment was named that the robot does not have.
+    #[error("unknown link segment `{name}` (the robot has: {available})")]
+    UnknownSegment {
+        /// The name asked for.
+        name: String,
+        /// The segments the robot does have, comma separated.
+        available: String,
+    },
+    /// A link radius is negative or not finite.
+    #[error("link radius of `{segment}` must be finite and >= 0, got {radius}")]
+    InvalidLinkRadius {
+        /// The segment's name.
+        segment: String,
+        /// The radius given (m).
+        radius: Real,
+    },
+}
+
+/// Problems in the data a user passes to a solve: targets, configurations, obstacles, settings.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum InputError {
+    /// A vector or array has the wrong length.
+    #[error("`{name}` has length {got}, expected {expected}")]
+    SizeMismatch {
+        /// The argument's name.
+        name: &'static str,
+        /// The length given.
+        got: usize,
+        /// The length required.
+        expected: usize,
+    },
+    /// A value is NaN or infinite.
+    #[error("`{name}` has a non-finite value {value} at index {index}")]
+    NonFinite {
+        /// The argument's name.
+        name: &'static str,
+        /// Position of the offending entry.
+        index: usize,
+        /// The entry.
+        value: Real,
+    },
+    /// A joint value lies outside its position limits.
+    #[error("`{name}`[{index}] (joint `{joint}`) = {value} lies outside its limits [{lower}, {upper}]")]
+    OutsideLimits {
+        /// The argument's name.
+        name: &'static str,
+        /// Joint index.
+        index: usize,
+        /// Joint name.
+        joint: String,
+        /// The value (rad or m).
+        value: Real,
+        /// Lower limit.
+        lower: Real,
+        /// Upper limit.
+        upper: Real,
+    },
+    /// A scalar is out of its allowed range (a negative radius, margin or time step...).
+    #[error("`{name}` = {value} is invalid: {requirement}")]
+    OutOfRange {
+        /// The argument's name.
+        name: &'static str,
+        /// The value given.
+        value: Real,
+        /// What it must satisfy.
+        requirement: &'static str,
+    },
+    /// An obstacle is invalid.
+    #[error("obstacle {index}: {reason}")]
+    InvalidObstacle {
+        /// Its position in the obstacle list.
+        index: usize,
+        /// Why.
+        reason: String,
+    },
+}
+
+/// A settings struct holds a value it must not.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum SettingsError {
+    /// A field is out of range.
+    #[error("setting `{field}` = {value} is invalid: {requirement}")]
+    Invalid {
+        /// The field's name.
+        field: &'static str,
+        /// Its value.
+        value: Real,
+        /// What it must satisfy.
+        requirement: &'static str,
+    },
+    /// An integrator name is not known.
+    #[error("unknown integrator `{name}` (known: {known})")]
+    UnknownIntegrator {
+        /// The name given.
+        name: String,
+        /// The names that exist.
+        known: &'static str,
+    },
+}
+
+/// Every error rnnik returns.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// A robot description problem.
+    #[error(transparent)]
+    Model(#[from] ModelError),
+    /// A problem with a user's input data.
+    #[error(transparent)]
+    Input(#[from] InputError),
+    /// A problem with settings.
+    #[error(transparent)]
+    Settings(#[from] SettingsError),
+}
+
+/// `Result` with rnnik's [`Error`].
+pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+/// Checks that a slice has the expected length and only finite values.
+pub(crate) fn check_finite(name: &'static str, values: &[Real], expected: usize) -> Result<(), InputError> {
+    if values.len() != expected {
+        return Err(InputError::SizeMismatch { name, got: values.len(), expected });
+    }
+    match values.iter().position(|v| !v.is_finite()) {
+        Some(index) => Err(InputError::NonFinite { name, index, value: values[index] }),
+        None => Ok(()),
+    }
+}

@@ -1,0 +1,9 @@
+//! Forward kinematics and Jacobians, computed into a reusable [`KinematicsData`] workspace.
+
+mod data;
+mod forward;
+mod jacobian;
+
+pub use data::KinematicsData;
+pub use forward::{forward_kinematics, point_position};
+pub use jacobian::{add_point_jacobian_transpose, jacobian, point_jacobian};

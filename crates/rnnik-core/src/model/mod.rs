@@ -1,0 +1,11 @@
+//! Robot descriptions: joints, the serial chain, link segments, the PA-10 table and URDF loading.
+
+mod joint;
+mod links;
+mod pa10;
+mod robot;
+mod urdf;
+
+pub use joint::{Joint, JointKind};
+pub use links::{LinkPoint, LinkSegment};
+pub use robot::Robot;

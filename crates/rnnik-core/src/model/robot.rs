@@ -1,0 +1,156 @@
+//! The immutable robot model: a serial chain of movable joints, a tip frame and link segments.
+
+use nalgebra::IsometryMatrix3;
+
+use super::joint::Joint;
+use super::links::{LinkSegment, derive_segments};
+use crate::Real;
+use crate::error::{InputError, ModelError};
+
+/// A serial arm: movable joints from the base to the tip, the tip (flange) frame and the link
+/// segments checked against obstacles. All positions are in metres, in the base frame.
+///
+/// Build one with [`Robot::pa10`] or [`Robot::from_urdf_str`]; it never changes while solving, and
+/// is shared freely between threads (each thread solves with its own workspace).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Robot {
+    pub(crate) name: String,
+    pub(crate) joints: Vec<Joint>,
+    pub(crate) tip: IsometryMatrix3<Real>,
+    pub(crate) segments: Vec<LinkSegment>,
+}
+
+impl Robot {
+    /// Builds a robot from its joints and the tip transform (from the last joint's moving frame to
+    /// the tip frame). `point_names` labels the joint origins and the tip (`joints.len() + 1`
+    /// names) for the derived link segments.
+    pub fn from_chain(
+        name: impl Into<String>,
+        joints: Vec<Joint>,
+        tip: IsometryMatrix3<Real>,
+        point_names: &[String],
+    ) -> Result<Self, ModelError> {
+        let name = name.into();
+        if joints.is_empty() {
+            return Err(ModelError::NoJoints { base: name.clone(), tip: "tip".into() });
+        }
+        for joint in &joints {
+            joint.validate()?;
+        }
+        let tip_ok = tip.translation.vector.iter().chain(tip.rotation.matrix().iter()).all(|v| v.is_finite());
+        if !tip_ok {
+            return Err(ModelError::InvalidGeometry {
+                joint: "tip".into(),
+                field: "origin",
+                reason: "it has a non-finite value".into(),
+            });
+        }
+        let fallback: Vec<String>;
+        let names = if point_names.len() == joints.len() + 1 {
+            point_names
+        } else {
+            fallback = joints.iter().map(|j| j.name.clone()).chain(std::iter::once("tip".to_string())).collect();
+            &fallback
+        };
+        let segments = derive_segments(&joints, &tip, names);
+        Ok(Self { name, joints, tip, segments })
+    }
+
+    /// The robot's name.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// Number of movable joints.
+    pub fn dof(&self) -> usize {
+        self.joints.len()
+    }
+
+    /// The movable joints, base to tip.
+    pub fn joints(&self) -> &[Joint] {
+        &self.joints
+    }
+
+    /// Transform from the last joint's moving frame to the tip (flange) frame.
+    pub fn tip(&self) -> &IsometryMatrix3<Real> {
+        &self.tip
+    }
+
+    /// Joint names, base to tip.
+    pub fn joint_names(&self) -> impl ExactSizeIterator<Item = &str> {
+        self.joints.iter().map(|j| j.name.as_str())
+    }
+
+    /// Lower position limits (rad or m).
+    pub fn lower(&self) -> impl ExactSizeIterator<Item = Real> + '_ {
+        self.joints.iter().map(|j| j.lower)
+    }
+
+    /// Upper position limits (rad or m).
+    pub fn upper(&self) -> impl ExactSizeIterator<Item = Real> + '_ {
+        self.joints.iter().map(|j| j.upper)
+    }
+
+    /// Speed limits (rad/s or m/s).
+    pub fn velocity_limits(&self) -> impl ExactSizeIterator<Item = Real> + '_ {
+        self.joints.iter().map(|j| j.velocity)
+    }
+
+    /// The link segments kept clear of obstacles, base to tip.
+    pub fn segments(&self) -> &[LinkSegment] {
+        &self.segments
+    }
+
+    /// Renames the link segments (for built-in models whose links have familiar names).
+    pub(crate) fn rename_segments(&mut self, names: &[&str]) {
+        for (segment, name) in self.segments.iter_mut().zip(names) {
+            segment.name = (*name).to_string();
+        }
+    }
+
+    /// Sets the capsule radius (m) of every link segment.
+    pub fn set_link_radius(&mut self, radius: Real) -> Result<(), ModelError> {
+        for i in 0..self.segments.len() {
+            self.set_segment_radius_at(i, radius)?;
+        }
+        Ok(())
+    }
+
+    /// Sets the capsule radius (m) of the named link segment.
+    pub fn set_segment_radius(&mut self, name: &str, radius: Real) -> Result<(), ModelError> {
+        match self.segments.iter().position(|s| s.name == name) {
+            Some(i) => self.set_segment_radius_at(i, radius),
+            None => Err(ModelError::UnknownSegment {
+                name: name.to_string(),
+                available: self.segments.iter().map(|s| s.name.as_str()).collect::<Vec<_>>().join(", "),
+            }),
+        }
+    }
+
+    fn set_segment_radius_at(&mut self, i: usize, radius: Real) -> Result<(), ModelError> {
+        let segment = &mut self.segments[i];
+        if !radius.is_finite() || radius < 0.0 {
+            return Err(ModelError::InvalidLinkRadius { segment: segment.name.clone(), radius });
+        }
+        segment.radius = radius;
+        Ok(())
+    }
+
+    /// Checks a configuration: length `dof`, finite, inside the position limits.
+    pub fn check_configuration(&self, name: &'static str, q: &[Real]) -> Result<(), InputError> {
+        crate::error::check_finite(name, q, self.dof())?;
+        for (index, (joint, &value)) in self.joints.iter().zip(q).enumerate() {
+            if value < joint.lower || value > joint.upper {
+                return Err(InputError::OutsideLimits {
+                    name,
+                    index,
+                    joint: joint.name.clone(),
+                    value,
+                    lower: joint.lower,
+                    upper: joint.upper,
+                });
+            }
+        }
+        Ok(())
+    }
+}
