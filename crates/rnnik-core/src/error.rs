@@ -12,6 +12,23 @@ pub enum ModelError {
         /// What the parser reported.
         reason: String,
     },
+    /// A URDF file could not be read.
+    #[error("cannot read URDF file `{}`: {reason}", .path.display())]
+    UrdfIo {
+        /// The file asked for.
+        path: std::path::PathBuf,
+        /// What the operating system reported.
+        reason: String,
+    },
+    /// A revolute or prismatic joint on the chain has no `<limit>` element (or an all-zero one, which
+    /// URDF readers cannot tell apart from a missing one), so it could not move.
+    #[error("joint `{joint}` of type `{kind}` has no <limit> (or only zeros): give it lower, upper and velocity limits")]
+    MissingLimits {
+        /// The joint's name.
+        joint: String,
+        /// Its URDF type.
+        kind: String,
+    },
     /// A link named as the base or the tip does not exist in the URDF.
     #[error("unknown link `{link}` (the URDF has: {available})")]
     UnknownLink {

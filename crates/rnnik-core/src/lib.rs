@@ -1,11 +1,24 @@
 #![doc = include_str!("../../../README.md")]
 
+pub mod collision;
 pub mod error;
+pub mod integrate;
 pub mod kinematics;
 pub mod model;
+pub mod network;
+pub mod problem;
+pub mod scenarios;
+pub mod tracking;
 
 /// The scalar type used throughout (metres, radians, seconds).
 pub type Real = f64;
 
 pub use error::{Error, InputError, ModelError, Result, SettingsError};
 pub use model::{Joint, JointKind, LinkPoint, LinkSegment, Robot};
+pub use collision::{Obstacle, Sphere};
+pub use integrate::{IntegratorKind, IntegratorSettings, Statistics, StopReason};
+pub use scenarios::{Scenario, paper_circle, paper_rectangle};
+pub use tracking::{Solution, Solver, SolverSettings, Status, Trajectory, WaypointReport, Workspace};
+
+/// nalgebra, re-exported so users name the same `Point3` and `DVector` types rnnik uses.
+pub use nalgebra;

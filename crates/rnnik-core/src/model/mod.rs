@@ -9,3 +9,4 @@ mod urdf;
 pub use joint::{Joint, JointKind};
 pub use links::{LinkPoint, LinkSegment};
 pub use robot::Robot;
+pub use urdf::PA10_URDF;

@@ -1,1 +1,314 @@
-//! URDF loading (to come).
+//! URDF loading: the serial chain from a base link to a tip link of a URDF tree, and the shipped
+//! PA-10 description.
+//!
+//! Only the joints on the path from the base link to the tip link matter; branches off that path
+//! (gripper fingers, camera mounts, mimic joints there) are ignored. Fixed joints are folded into the
+//! next movable joint's origin, or into the tip transform after the last movable joint.
+
+use std::collections::{HashMap, HashSet};
+use std::path::Path;
+
+use nalgebra::{IsometryMatrix3, Rotation3, Translation3, Unit, Vector3};
+
+use super::joint::{Joint, JointKind};
+use super::robot::Robot;
+use crate::Real;
+use crate::error::ModelError;
+
+/// The shipped URDF of the Mitsubishi PA-10-7C: links `base_link`, `link1`..`link7` and `flange`
+/// (on a fixed joint), the same kinematics as [`Robot::pa10`].
+pub const PA10_URDF: &str = include_str!("../../data/pa10.urdf");
+
+/// Axes shorter than this (before normalising) count as zero-length.
+const MIN_AXIS_NORM: Real = 1e-12;
+
+/// Deepest element nesting accepted. A URDF needs about 6 levels (robot, link, visual, geometry,
+/// mesh); the XML reader recurses per level, so a document nested thousands deep would overflow the
+/// stack and abort the process instead of returning an error.
+const MAX_NESTING: usize = 128;
+
+impl Robot {
+    /// Loads the serial chain from `base_link` to `tip_link` of a URDF document.
+    ///
+    /// `base_link = None` takes the root of the tree that holds the tip link. The base link's frame
+    /// is the robot's base frame; the tip link's frame is its tip (flange) frame. Revolute,
+    /// continuous (limits `-inf..inf`), prismatic and fixed joints are supported; a `<limit>`
+    /// velocity of 0 (or none, URDF 1.2) means no speed limit (`inf`). Lengths are in m, angles in
+    /// rad, an origin's `rpy` means `Rz(yaw) Ry(pitch) Rx(roll)`. Link segment names join the
+    /// names of their end points: movable joints and the tip link.
+    ///
+    /// # Errors
+    /// [`ModelError::MalformedUrdf`] for text that is not a URDF tree, [`ModelError::UnknownLink`],
+    /// [`ModelError::TipNotBelowBase`], [`ModelError::UnsupportedJoint`] (floating, planar,
+    /// spherical or mimic joints on the chain), [`ModelError::MissingLimits`],
+    /// [`ModelError::InvalidLimits`], [`ModelError::InvalidGeometry`] and [`ModelError::NoJoints`],
+    /// each naming the joint or link at fault.
+    pub fn from_urdf_str(xml: &str, base_link: Option<&str>, tip_link: &str) -> Result<Robot, ModelError> {
+        if nests_deeper_than(xml, MAX_NESTING) {
+            return Err(ModelError::MalformedUrdf {
+                reason: format!("elements nest deeper than {MAX_NESTING} levels (a URDF needs about 6)"),
+            });
+        }
+        let urdf = urdf_rs::read_from_string(xml).map_err(|e| ModelError::MalformedUrdf { reason: e.to_string() })?;
+        from_urdf_robot(&urdf, base_link, tip_link)
+    }
+
+    /// Reads a URDF file and loads its chain from `base_link` to `tip_link`, as
+    /// [`Robot::from_urdf_str`] does.
+    ///
+    /// # Errors
+    /// [`ModelError::UrdfIo`] when the file cannot be read, otherwise those of
+    /// [`Robot::from_urdf_str`] (a parse error names the file).
+    pub fn from_urdf_file(path: impl AsRef<Path>, base_link: Option<&str>, tip_link: &str) -> Result<Robot, ModelError> {
+        let path = path.as_ref();
+        let xml = std::fs::read_to_string(path)
+            .map_err(|e| ModelError::UrdfIo { path: path.to_path_buf(), reason: e.to_string() })?;
+        Robot::from_urdf_str(&xml, base_link, tip_link).map_err(|e| match e {
+            ModelError::MalformedUrdf { reason } => {
+                ModelError::MalformedUrdf { reason: format!("{}: {reason}", path.display()) }
+            }
+            other => other,
+        })
+    }
+
+    /// The PA-10-7C loaded from [`PA10_URDF`] (base `base_link`, tip `flange`), with the link
+    /// segments named as in [`Robot::pa10`]: `upper_arm`, `forearm`, `hand`.
+    pub fn pa10_urdf() -> Robot {
+        match Robot::from_urdf_str(PA10_URDF, None, "flange") {
+            Ok(mut robot) => {
+                robot.rename_segments(&["upper_arm", "forearm", "hand"]);
+                robot
+            }
+            // The shipped file is constant and tested; reaching this is a bug in the file.
+            Err(e) => unreachable!("the shipped PA-10 URDF is invalid: {e}"),
+        }
+    }
+}
+
+/// Converts a parsed URDF into the chain from `base_link` (or the root) to `tip_link`.
+fn from_urdf_robot(urdf: &urdf_rs::Robot, base_link: Option<&str>, tip_link: &str) -> Result<Robot, ModelError> {
+    let parent_joint = parent_joints(urdf)?;
+    let link_exists = |name: &str| urdf.links.iter().any(|l| l.name == name);
+    let unknown = |name: &str| ModelError::UnknownLink {
+        link: name.to_string(),
+        available: urdf.links.iter().map(|l| l.name.as_str()).collect::<Vec<_>>().join(", "),
+    };
+    if let Some(base) = base_link.filter(|b| !link_exists(b)) {
+        return Err(unknown(base));
+    }
+    if !link_exists(tip_link) {
+        return Err(unknown(tip_link));
+    }
+
+    let (base, path) = chain_path(urdf, &parent_joint, base_link, tip_link)?;
+
+    let mut joints = Vec::with_capacity(path.len());
+    // Fixed joints since the last movable one, from that joint's moving frame (the base frame
+    // before the first movable joint).
+    let mut pending = IsometryMatrix3::identity();
+    for joint in path {
+        let origin = pending * pose(joint)?;
+        let kind = match joint.joint_type {
+            urdf_rs::JointType::Fixed => {
+                pending = origin;
+                continue;
+            }
+            urdf_rs::JointType::Revolute | urdf_rs::JointType::Continuous => JointKind::Revolute,
+            urdf_rs::JointType::Prismatic => JointKind::Prismatic,
+            urdf_rs::JointType::Floating | urdf_rs::JointType::Planar | urdf_rs::JointType::Spherical => {
+                return Err(ModelError::UnsupportedJoint {
+                    joint: joint.name.clone(),
+                    kind: type_name(&joint.joint_type).to_string(),
+                });
+            }
+        };
+        if let Some(mimic) = &joint.mimic {
+            // Its value follows another joint's, so it is no independent degree of freedom.
+            return Err(ModelError::UnsupportedJoint {
+                joint: joint.name.clone(),
+                kind: format!("{} mimicking `{}`", type_name(&joint.joint_type), mimic.joint),
+            });
+        }
+        let (lower, upper, velocity) = limits(joint)?;
+        joints.push(Joint { name: joint.name.clone(), kind, origin, axis: axis(joint)?, lower, upper, velocity });
+        pending = IsometryMatrix3::identity();
+    }
+    if joints.is_empty() {
+        return Err(ModelError::NoJoints { base: base.to_string(), tip: tip_link.to_string() });
+    }
+
+    let point_names: Vec<String> =
+        joints.iter().map(|j| j.name.clone()).chain(std::iter::once(tip_link.to_string())).collect();
+    let name = if urdf.name.is_empty() { "urdf" } else { urdf.name.as_str() };
+    Robot::from_chain(name, joints, pending, &point_names)
+}
+
+/// Maps each link to the joint whose child it is, checking that the joints form a tree over
+/// existing links with unique names.
+fn parent_joints(urdf: &urdf_rs::Robot) -> Result<HashMap<&str, &urdf_rs::Joint>, ModelError> {
+    let malformed = |reason: String| ModelError::MalformedUrdf { reason };
+    let mut links: HashSet<&str> = HashSet::with_capacity(urdf.links.len());
+    for link in &urdf.links {
+        if !links.insert(link.name.as_str()) {
+            return Err(malformed(format!("link `{}` is defined twice", link.name)));
+        }
+    }
+    let mut joint_names: HashSet<&str> = HashSet::with_capacity(urdf.joints.len());
+    let mut parent_joint: HashMap<&str, &urdf_rs::Joint> = HashMap::with_capacity(urdf.joints.len());
+    for joint in &urdf.joints {
+        if !joint_names.insert(joint.name.as_str()) {
+            return Err(malformed(format!("joint `{}` is defined twice", joint.name)));
+        }
+        for (role, link) in [("parent", &joint.parent.link), ("child", &joint.child.link)] {
+            if !links.contains(link.as_str()) {
+                return Err(malformed(format!("joint `{}` names {role} link `{link}`, which is not defined", joint.name)));
+            }
+        }
+        if let Some(previous) = parent_joint.insert(joint.child.link.as_str(), joint) {
+            return Err(malformed(format!(
+                "link `{}` is the child of two joints, `{}` and `{}` (a URDF must be a tree)",
+                joint.child.link, previous.name, joint.name
+            )));
+        }
+    }
+    Ok(parent_joint)
+}
+
+/// The joints from the base link down to the tip link, base first, and the base link's name.
+fn chain_path<'a>(
+    urdf: &'a urdf_rs::Robot,
+    parent_joint: &HashMap<&str, &'a urdf_rs::Joint>,
+    base_link: Option<&'a str>,
+    tip_link: &'a str,
+) -> Result<(&'a str, Vec<&'a urdf_rs::Joint>), ModelError> {
+    let mut path = Vec::new();
+    let mut link = tip_link;
+    loop {
+        if base_link == Some(link) {
+            break;
+        }
+        match parent_joint.get(link) {
+            Some(joint) => {
+                // A walk longer than the joint count has gone round a cycle.
+                if path.len() == urdf.joints.len() {
+                    return Err(ModelError::MalformedUrdf {
+                        reason: format!("the joints above link `{tip_link}` form a cycle (a URDF must be a tree)"),
+                    });
+                }
+                path.push(*joint);
+                link = joint.parent.link.as_str();
+            }
+            None => match base_link {
+                Some(base) => {
+                    return Err(ModelError::TipNotBelowBase { base: base.to_string(), tip: tip_link.to_string() });
+                }
+                None => break,
+            },
+        }
+    }
+    path.reverse();
+    Ok((link, path))
+}
+
+/// The joint's origin (parent link frame to child link frame at zero motion), checked finite.
+fn pose(joint: &urdf_rs::Joint) -> Result<IsometryMatrix3<Real>, ModelError> {
+    let [x, y, z] = joint.origin.xyz.0;
+    let [roll, pitch, yaw] = joint.origin.rpy.0;
+    if ![x, y, z, roll, pitch, yaw].iter().all(|v| v.is_finite()) {
+        return Err(ModelError::InvalidGeometry {
+            joint: joint.name.clone(),
+            field: "origin",
+            reason: format!("xyz ({x} {y} {z}) and rpy ({roll} {pitch} {yaw}) must be finite"),
+        });
+    }
+    // URDF's rpy is Rz(yaw) Ry(pitch) Rx(roll), which is nalgebra's Euler-angle convention.
+    Ok(IsometryMatrix3::from_parts(Translation3::new(x, y, z), Rotation3::from_euler_angles(roll, pitch, yaw)))
+}
+
+/// The joint's unit axis in its own frame.
+fn axis(joint: &urdf_rs::Joint) -> Result<Unit<Vector3<Real>>, ModelError> {
+    let [x, y, z] = joint.axis.xyz.0;
+    let v = Vector3::new(x, y, z);
+    let invalid = |reason: String| ModelError::InvalidGeometry { joint: joint.name.clone(), field: "axis", reason };
+    if !v.iter().all(|c| c.is_finite()) {
+        return Err(invalid(format!("xyz ({x} {y} {z}) must be finite")));
+    }
+    Unit::try_new(v, MIN_AXIS_NORM).ok_or_else(|| invalid(format!("xyz ({x} {y} {z}) has zero length")))
+}
+
+/// Position limits (rad or m) and speed limit (rad/s or m/s, `inf` for none) of a movable joint.
+/// Their consistency is checked by [`Joint::validate`], so NaN and inverted values pass through.
+fn limits(joint: &urdf_rs::Joint) -> Result<(Real, Real, Real), ModelError> {
+    let limit = &joint.limit;
+    let velocity = if limit.velocity == 0.0 { Real::INFINITY } else { limit.velocity };
+    match joint.joint_type {
+        urdf_rs::JointType::Continuous => Ok((Real::NEG_INFINITY, Real::INFINITY, velocity)),
+        _ if *limit == urdf_rs::JointLimit::default() => Err(ModelError::MissingLimits {
+            joint: joint.name.clone(),
+            kind: type_name(&joint.joint_type).to_string(),
+        }),
+        _ => Ok((limit.lower, limit.upper, velocity)),
+    }
+}
+
+/// The URDF spelling of a joint type.
+fn type_name(kind: &urdf_rs::JointType) -> &'static str {
+    match kind {
+        urdf_rs::JointType::Revolute => "revolute",
+        urdf_rs::JointType::Continuous => "continuous",
+        urdf_rs::JointType::Prismatic => "prismatic",
+        urdf_rs::JointType::Fixed => "fixed",
+        urdf_rs::JointType::Floating => "floating",
+        urdf_rs::JointType::Planar => "planar",
+        urdf_rs::JointType::Spherical => "spherical",
+    }
+}
+
+/// Whether the elements of `xml` nest deeper than `limit`, by a scan that skips comments, CDATA,
+/// declarations and quoted attribute values. Exact for well-formed XML; on malformed text it only
+/// has to be safe, as the XML reader rejects that text anyway.
+fn nests_deeper_than(xml: &str, limit: usize) -> bool {
+    let bytes = xml.as_bytes();
+    let skip_past = |from: usize, end: &[u8]| -> usize {
+        bytes[from..].windows(end.len()).position(|w| w == end).map_or(bytes.len(), |at| from + at + end.len())
+    };
+    let mut depth = 0_usize;
+    let mut i = 0;
+    while let Some(offset) = bytes[i..].iter().position(|&c| c == b'<') {
+        i += offset + 1;
+        let rest = &bytes[i..];
+        if rest.starts_with(b"!--") {
+            i = skip_past(i, b"-->");
+        } else if rest.starts_with(b"![CDATA[") {
+            i = skip_past(i, b"]]>");
+        } else if rest.starts_with(b"?") || rest.starts_with(b"!") {
+            i = skip_past(i, b">");
+        } else if rest.starts_with(b"/") {
+            depth = depth.saturating_sub(1);
+            i = skip_past(i, b">");
+        } else {
+            // An opening tag: find its end outside quoted attribute values.
+            let mut quote = None;
+            let mut self_closing = false;
+            while i < bytes.len() {
+                let c = bytes[i];
+                i += 1;
+                match (quote, c) {
+                    (Some(q), _) if c == q => quote = None,
+                    (Some(_), _) => {}
+                    (None, b'"' | b'\'') => quote = Some(c),
+                    (None, b'>') => break,
+                    (None, _) => {}
+                }
+                self_closing = quote.is_none() && c == b'/';
+            }
+            if !self_closing {
+                depth += 1;
+                if depth > limit {
+                    return true;
+                }
+            }
+        }
+    }
+    false
+}

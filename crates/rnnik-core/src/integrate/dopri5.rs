@@ -1,0 +1,243 @@
+//! Explicit Dormand-Prince 5(4) with FSAL and Hairer-style error control.
+
+use nalgebra::DVector;
+
+use super::statistics::{Statistics, StopReason};
+use super::{Integrator, IntegratorSettings, check_stop};
+use crate::Real;
+use crate::network::Network;
+use crate::problem::Evaluation;
+
+// Butcher tableau (Dormand & Prince 1980).
+const C2: Real = 1.0 / 5.0;
+const C3: Real = 3.0 / 10.0;
+const C4: Real = 4.0 / 5.0;
+const C5: Real = 8.0 / 9.0;
+const A21: Real = 1.0 / 5.0;
+const A31: Real = 3.0 / 40.0;
+const A32: Real = 9.0 / 40.0;
+const A41: Real = 44.0 / 45.0;
+const A42: Real = -56.0 / 15.0;
+const A43: Real = 32.0 / 9.0;
+const A51: Real = 19372.0 / 6561.0;
+const A52: Real = -25360.0 / 2187.0;
+const A53: Real = 64448.0 / 6561.0;
+const A54: Real = -212.0 / 729.0;
+const A61: Real = 9017.0 / 3168.0;
+const A62: Real = -355.0 / 33.0;
+const A63: Real = 46732.0 / 5247.0;
+const A64: Real = 49.0 / 176.0;
+const A65: Real = -5103.0 / 18656.0;
+const A71: Real = 35.0 / 384.0;
+const A73: Real = 500.0 / 1113.0;
+const A74: Real = 125.0 / 192.0;
+const A75: Real = -2187.0 / 6784.0;
+const A76: Real = 11.0 / 84.0;
+// Fifth minus fourth order weights: the local error estimate.
+const E1: Real = 71.0 / 57600.0;
+const E3: Real = -71.0 / 16695.0;
+const E4: Real = 71.0 / 1920.0;
+const E5: Real = -17253.0 / 339200.0;
+const E6: Real = 22.0 / 525.0;
+const E7: Real = -1.0 / 40.0;
+
+/// Step-size controller constants (Hairer, Norsett & Wanner, II.4).
+const SAFETY: Real = 0.9;
+const FACTOR_MIN: Real = 0.2;
+const FACTOR_MAX: Real = 10.0;
+
+/// Dormand-Prince 5(4): seven stages, the last one reused as the next step's first (FSAL).
+/// `x` is clipped into the box and `y` to `>= 0` after every step, since stages with negative
+/// weights can leave them.
+#[derive(Debug, Clone, Default)]
+pub struct Dopri5 {
+    k: [DVector<Real>; 7],
+    stage: DVector<Real>,
+    next: DVector<Real>,
+    /// The last accepted step size, reused as the first of the next run (warm start).
+    last_step: Option<Real>,
+}
+
+impl Dopri5 {
+    /// Buffers for a state of dimension `dof + constraints`.
+    pub fn new(dof: usize, constraints: usize) -> Self {
+        let mut integrator = Self::default();
+        integrator.resize(dof, constraints);
+        integrator
+    }
+
+    /// Forgets the step size carried over from the previous run.
+    pub fn reset(&mut self) {
+        self.last_step = None;
+    }
+}
+
+/// `out = z + h * sum(w_i k_i)`.
+fn combine(out: &mut DVector<Real>, z: &DVector<Real>, h: Real, terms: &[(Real, &DVector<Real>)]) {
+    out.copy_from(z);
+    for &(w, k) in terms {
+        if w != 0.0 {
+            out.axpy(h * w, k, 1.0);
+        }
+    }
+}
+
+/// Weighted RMS norm of `v` with scale `atol + rtol max(|a|, |b|)`.
+fn error_norm(v: &DVector<Real>, a: &DVector<Real>, b: &DVector<Real>, settings: &IntegratorSettings) -> Real {
+    let mut sum = 0.0;
+    for i in 0..v.len() {
+        let scale = settings.atol + settings.rtol * a[i].abs().max(b[i].abs());
+        let ratio = v[i] / scale;
+        sum += ratio * ratio;
+    }
+    (sum / v.len().max(1) as Real).sqrt()
+}
+
+impl Integrator for Dopri5 {
+    fn name(&self) -> &'static str {
+        "dopri5"
+    }
+
+    fn resize(&mut self, dof: usize, constraints: usize) {
+        let dim = dof + constraints;
+        if self.stage.len() != dim {
+            for k in &mut self.k {
+                *k = DVector::zeros(dim);
+            }
+            self.stage = DVector::zeros(dim);
+            self.next = DVector::zeros(dim);
+            self.last_step = None;
+        }
+    }
+
+    fn integrate(
+        &mut self,
+        network: &Network<'_>,
+        eval: &mut Evaluation,
+        z: &mut DVector<Real>,
+        dz: &mut DVector<Real>,
+        settings: &IntegratorSettings,
+        stats: &mut Statistics,
+    ) -> StopReason {
+        let Self { k, stage, next, last_step } = self;
+        network.rhs(eval, z, &mut k[0]);
+        stats.rhs_evals += 1;
+        dz.copy_from(&k[0]);
+        if let Some(stop) = check_stop(network, eval, dz, settings, stats) {
+            return stop;
+        }
+        let mut h = match *last_step {
+            Some(h) => h,
+            None => {
+                let h = initial_step(network, eval, z, k, stage, settings);
+                stats.rhs_evals += 1;
+                h
+            }
+        };
+        let mut rejected_last = false;
+        loop {
+            if !(h >= settings.min_step) {
+                network.rhs(eval, z, dz);
+                stats.rhs_evals += 1;
+                return StopReason::Stalled { step: h };
+            }
+            let [k1, k2, k3, k4, k5, k6, k7] = k;
+            combine(stage, z, h, &[(A21, k1)]);
+            network.rhs(eval, stage, k2);
+            combine(stage, z, h, &[(A31, k1), (A32, k2)]);
+            network.rhs(eval, stage, k3);
+            combine(stage, z, h, &[(A41, k1), (A42, k2), (A43, k3)]);
+            network.rhs(eval, stage, k4);
+            combine(stage, z, h, &[(A51, k1), (A52, k2), (A53, k3), (A54, k4)]);
+            network.rhs(eval, stage, k5);
+            combine(stage, z, h, &[(A61, k1), (A62, k2), (A63, k3), (A64, k4), (A65, k5)]);
+            network.rhs(eval, stage, k6);
+            combine(next, z, h, &[(A71, k1), (A73, k3), (A74, k4), (A75, k5), (A76, k6)]);
+            network.rhs(eval, next, k7);
+            stats.rhs_evals += 6;
+            let _ = (C2, C3, C4, C5); // autonomous system: the nodes only document the tableau
+
+            // stage <- h * sum(E_i k_i): the local error estimate (5th minus 4th order).
+            stage.copy_from(k1);
+            stage.scale_mut(h * E1);
+            for (w, kk) in [(E3, &*k3), (E4, &*k4), (E5, &*k5), (E6, &*k6), (E7, &*k7)] {
+                stage.axpy(h * w, kk, 1.0);
+            }
+            let err = error_norm(stage, z, next, settings);
+            if !err.is_finite() {
+                h *= FACTOR_MIN;
+                stats.rejected += 1;
+                rejected_last = true;
+                if stats.steps + stats.rejected >= settings.max_steps {
+                    network.rhs(eval, z, dz);
+                    stats.rhs_evals += 1;
+                    return StopReason::StepCap;
+                }
+                continue;
+            }
+            let mut factor = if err > 0.0 { SAFETY * err.powf(-0.2) } else { FACTOR_MAX };
+            factor = factor.clamp(FACTOR_MIN, if rejected_last { 1.0 } else { FACTOR_MAX });
+            if err <= 1.0 {
+                stats.steps += 1;
+                z.copy_from(next);
+                if network.project(z) {
+                    network.rhs(eval, z, k1);
+                    stats.rhs_evals += 1;
+                } else {
+                    // FSAL: the last stage was evaluated at the new state, and `eval` holds it.
+                    std::mem::swap(k1, k7);
+                }
+                *last_step = Some(h);
+                h *= factor;
+                rejected_last = false;
+                dz.copy_from(k1);
+                if let Some(stop) = check_stop(network, eval, dz, settings, stats) {
+                    return stop;
+                }
+            } else {
+                stats.rejected += 1;
+                h *= factor.min(1.0);
+                rejected_last = true;
+                if let Some(stop) = check_cap(settings, stats) {
+                    network.rhs(eval, z, dz);
+                    stats.rhs_evals += 1;
+                    return stop;
+                }
+            }
+        }
+    }
+}
+
+fn check_cap(settings: &IntegratorSettings, stats: &Statistics) -> Option<StopReason> {
+    if stats.steps + stats.rejected >= settings.max_steps {
+        Some(StopReason::StepCap)
+    } else if stats.rhs_evals >= settings.max_rhs_evals {
+        Some(StopReason::EvaluationCap)
+    } else {
+        None
+    }
+}
+
+/// Hairer's starting step (II.4): from the sizes of `z`, `f(z)` and a trial Euler step's change
+/// in `f`. Uses one right-hand-side evaluation; `k[0]` holds `f(z)` and is kept.
+fn initial_step(
+    network: &Network<'_>,
+    eval: &mut Evaluation,
+    z: &DVector<Real>,
+    k: &mut [DVector<Real>; 7],
+    stage: &mut DVector<Real>,
+    settings: &IntegratorSettings,
+) -> Real {
+    let d0 = error_norm(z, z, z, settings);
+    let d1 = error_norm(&k[0], z, z, settings);
+    let h0 = if d0 < 1e-5 || d1 < 1e-5 { 1e-6 } else { 0.01 * d0 / d1 };
+    stage.copy_from(z);
+    stage.axpy(h0, &k[0], 1.0);
+    network.project(stage);
+    let [k1, k2, ..] = k;
+    network.rhs(eval, stage, k2);
+    k2.axpy(-1.0, k1, 1.0);
+    let d2 = error_norm(k2, z, z, settings) / h0;
+    let h1 = if d1.max(d2) <= 1e-15 { (h0 * 1e-3).max(1e-6) } else { (0.01 / d1.max(d2)).powf(0.2) };
+    (100.0 * h0).min(h1)
+}

@@ -1,0 +1,69 @@
+//! Adaptive integrators for the network, behind one trait: explicit Dormand-Prince 5(4) and a
+//! linearly implicit (Rosenbrock) method for the stiff case.
+
+mod dopri5;
+mod rosenbrock;
+mod settings;
+mod statistics;
+
+pub use dopri5::Dopri5;
+pub use rosenbrock::Rosenbrock;
+
+pub use settings::{IntegratorKind, IntegratorSettings};
+pub use statistics::{Statistics, StopReason};
+
+use nalgebra::DVector;
+
+use crate::Real;
+use crate::network::Network;
+use crate::problem::Evaluation;
+
+/// An adaptive integrator of the network's ODE that runs until a stop criterion holds.
+///
+/// Contract: on entry `z` lies in Omega x R+^m; on return `z` is the final state (still inside),
+/// `eval` holds the problem evaluated at it and `dz` the right-hand side there, so the caller
+/// reads the diagnostics without evaluating again. Buffers are sized for one state dimension
+/// ([`Integrator::resize`]) and reused; a run does not allocate.
+pub trait Integrator: Send {
+    /// The name used to select it (`"dopri5"`, `"rosenbrock"`).
+    fn name(&self) -> &'static str;
+
+    /// Sizes the buffers for a state of dimension `n + m`.
+    fn resize(&mut self, dof: usize, constraints: usize);
+
+    /// Integrates from `z` until converged, at an equilibrium, or at a cap.
+    fn integrate(
+        &mut self,
+        network: &Network<'_>,
+        eval: &mut Evaluation,
+        z: &mut DVector<Real>,
+        dz: &mut DVector<Real>,
+        settings: &IntegratorSettings,
+        stats: &mut Statistics,
+    ) -> StopReason;
+}
+
+/// The stop test after an accepted step: `None` to go on.
+#[inline]
+pub(crate) fn check_stop(
+    network: &Network<'_>,
+    eval: &Evaluation,
+    dz: &DVector<Real>,
+    settings: &IntegratorSettings,
+    stats: &Statistics,
+) -> Option<StopReason> {
+    if network.residual(dz) <= settings.tol {
+        return Some(if eval.position_error() <= settings.position_tol {
+            StopReason::Converged
+        } else {
+            StopReason::Equilibrium
+        });
+    }
+    if stats.steps + stats.rejected >= settings.max_steps {
+        return Some(StopReason::StepCap);
+    }
+    if stats.rhs_evals >= settings.max_rhs_evals {
+        return Some(StopReason::EvaluationCap);
+    }
+    None
+}

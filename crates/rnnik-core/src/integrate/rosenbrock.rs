@@ -1,0 +1,241 @@
+//! Linearly implicit Euler (the one-stage Rosenbrock method) with merit-based step control.
+//!
+//! A step solves `(I - h A) delta = h F(z)` with `A` the right-hand side's Jacobian (Gauss-Newton
+//! Hessian, the projection's active sets; DESIGN §4). As `h` grows the step becomes a projected
+//! Newton step on the KKT conditions, so the network settles in a handful of steps instead of
+//! thousands, with the same equilibria.
+//!
+//! The structure of `A` makes the solve small: rows of joints held by the box and of disengaged
+//! constraints decouple, and the engaged constraints can be eliminated, leaving one symmetric
+//! positive definite `dof x dof` system, `(I + c H + c^2 G_E^T G_E) dx = r` with `c = h lambda alpha`,
+//! whatever the number of obstacles.
+
+use nalgebra::{Cholesky, DMatrix, DVector, Dyn};
+
+use super::statistics::{Statistics, StopReason};
+use super::{Integrator, IntegratorSettings, check_stop};
+use crate::Real;
+use crate::network::{Linearization, Network};
+use crate::problem::Evaluation;
+
+/// Step growth after an accepted step, and cut after a rejected one.
+const GROW: Real = 3.0;
+const CUT: Real = 0.3;
+/// First step of a cold run, in units of `1 / (lambda alpha)`.
+const INITIAL_SCALED_STEP: Real = 10.0;
+/// Largest `c = h lambda alpha`: beyond this the elimination loses accuracy to conditioning.
+const MAX_SCALED_STEP: Real = 1e7;
+
+/// The linearly implicit integrator; see the module docs.
+#[derive(Debug, Clone)]
+pub struct Rosenbrock {
+    lin: Linearization,
+    /// Normal matrix, `dof x dof`; moved into the factorisation and back, never reallocated.
+    normal: DMatrix<Real>,
+    rhs: DVector<Real>,
+    delta: DVector<Real>,
+    trial: DVector<Real>,
+    trial_dz: DVector<Real>,
+    /// The step size (scaled, `c`) the last run ended with, reused by the next (warm start).
+    last_scaled_step: Option<Real>,
+}
+
+impl Default for Rosenbrock {
+    fn default() -> Self {
+        Self::new(0, 0)
+    }
+}
+
+impl Rosenbrock {
+    /// Buffers for `dof` joints and `constraints` constraints.
+    pub fn new(dof: usize, constraints: usize) -> Self {
+        Self {
+            lin: Linearization::new(dof, constraints),
+            normal: DMatrix::zeros(dof, dof),
+            rhs: DVector::zeros(dof),
+            delta: DVector::zeros(dof + constraints),
+            trial: DVector::zeros(dof + constraints),
+            trial_dz: DVector::zeros(dof + constraints),
+            last_scaled_step: None,
+        }
+    }
+
+    /// Forgets the step size carried over from the previous run.
+    pub fn reset(&mut self) {
+        self.last_scaled_step = None;
+    }
+
+    /// Solves `(I - h A) delta = h F` for the linearisation in `self.lin` at the evaluation
+    /// `eval`, with `F = dz`. Returns `false` when the normal matrix is not positive definite
+    /// (only with non-finite numbers).
+    fn solve_step(&mut self, network: &Network<'_>, eval: &Evaluation, dz: &DVector<Real>, h: Real) -> bool {
+        let n = network.dof();
+        let m = network.constraint_count();
+        let gain = network.gain;
+        let c = h * gain * network.alpha;
+        let damped = h / (1.0 + h * gain);
+        let jp = &eval.position_jacobian;
+        let g = &eval.constraint_gradients;
+        let Self { lin, normal, rhs, delta, .. } = self;
+
+        // Decoupled rows: joints held by the box and disengaged constraints.
+        for i in 0..n {
+            if !lin.free[i] {
+                delta[i] = damped * dz[i];
+            }
+        }
+        for j in 0..m {
+            if !lin.engaged[j] {
+                delta[n + j] = damped * dz[n + j];
+            }
+        }
+        // Normal matrix over the free joints: I + c H + c^2 G_E^T G_E; identity rows for held ones.
+        for col in 0..n {
+            for row in 0..n {
+                normal[(row, col)] = if !(lin.free[row] && lin.free[col]) {
+                    if row == col { 1.0 } else { 0.0 }
+                } else {
+                    let mut value = c * jp.column(row).dot(&jp.column(col));
+                    for j in 0..m {
+                        if lin.engaged[j] {
+                            value += c * c * g[(row, j)] * g[(col, j)];
+                        }
+                    }
+                    if row == col { value + 1.0 } else { value }
+                };
+            }
+        }
+        // Right-hand side: h F_F - c H_FB dx_B - c G_NF^T dy_N - c G_EF^T (h F_E + c G_EB dx_B).
+        for row in 0..n {
+            if !lin.free[row] {
+                rhs[row] = delta[row];
+                continue;
+            }
+            let mut value = h * dz[row];
+            for col in 0..n {
+                if !lin.free[col] {
+                    value -= c * jp.column(row).dot(&jp.column(col)) * delta[col];
+                }
+            }
+            for j in 0..m {
+                if lin.engaged[j] {
+                    let mut held = h * dz[n + j];
+                    for col in 0..n {
+                        if !lin.free[col] {
+                            held += c * g[(col, j)] * delta[col];
+                        }
+                    }
+                    value -= c * g[(row, j)] * held;
+                } else {
+                    value -= c * g[(row, j)] * delta[n + j];
+                }
+            }
+            rhs[row] = value;
+        }
+        let matrix = std::mem::replace(normal, DMatrix::zeros(0, 0));
+        let Some(cholesky) = Cholesky::<Real, Dyn>::new(matrix) else {
+            *normal = DMatrix::zeros(n, n);
+            return false;
+        };
+        cholesky.solve_mut(rhs);
+        *normal = cholesky.unpack();
+        for i in 0..n {
+            delta[i] = rhs[i];
+        }
+        // Engaged constraints: dy_E = h F_E + c G_E dx.
+        for j in 0..m {
+            if lin.engaged[j] {
+                let mut value = h * dz[n + j];
+                for i in 0..n {
+                    value += c * g[(i, j)] * delta[i];
+                }
+                delta[n + j] = value;
+            }
+        }
+        delta.iter().all(|v| v.is_finite())
+    }
+}
+
+impl Integrator for Rosenbrock {
+    fn name(&self) -> &'static str {
+        "rosenbrock"
+    }
+
+    fn resize(&mut self, dof: usize, constraints: usize) {
+        if self.delta.len() != dof + constraints || self.rhs.len() != dof {
+            *self = Self::new(dof, constraints);
+        }
+    }
+
+    fn integrate(
+        &mut self,
+        network: &Network<'_>,
+        eval: &mut Evaluation,
+        z: &mut DVector<Real>,
+        dz: &mut DVector<Real>,
+        settings: &IntegratorSettings,
+        stats: &mut Statistics,
+    ) -> StopReason {
+        let scale = network.gain * network.alpha;
+        let n = network.dof();
+        network.problem.evaluate(eval, &z.as_slice()[..n], &network.target, true);
+        network.rhs_from(eval, z, dz, Some(&mut self.lin));
+        stats.rhs_evals += 1;
+        if let Some(stop) = check_stop(network, eval, dz, settings, stats) {
+            return stop;
+        }
+        let mut residual = network.residual(dz);
+        let mut merit = network.merit(eval);
+        let mut scaled = self.last_scaled_step.unwrap_or(INITIAL_SCALED_STEP);
+        loop {
+            let h = scaled / scale;
+            if !(h >= settings.min_step) {
+                network.problem.evaluate(eval, &z.as_slice()[..n], &network.target, true);
+                network.rhs_from(eval, z, dz, None);
+                stats.rhs_evals += 1;
+                return StopReason::Stalled { step: h };
+            }
+            stats.jacobian_evals += 1;
+            let solved = self.solve_step(network, eval, dz, h);
+            if solved {
+                self.trial.copy_from(z);
+                self.trial += &self.delta;
+                network.project(&mut self.trial);
+                // Evaluate at the trial point: `eval` now describes it, not `z`.
+                network.problem.evaluate(eval, &self.trial.as_slice()[..n], &network.target, true);
+                network.rhs_from(eval, &self.trial, &mut self.trial_dz, None);
+                stats.rhs_evals += 1;
+            }
+            let trial_residual = if solved { network.residual(&self.trial_dz) } else { Real::INFINITY };
+            let trial_merit = if solved { network.merit(eval) } else { Real::INFINITY };
+            if trial_residual < residual || trial_merit < merit {
+                stats.steps += 1;
+                std::mem::swap(z, &mut self.trial);
+                dz.copy_from(&self.trial_dz);
+                // The active sets at the accepted state, for the next linearisation.
+                network.rhs_from(eval, z, &mut self.trial_dz, Some(&mut self.lin));
+                residual = trial_residual;
+                merit = trial_merit;
+                self.last_scaled_step = Some(scaled);
+                scaled = (scaled * GROW).min(MAX_SCALED_STEP);
+                if let Some(stop) = check_stop(network, eval, dz, settings, stats) {
+                    return stop;
+                }
+            } else {
+                stats.rejected += 1;
+                scaled *= CUT;
+                // `eval` describes the rejected trial; restore it to `z` before the next solve.
+                network.problem.evaluate(eval, &z.as_slice()[..n], &network.target, true);
+                stats.rhs_evals += 1;
+                if stats.steps + stats.rejected >= settings.max_steps {
+                    network.rhs_from(eval, z, dz, None);
+                    return StopReason::StepCap;
+                }
+                if stats.rhs_evals >= settings.max_rhs_evals {
+                    network.rhs_from(eval, z, dz, None);
+                    return StopReason::EvaluationCap;
+                }
+            }
+        }
+    }
+}

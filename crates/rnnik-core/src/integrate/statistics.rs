@@ -1,0 +1,59 @@
+//! What an integration did and why it stopped.
+
+use crate::Real;
+
+/// Counters of one integration (pinned in tests, so step-control regressions show).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Statistics {
+    /// Accepted steps.
+    pub steps: usize,
+    /// Rejected steps.
+    pub rejected: usize,
+    /// Right-hand-side evaluations (each includes one problem evaluation).
+    pub rhs_evals: usize,
+    /// Jacobian evaluations and factorisations (linearly implicit integrators only).
+    pub jacobian_evals: usize,
+}
+
+impl Statistics {
+    /// Adds another run's counters.
+    pub fn accumulate(&mut self, other: &Statistics) {
+        self.steps += other.steps;
+        self.rejected += other.rejected;
+        self.rhs_evals += other.rhs_evals;
+        self.jacobian_evals += other.jacobian_evals;
+    }
+}
+
+/// Why an integration stopped.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
+pub enum StopReason {
+    /// Residual <= `tol` and position error <= `position_tol`.
+    Converged,
+    /// Residual <= `tol` but the flange is farther than `position_tol` from the target: an
+    /// equilibrium where a limit, an obstacle or the workspace's edge keeps it away.
+    Equilibrium,
+    /// The cap on steps (accepted plus rejected) was reached.
+    StepCap,
+    /// The cap on right-hand-side evaluations was reached.
+    EvaluationCap,
+    /// The step size fell below the smallest allowed, or made no progress.
+    Stalled {
+        /// The step size when it stopped (s of network time).
+        step: Real,
+    },
+}
+
+impl StopReason {
+    /// A short name: `converged`, `equilibrium`, `step_cap`, `evaluation_cap`, `stalled`.
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            StopReason::Converged => "converged",
+            StopReason::Equilibrium => "equilibrium",
+            StopReason::StepCap => "step_cap",
+            StopReason::EvaluationCap => "evaluation_cap",
+            StopReason::Stalled { .. } => "stalled",
+        }
+    }
+}

@@ -1,0 +1,170 @@
+//! The network's right-hand side, on the state `z = (x, y)`: joint values and multipliers.
+//!
+//! ```text
+//! dx/dt = lambda [ P_Omega(x - alpha (grad f(x) + grad g(x) y)) - x ]
+//! dy/dt = lambda [ (y + alpha g(x))^+ - y ]
+//! ```
+//! Its equilibria are exactly the KKT points of the waypoint problem (DESIGN §3).
+
+use nalgebra::{DMatrix, DVector, Point3};
+
+use crate::Real;
+use crate::problem::{Bounds, Evaluation, Problem};
+
+/// One waypoint's network: the problem, the box, the target, the gain `lambda` and the scaling
+/// `alpha`. Cheap to build: it borrows everything.
+#[derive(Debug, Clone, Copy)]
+pub struct Network<'a> {
+    /// The planning problem.
+    pub problem: &'a Problem,
+    /// The box Omega.
+    pub bounds: &'a Bounds,
+    /// The flange target (base frame, m).
+    pub target: Point3<Real>,
+    /// Gain `lambda` (1/s).
+    pub gain: Real,
+    /// Scaling `alpha` (> 0).
+    pub alpha: Real,
+}
+
+/// Which parts of the projections are "on" at a state, and the pieces of the right-hand side's
+/// Jacobian (DESIGN §4): `D` marks free box components, `E` marks `(y + alpha g) > 0`.
+#[derive(Debug, Clone)]
+pub struct Linearization {
+    /// `D_i = 1` when `x_i - alpha w_i` lies strictly inside the box.
+    pub free: Vec<bool>,
+    /// `E_j = 1` when `y_j + alpha g_j > 0`.
+    pub engaged: Vec<bool>,
+}
+
+impl Linearization {
+    /// Sized for `dof` joints and `m` constraints.
+    pub fn new(dof: usize, m: usize) -> Self {
+        Self { free: vec![false; dof], engaged: vec![false; m] }
+    }
+}
+
+impl Network<'_> {
+    /// Number of joints `n`.
+    pub fn dof(&self) -> usize {
+        self.problem.dof()
+    }
+
+    /// Number of constraints `m`.
+    pub fn constraint_count(&self) -> usize {
+        self.problem.constraint_count()
+    }
+
+    /// State dimension `n + m`.
+    pub fn dim(&self) -> usize {
+        self.dof() + self.constraint_count()
+    }
+
+    /// Evaluates the problem at `z`'s joint part into `eval` (with derivatives, which the
+    /// right-hand side needs) and writes the right-hand side into `dz`. Does not allocate.
+    pub fn rhs(&self, eval: &mut Evaluation, z: &DVector<Real>, dz: &mut DVector<Real>) {
+        let n = self.dof();
+        self.problem.evaluate(eval, &z.as_slice()[..n], &self.target, true);
+        self.rhs_from(eval, z, dz, None);
+    }
+
+    /// The right-hand side from an evaluation already made at `z`; records the active sets in
+    /// `linearization` when given.
+    pub fn rhs_from(&self, eval: &Evaluation, z: &DVector<Real>, dz: &mut DVector<Real>, mut linearization: Option<&mut Linearization>) {
+        let n = self.dof();
+        let m = self.constraint_count();
+        let (gain, alpha) = (self.gain, self.alpha);
+        let zs = z.as_slice();
+        let (x, y) = zs.split_at(n);
+        let dzs = dz.as_mut_slice();
+        // w = grad f + G^T y, one joint at a time: column j of `constraint_gradients` is grad g_j.
+        let grads = eval.constraint_gradients.as_slice();
+        for i in 0..n {
+            let mut w = eval.gradient[i];
+            for (j, &yj) in y.iter().enumerate() {
+                if yj != 0.0 {
+                    w += grads[j * n + i] * yj;
+                }
+            }
+            let trial = x[i] - alpha * w;
+            let (lo, hi) = (self.bounds.lower[i], self.bounds.upper[i]);
+            let projected = trial.clamp(lo, hi);
+            if let Some(lin) = linearization.as_deref_mut() {
+                lin.free[i] = trial > lo && trial < hi;
+            }
+            dzs[i] = gain * (projected - x[i]);
+        }
+        for j in 0..m {
+            let shifted = y[j] + alpha * eval.constraints[j];
+            if let Some(lin) = linearization.as_deref_mut() {
+                lin.engaged[j] = shifted > 0.0;
+            }
+            dzs[n + j] = gain * (shifted.max(0.0) - y[j]);
+        }
+    }
+
+    /// The residual `|| [P(x - alpha F) - x ; (y + alpha g)^+ - y] || / alpha` from a right-hand
+    /// side `dz` (which is `lambda` times that vector). Zero exactly at a KKT point.
+    #[inline]
+    pub fn residual(&self, dz: &DVector<Real>) -> Real {
+        dz.norm() / (self.gain * self.alpha)
+    }
+
+    /// Puts `z` back into Omega x R+^m (the set a trajectory of the network never leaves);
+    /// returns whether anything moved.
+    pub fn project(&self, z: &mut DVector<Real>) -> bool {
+        let n = self.dof();
+        let (x, y) = z.as_mut_slice().split_at_mut(n);
+        let mut moved = self.bounds.clip(x);
+        for yj in y {
+            if *yj < 0.0 {
+                *yj = 0.0;
+                moved = true;
+            }
+        }
+        moved
+    }
+
+    /// The merit `f + sum_j max(0, g_j)` (m^2 and m): what a step must lower to be accepted by
+    /// the linearly implicit integrator when the residual alone would stall.
+    #[inline]
+    pub fn merit(&self, eval: &Evaluation) -> Real {
+        eval.cost + eval.constraints.iter().map(|g| g.max(0.0)).sum::<Real>()
+    }
+
+    /// Fills `jac` ((n + m) x (n + m)) with the right-hand side's Jacobian at the evaluation,
+    /// Gauss-Newton Hessian `H = J_p^T J_p`:
+    /// `[lambda (D (I - alpha H) - I), -lambda alpha D G^T; lambda alpha E G, lambda (E - I)]`.
+    pub fn jacobian(&self, eval: &Evaluation, lin: &Linearization, jac: &mut DMatrix<Real>) {
+        let n = self.dof();
+        let m = self.constraint_count();
+        let (gain, alpha) = (self.gain, self.alpha);
+        let jp = &eval.position_jacobian;
+        let g = &eval.constraint_gradients;
+        for c in 0..n {
+            for r in 0..n {
+                let value = if lin.free[r] {
+                    let h = jp.column(r).dot(&jp.column(c));
+                    let identity = if r == c { 1.0 } else { 0.0 };
+                    gain * (identity - alpha * h) - gain * identity
+                } else if r == c {
+                    -gain
+                } else {
+                    0.0
+                };
+                jac[(r, c)] = value;
+            }
+            for j in 0..m {
+                jac[(n + j, c)] = if lin.engaged[j] { gain * alpha * g[(c, j)] } else { 0.0 };
+            }
+        }
+        for j in 0..m {
+            for r in 0..n {
+                jac[(r, n + j)] = if lin.free[r] { -gain * alpha * g[(r, j)] } else { 0.0 };
+            }
+            for k in 0..m {
+                jac[(n + k, n + j)] = if k == j && !lin.engaged[j] { -gain } else { 0.0 };
+            }
+        }
+    }
+}

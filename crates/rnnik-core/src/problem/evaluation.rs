@@ -1,0 +1,63 @@
+//! The problem's workspace: cost, constraints and derivatives at the last evaluated configuration.
+
+use nalgebra::{DMatrix, DVector, Matrix3xX, Point3, Vector3};
+
+use crate::Real;
+use crate::kinematics::KinematicsData;
+
+/// Everything [`Problem::evaluate`](super::Problem::evaluate) computes at one configuration,
+/// allocated once. Constraint `j = segment * n_obstacles + obstacle`.
+#[derive(Debug, Clone)]
+pub struct Evaluation {
+    /// Joint frames of the configuration.
+    pub kinematics: KinematicsData,
+    /// Flange position (base frame, m).
+    pub position: Point3<Real>,
+    /// Target minus flange position (m).
+    pub error: Vector3<Real>,
+    /// Cost `f = |error|^2 / 2` (m^2).
+    pub cost: Real,
+    /// `grad f = -J_p^T error` (length `dof`).
+    pub gradient: DVector<Real>,
+    /// Position Jacobian of the flange (3 x dof), filled when derivatives are asked for.
+    pub position_jacobian: Matrix3xX<Real>,
+    /// `g_j = safety_margin - clearance_j` (m); `g <= 0` is feasible.
+    pub constraints: DVector<Real>,
+    /// Signed clearance of each link-obstacle pair (m).
+    pub clearances: DVector<Real>,
+    /// Column `j` is `grad g_j` (dof x m): the transposed constraint Jacobian, filled when
+    /// derivatives are asked for.
+    pub constraint_gradients: DMatrix<Real>,
+}
+
+impl Evaluation {
+    /// A workspace for `dof` joints and `constraints` link-obstacle pairs.
+    pub(crate) fn new(kinematics: KinematicsData, dof: usize, constraints: usize) -> Self {
+        Self {
+            kinematics,
+            position: Point3::origin(),
+            error: Vector3::zeros(),
+            cost: 0.0,
+            gradient: DVector::zeros(dof),
+            position_jacobian: Matrix3xX::zeros(dof),
+            constraints: DVector::zeros(constraints),
+            clearances: DVector::zeros(constraints),
+            constraint_gradients: DMatrix::zeros(dof, constraints),
+        }
+    }
+
+    /// Flange position error (m).
+    pub fn position_error(&self) -> Real {
+        self.error.norm()
+    }
+
+    /// Smallest signed clearance of any link to any obstacle (m); `inf` without obstacles.
+    pub fn min_clearance(&self) -> Real {
+        self.clearances.iter().copied().fold(Real::INFINITY, Real::min)
+    }
+
+    /// Largest constraint value `max_j g_j`, clipped at 0 (m): how far a constraint is violated.
+    pub fn max_violation(&self) -> Real {
+        self.constraints.iter().copied().fold(0.0, Real::max)
+    }
+}

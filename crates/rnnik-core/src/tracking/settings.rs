@@ -1,0 +1,64 @@
+//! Solver settings: the network's constants, the constraint allowance and the integrator's.
+
+use crate::Real;
+use crate::error::SettingsError;
+use crate::integrate::IntegratorSettings;
+
+/// Everything that tunes a [`Solver`](super::Solver). Plain data with a `Default`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SolverSettings {
+    /// Network gain `lambda` (1/s of network time).
+    pub gain: Real,
+    /// Network scaling `alpha` (> 0); any value gives the same equilibria.
+    pub alpha: Real,
+    /// Clearance kept between every link and every obstacle (m): the paper's `ds`.
+    pub safety_margin: Real,
+    /// How far a constraint may be violated at the end and still count as held (m).
+    pub constraint_tol: Real,
+    /// A constraint with `g >= -active_tol` counts as active (m) in the diagnostics.
+    pub active_tol: Real,
+    /// Integrator choice, stop criteria and caps.
+    pub integrator: IntegratorSettings,
+}
+
+impl Default for SolverSettings {
+    fn default() -> Self {
+        Self {
+            gain: 1.0,
+            alpha: 1.0,
+            safety_margin: 0.01,
+            constraint_tol: 1e-9,
+            active_tol: 1e-6,
+            integrator: IntegratorSettings::default(),
+        }
+    }
+}
+
+impl SolverSettings {
+    /// Checks every field; the error names the first bad one.
+    pub fn validate(&self) -> Result<(), SettingsError> {
+        let checks: [(&'static str, Real, bool, &'static str); 5] = [
+            ("gain", self.gain, self.gain.is_finite() && self.gain > 0.0, "must be finite and > 0"),
+            ("alpha", self.alpha, self.alpha.is_finite() && self.alpha > 0.0, "must be finite and > 0"),
+            (
+                "safety_margin",
+                self.safety_margin,
+                self.safety_margin.is_finite() && self.safety_margin >= 0.0,
+                "must be finite and >= 0 (m)",
+            ),
+            (
+                "constraint_tol",
+                self.constraint_tol,
+                self.constraint_tol.is_finite() && self.constraint_tol >= 0.0,
+                "must be finite and >= 0 (m)",
+            ),
+            ("active_tol", self.active_tol, self.active_tol.is_finite() && self.active_tol >= 0.0, "must be finite and >= 0 (m)"),
+        ];
+        for (field, value, ok, requirement) in checks {
+            if !ok {
+                return Err(SettingsError::Invalid { field, value, requirement });
+            }
+        }
+        self.integrator.validate()
+    }
+}

@@ -1,0 +1,1033 @@
+#!/usr/bin/env python3
+"""Side-by-side benchmark of rnnik against peer IK libraries on the PA-10.
+
+Not part of CI. Set up with ``bash python/benchmarks/setup_peers.sh`` and run with
+``.venv-peers/bin/python python/benchmarks/compare_peers.py`` (see README.md beside this file).
+
+Workloads (identical inputs for every library, see DESIGN.md sections 1 and 5):
+
+* ``cold``: random reachable targets (FK of random configurations inside the joint limits, fixed
+  numpy seed), every solve from the one seed configuration q_seed = (0, 30, 0, 60, 0, 45, 0) deg.
+  Position-only (3-D) for every solver that supports it; TRAC-IK solves the full poses and is
+  reported apart (``cold_pose``) as different work.
+* ``track``: the paper's circle, 100 waypoints, each solved from the previous solution, no obstacle.
+* ``track_obstacle``: the same circle with the sphere obstacle (centre (0.6, 0, 0.5), r0 = 0.10,
+  safety margin 0.01 m), only for libraries that avoid obstacles (rnnik, mink, Drake).
+
+Every figure of merit is recomputed here from the returned joint angles with this file's own numpy
+forward kinematics and segment-sphere distance, independently of every library measured.
+"""
+
+from __future__ import annotations
+
+import argparse
+import gc
+import json
+import math
+import os
+import platform
+import sys
+import tempfile
+import time
+import traceback
+from dataclasses import dataclass, field
+from typing import Any, Callable
+
+import numpy as np
+
+# --------------------------------------------------------------------------------------------------
+# The PA-10-7C (DESIGN section 1): standard DH, A_i = Rz(theta_i) Tz(d_i) Tx(a_i) Rx(alpha_i), a_i = 0.
+# --------------------------------------------------------------------------------------------------
+HALF_PI = math.pi / 2
+DH_ALPHA = np.array([-HALF_PI, HALF_PI, -HALF_PI, HALF_PI, -HALF_PI, HALF_PI, 0.0])
+DH_D = np.array([0.317, 0.0, 0.450, 0.0, 0.480, 0.0, 0.070])
+QLIM_DEG = np.array([177.0, 91.0, 174.0, 137.0, 255.0, 165.0, 360.0])
+UPPER = np.radians(QLIM_DEG)
+LOWER = -UPPER
+VMAX = np.array([1.0, 1.0, 2.0, 2.0, 2 * math.pi, 2 * math.pi, 2 * math.pi])
+DOF = 7
+JOINT_NAMES = [f"joint{i + 1}" for i in range(DOF)]
+
+FK_CHECKS = [
+    (np.zeros(DOF), np.array([0.0, 0.0, 1.317])),
+    (np.radians([0, 30, 0, 60, 0, 45, 0]), np.array([0.754497, 0.0, 0.657214])),
+]
+
+Q_SEED = np.radians([0.0, 30.0, 0.0, 60.0, 0.0, 45.0, 0.0])
+Q_CIRCLE_START = np.radians([10.96, 22.43, 9.04, 87.85, 1.06, 60.47, 0.0])
+CIRCLE_CENTER = np.array([0.6, 0.0, 0.5])
+CIRCLE_RADIUS = 0.2
+CIRCLE_N = 100
+DT = 0.1
+OBSTACLE_CENTER = np.array([0.6, 0.0, 0.5])
+OBSTACLE_RADIUS = 0.10
+SAFETY_MARGIN = 0.01
+
+# Success thresholds (the same for every library).
+POS_TOL = 1e-6  # m
+ROT_TOL = 1e-6  # rad, full-pose work only
+LIMIT_SLACK = 1e-9  # rad
+CLEARANCE_SLACK = 1e-9  # m
+
+# Peers see the links as thin capsules of this radius; their required surface distance is the
+# margin less the radius, so the centre line keeps the same clearance rnnik is asked for.
+CAPSULE_RADIUS = 0.005
+PEER_SURFACE_DISTANCE = SAFETY_MARGIN - CAPSULE_RADIUS
+
+COLD_SEED = 20240611  # numpy seed of the random cold-solve targets
+
+
+# --------------------------------------------------------------------------------------------------
+# Own kinematics and geometry (numpy), used to check every library.
+# --------------------------------------------------------------------------------------------------
+def dh_transform(theta: float, d: float, alpha: float) -> np.ndarray:
+    ct, st = math.cos(theta), math.sin(theta)
+    ca, sa = math.cos(alpha), math.sin(alpha)
+    return np.array(
+        [
+            [ct, -st * ca, st * sa, 0.0],
+            [st, ct * ca, -ct * sa, 0.0],
+            [0.0, sa, ca, d],
+            [0.0, 0.0, 0.0, 1.0],
+        ]
+    )
+
+
+def dh_frames(q: np.ndarray) -> list[np.ndarray]:
+    """Frames 0..7 of the DH chain (frame 7 is the flange)."""
+    t = np.eye(4)
+    frames = [t]
+    for i in range(DOF):
+        t = t @ dh_transform(float(q[i]), DH_D[i], DH_ALPHA[i])
+        frames.append(t)
+    return frames
+
+
+def fk_pose(q: np.ndarray) -> np.ndarray:
+    return dh_frames(q)[-1]
+
+
+def fk_pos(q: np.ndarray) -> np.ndarray:
+    return fk_pose(q)[:3, 3]
+
+
+def link_points(q: np.ndarray) -> np.ndarray:
+    """S, E, W, T: origins of DH frames 1, 3, 5, 7 (DESIGN section 1)."""
+    f = dh_frames(q)
+    return np.array([f[1][:3, 3], f[3][:3, 3], f[5][:3, 3], f[7][:3, 3]])
+
+
+def segment_point_distance(m: np.ndarray, n: np.ndarray, c: np.ndarray) -> float:
+    d = n - m
+    dd = float(d @ d)
+    t = 0.0 if dd == 0.0 else min(1.0, max(0.0, float((c - m) @ d) / dd))
+    return float(np.linalg.norm(m + t * d - c))
+
+
+def min_clearance(q: np.ndarray, center: np.ndarray, radius: float) -> float:
+    """Smallest signed clearance of the segments S->E, E->W, W->T to a sphere."""
+    p = link_points(q)
+    return min(segment_point_distance(p[k], p[k + 1], center) for k in range(3)) - radius
+
+
+def rotation_angle(r1: np.ndarray, r2: np.ndarray) -> float:
+    c = (np.trace(r1.T @ r2) - 1.0) / 2.0
+    return float(math.acos(max(-1.0, min(1.0, c))))
+
+
+def quat_xyzw(r: np.ndarray) -> tuple[float, float, float, float]:
+    """Unit quaternion (x, y, z, w) of a rotation matrix (Shepperd's method)."""
+    tr = np.trace(r)
+    if tr > 0:
+        s = math.sqrt(tr + 1.0) * 2
+        w, x, y, z = 0.25 * s, (r[2, 1] - r[1, 2]) / s, (r[0, 2] - r[2, 0]) / s, (r[1, 0] - r[0, 1]) / s
+    elif r[0, 0] > r[1, 1] and r[0, 0] > r[2, 2]:
+        s = math.sqrt(1.0 + r[0, 0] - r[1, 1] - r[2, 2]) * 2
+        w, x, y, z = (r[2, 1] - r[1, 2]) / s, 0.25 * s, (r[0, 1] + r[1, 0]) / s, (r[0, 2] + r[2, 0]) / s
+    elif r[1, 1] > r[2, 2]:
+        s = math.sqrt(1.0 + r[1, 1] - r[0, 0] - r[2, 2]) * 2
+        w, x, y, z = (r[0, 2] - r[2, 0]) / s, (r[0, 1] + r[1, 0]) / s, 0.25 * s, (r[1, 2] + r[2, 1]) / s
+    else:
+        s = math.sqrt(1.0 + r[2, 2] - r[0, 0] - r[1, 1]) * 2
+        w, x, y, z = (r[1, 0] - r[0, 1]) / s, (r[0, 2] + r[2, 0]) / s, (r[1, 2] + r[2, 1]) / s, 0.25 * s
+    return float(x), float(y), float(z), float(w)
+
+
+# --------------------------------------------------------------------------------------------------
+# Workload inputs.
+# --------------------------------------------------------------------------------------------------
+def cold_targets(n: int) -> tuple[np.ndarray, np.ndarray]:
+    """(n, 7) configurations drawn uniformly inside the limits and their (n, 4, 4) flange poses."""
+    rng = np.random.default_rng(COLD_SEED)
+    qs = rng.uniform(LOWER, UPPER, size=(n, DOF))
+    poses = np.array([fk_pose(q) for q in qs])
+    return qs, poses
+
+
+def circle_waypoints(n: int = CIRCLE_N) -> np.ndarray:
+    """The paper's circle: plane x = 0.6, from (0.6, 0.2, 0.5) counter-clockwise (+y towards +z).
+
+    Waypoint k is at angle 2 pi k / n, so waypoint 0 is the start point and the last one stops one
+    step short of closing the circle.
+    """
+    phi = 2 * math.pi * np.arange(n) / n
+    return np.column_stack(
+        [
+            np.full(n, CIRCLE_CENTER[0]),
+            CIRCLE_CENTER[1] + CIRCLE_RADIUS * np.cos(phi),
+            CIRCLE_CENTER[2] + CIRCLE_RADIUS * np.sin(phi),
+        ]
+    )
+
+
+# --------------------------------------------------------------------------------------------------
+# URDF generated from the DH table.
+# --------------------------------------------------------------------------------------------------
+def pa10_urdf(collision: str | None = None) -> str:
+    """The PA-10 as a URDF, generated from the DH table.
+
+    base_link -> joint1 (at the base origin, axis z) -> link1 -> joint2 at xyz=(0,0,d1),
+    rpy=(alpha1,0,0) -> ... -> link7 -> fixed flange joint at (0,0,d7) -> flange.
+    ``collision="drake"`` adds thin capsules (``drake:capsule``) along the links S->E (in link3),
+    E->W (in link5) and W->T (in link7).
+    """
+    seg_len = {3: DH_D[2], 5: DH_D[4], 7: DH_D[6]}
+    ns = ' xmlns:drake="http://drake.mit.edu"' if collision == "drake" else ""
+    out = [f'<?xml version="1.0"?>', f'<robot name="pa10"{ns}>']
+
+    def link(name: str, k: int | None) -> None:
+        out.append(f'  <link name="{name}">')
+        if k is not None:  # KDL (TRAC-IK) rejects an inertia on the root link
+            out.append(
+                '    <inertial><origin xyz="0 0 0" rpy="0 0 0"/><mass value="1.0"/>'
+                '<inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>'
+            )
+        if collision == "drake" and k in seg_len:
+            length = seg_len[k]
+            out.append(
+                f'    <collision name="capsule{k}"><origin xyz="0 0 {length / 2:.17g}" rpy="0 0 0"/>'
+                f'<geometry><drake:capsule radius="{CAPSULE_RADIUS:.17g}" length="{length:.17g}"/>'
+                "</geometry></collision>"
+            )
+        out.append("  </link>")
+
+    link("base_link", None)
+    for i in range(DOF):
+        if i == 0:
+            xyz, rpy = "0 0 0", "0 0 0"
+        else:
+            xyz, rpy = f"0 0 {DH_D[i - 1]:.17g}", f"{DH_ALPHA[i - 1]:.17g} 0 0"
+        parent = "base_link" if i == 0 else f"link{i}"
+        out.append(f'  <joint name="joint{i + 1}" type="revolute">')
+        out.append(f'    <parent link="{parent}"/><child link="link{i + 1}"/>')
+        out.append(f'    <origin xyz="{xyz}" rpy="{rpy}"/><axis xyz="0 0 1"/>')
+        out.append(
+            f'    <limit lower="{LOWER[i]:.17g}" upper="{UPPER[i]:.17g}" effort="100" '
+            f'velocity="{VMAX[i]:.17g}"/>'
+        )
+        out.append("  </joint>")
+        link(f"link{i + 1}", i + 1)
+    out.append('  <joint name="flange_joint" type="fixed">')
+    out.append('    <parent link="link7"/><child link="flange"/>')
+    out.append(f'    <origin xyz="0 0 {DH_D[6]:.17g}" rpy="{DH_ALPHA[6]:.17g} 0 0"/>')
+    out.append("  </joint>")
+    out.append('  <link name="flange"/>')
+    out.append("</robot>")
+    return "\n".join(out) + "\n"
+
+
+# --------------------------------------------------------------------------------------------------
+# Peers. Each adapter returns the joint angles it ended at (its best attempt, also on failure) or
+# None when the library returns nothing.
+# --------------------------------------------------------------------------------------------------
+class Peer:
+    name = "?"
+    version = "?"
+    full_pose_only = False
+    avoids_obstacles = False
+    settings: dict[str, Any] = {}
+
+    def fk(self, q: np.ndarray) -> np.ndarray:
+        raise NotImplementedError
+
+    def solve(self, target: np.ndarray, q0: np.ndarray, obstacle: bool = False) -> np.ndarray | None:
+        """Position-only IK (target (3,)); with obstacle=True, keep the links clear of the sphere."""
+        raise NotImplementedError
+
+    def solve_pose(self, pose: np.ndarray, q0: np.ndarray) -> np.ndarray | None:
+        raise NotImplementedError
+
+
+class RtbPeer(Peer):
+    """Robotics Toolbox for Python: DHRobot, C++ ik_LM (Levenberg-Marquardt, Chan damping)."""
+
+    name = "rtb.ik_LM"
+
+    def __init__(self) -> None:
+        import roboticstoolbox as rtb
+
+        self.version = rtb.__version__
+        links = [
+            rtb.RevoluteDH(d=float(DH_D[i]), a=0.0, alpha=float(DH_ALPHA[i]), qlim=[LOWER[i], UPPER[i]])
+            for i in range(DOF)
+        ]
+        self.robot = rtb.DHRobot(links, name="PA10")
+        self.ets = self.robot.ets()
+        self.kw = dict(ilimit=200, slimit=1, tol=5e-19, joint_limits=True, k=1.0, method="chan")
+        self.mask = np.array([1.0, 1.0, 1.0, 0.0, 0.0, 0.0])
+        self.settings = {
+            **self.kw,
+            "mask (we)": self.mask.tolist(),
+            "notes": "tol is on E = 0.5 e^T We e, so 5e-19 means |e| <= 1e-9 m; slimit=1: no random "
+            "restarts (one local search from the given seed, as for every other solver)",
+        }
+        self._tep = np.eye(4)
+
+    def fk(self, q: np.ndarray) -> np.ndarray:
+        return np.asarray(self.ets.fkine(q).A)[:3, 3]
+
+    def solve(self, target: np.ndarray, q0: np.ndarray, obstacle: bool = False) -> np.ndarray | None:
+        tep = self._tep
+        tep[:3, 3] = target
+        sol = self.ets.ik_LM(tep, q0=q0, mask=self.mask, **self.kw)
+        return np.asarray(sol.q, dtype=float)
+
+
+class PinocchioPeer(Peer):
+    """Pinocchio: damped-least-squares loop in Python on pin.computeFrameJacobian (3 rows)."""
+
+    name = "pinocchio.DLS"
+
+    def __init__(self, urdf: str) -> None:
+        import pinocchio as pin
+
+        self.pin = pin
+        self.version = pin.__version__
+        self.model = pin.buildModelFromXML(urdf)
+        self.data = self.model.createData()
+        self.fid = self.model.getFrameId("flange")
+        self.lo = self.model.lowerPositionLimit.copy()
+        self.hi = self.model.upperPositionLimit.copy()
+        self.damp = 1e-8
+        self.max_iter = 200
+        self.eps = 1e-9
+        self.settings = {
+            "step": "dq = -J^T (J J^T + damp I)^-1 e (full step), q = clip(q + dq, limits)",
+            "damp": self.damp,
+            "max_iter": self.max_iter,
+            "tol |e| (m)": self.eps,
+            "jacobian": "computeFrameJacobian(..., LOCAL_WORLD_ALIGNED)[:3]",
+        }
+
+    def fk(self, q: np.ndarray) -> np.ndarray:
+        pin = self.pin
+        pin.framesForwardKinematics(self.model, self.data, q)
+        return np.array(self.data.oMf[self.fid].translation)
+
+    def solve(self, target: np.ndarray, q0: np.ndarray, obstacle: bool = False) -> np.ndarray | None:
+        pin, model, data, fid = self.pin, self.model, self.data, self.fid
+        q = np.array(q0, dtype=float)
+        eye = self.damp * np.eye(3)
+        lwa = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+        for _ in range(self.max_iter):
+            j = pin.computeFrameJacobian(model, data, q, fid, lwa)[:3]
+            pin.updateFramePlacement(model, data, fid)
+            err = data.oMf[fid].translation - target
+            if math.sqrt(float(err @ err)) < self.eps:
+                break
+            dq = -j.T @ np.linalg.solve(j @ j.T + eye, err)
+            q = np.clip(q + dq, self.lo, self.hi)
+        return q
+
+
+class MinkPeer(Peer):
+    """mink on MuJoCo: FrameTask (position only) + ConfigurationLimit (+ CollisionAvoidanceLimit)."""
+
+    name = "mink"
+    avoids_obstacles = True
+
+    def __init__(self, urdf: str) -> None:
+        import mink
+        import mujoco
+
+        self.mink, self.mujoco = mink, mujoco
+        self.version = f"mink {_dist_version('mink')}, mujoco {mujoco.__version__}"
+        self.model = self._build(urdf, obstacle=False)
+        self.model_obs = self._build(urdf, obstacle=True)
+        self.max_iter = 200
+        self.eps = 1e-9
+        self.dt = 1.0
+        self.solver = "daqp"
+        self.cfg = mink.Configuration(self.model)
+        self.cfg_obs = mink.Configuration(self.model_obs)
+        self.task = mink.FrameTask("flange", "site", position_cost=1.0, orientation_cost=0.0, gain=1.0)
+        self.task_obs = mink.FrameTask("flange", "site", position_cost=1.0, orientation_cost=0.0, gain=1.0)
+        self.limits = [mink.ConfigurationLimit(self.model)]
+        self.collision = mink.CollisionAvoidanceLimit(
+            self.model_obs,
+            geom_pairs=[(["capsule3", "capsule5", "capsule7"], ["obstacle"])],
+            minimum_distance_from_collisions=PEER_SURFACE_DISTANCE,
+            collision_detection_distance=0.2,
+        )
+        self.limits_obs = [mink.ConfigurationLimit(self.model_obs), self.collision]
+        self.settings = {
+            "task": "FrameTask(site 'flange', position_cost=1, orientation_cost=0, gain=1)",
+            "qp solver": self.solver,
+            "damping": 1e-12,
+            "dt": self.dt,
+            "max_iter": self.max_iter,
+            "tol |e| (m)": self.eps,
+            "limits": "ConfigurationLimit(gain=0.95)",
+            "obstacle": f"CollisionAvoidanceLimit(gain=0.85, capsules r={CAPSULE_RADIUS} along "
+            f"S->E, E->W, W->T vs sphere, minimum_distance={PEER_SURFACE_DISTANCE}, "
+            "collision_detection_distance=0.2)",
+        }
+
+    def _build(self, urdf: str, obstacle: bool) -> Any:
+        mujoco = self.mujoco
+        spec = mujoco.MjSpec.from_string(urdf)
+        lengths = {3: DH_D[2], 5: DH_D[4], 7: DH_D[6]}
+        for k, length in lengths.items():
+            body = spec.body(f"link{k}")
+            body.add_geom(
+                name=f"capsule{k}",
+                type=mujoco.mjtGeom.mjGEOM_CAPSULE,
+                fromto=[0, 0, 0, 0, 0, float(length)],
+                size=[CAPSULE_RADIUS, 0, 0],
+                contype=1,
+                conaffinity=1,
+            )
+        spec.body("link7").add_site(name="flange", pos=[0.0, 0.0, float(DH_D[6])])
+        if obstacle:
+            spec.worldbody.add_geom(
+                name="obstacle",
+                type=mujoco.mjtGeom.mjGEOM_SPHERE,
+                size=[OBSTACLE_RADIUS, 0, 0],
+                pos=OBSTACLE_CENTER.tolist(),
+                contype=1,
+                conaffinity=1,
+            )
+        return spec.compile()
+
+    def fk(self, q: np.ndarray) -> np.ndarray:
+        self.cfg.update(q)
+        return self.cfg.get_transform_frame_to_world("flange", "site").translation().copy()
+
+    def solve(self, target: np.ndarray, q0: np.ndarray, obstacle: bool = False) -> np.ndarray | None:
+        mink = self.mink
+        cfg = self.cfg_obs if obstacle else self.cfg
+        task = self.task_obs if obstacle else self.task
+        limits = self.limits_obs if obstacle else self.limits
+        cfg.update(np.asarray(q0, dtype=float))
+        task.set_target(mink.SE3.from_translation(np.asarray(target, dtype=float)))
+        data = cfg.data
+        sid = cfg.model.site("flange").id
+        for _ in range(self.max_iter):
+            err = data.site_xpos[sid] - target
+            if math.sqrt(float(err @ err)) < self.eps:
+                break
+            vel = mink.solve_ik(cfg, [task], self.dt, self.solver, damping=1e-12, limits=limits)
+            cfg.integrate_inplace(vel, self.dt)
+        return cfg.q.copy()
+
+
+class DrakePeer(Peer):
+    """Drake: InverseKinematics, PositionConstraint (lower = upper = target), SNOPT."""
+
+    name = "drake.IK"
+    avoids_obstacles = True
+
+    def __init__(self, urdf: str) -> None:
+        import pydrake
+        from pydrake.geometry import CollisionFilterDeclaration, GeometrySet, Sphere
+        from pydrake.math import RigidTransform
+        from pydrake.multibody.inverse_kinematics import InverseKinematics
+        from pydrake.multibody.parsing import Parser
+        from pydrake.multibody.plant import AddMultibodyPlantSceneGraph, CoulombFriction
+        from pydrake.solvers import SnoptSolver, SolverOptions
+        from pydrake.systems.framework import DiagramBuilder
+
+        self.version = _dist_version("drake") or getattr(pydrake, "__version__", "?")
+        builder = DiagramBuilder()
+        plant, scene_graph = AddMultibodyPlantSceneGraph(builder, 0.0)
+        Parser(plant).AddModelsFromString(urdf, "urdf")
+        plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("base_link"))
+        plant.RegisterCollisionGeometry(
+            plant.world_body(),
+            RigidTransform(OBSTACLE_CENTER),
+            Sphere(OBSTACLE_RADIUS),
+            "obstacle",
+            CoulombFriction(0.9, 0.5),
+        )
+        plant.Finalize()
+        bodies = [plant.GetBodyByName(f"link{k}") for k in range(1, 8)]
+        robot_geoms = plant.CollectRegisteredGeometries(bodies)
+        scene_graph.collision_filter_manager().Apply(
+            CollisionFilterDeclaration().ExcludeWithin(robot_geoms)
+        )
+        self.diagram = builder.Build()
+        self.plant = plant
+        self.flange = plant.GetFrameByName("flange")
+        self.world = plant.world_frame()
+        self.snopt = SnoptSolver()
+        self.opts = SolverOptions()
+        sid = SnoptSolver.id()
+        self.opts.SetOption(sid, "Major feasibility tolerance", 1e-10)
+        self.opts.SetOption(sid, "Major optimality tolerance", 1e-9)
+        self.opts.SetOption(sid, "Major iterations limit", 500)
+        self.progs = {}
+        for obstacle in (False, True):
+            ctx = self.diagram.CreateDefaultContext()
+            pctx = plant.GetMyMutableContextFromRoot(ctx)
+            ik = InverseKinematics(plant, pctx, with_joint_limits=True)
+            pos = ik.AddPositionConstraint(
+                self.flange, np.zeros(3), self.world, np.zeros(3), np.zeros(3)
+            )
+            if obstacle:
+                ik.AddMinimumDistanceLowerBoundConstraint(PEER_SURFACE_DISTANCE, 0.05)
+            self.progs[obstacle] = (ctx, pctx, ik, pos.evaluator())
+        self.fk_ctx = plant.CreateDefaultContext()
+        self.settings = {
+            "solver": "SNOPT (drake's bundled)",
+            "Major feasibility tolerance": 1e-10,
+            "Major optimality tolerance": 1e-9,
+            "Major iterations limit": 500,
+            "cost": "none (feasibility problem)",
+            "constraints": "joint limits, PositionConstraint with lower = upper = target",
+            "obstacle": "AddMinimumDistanceLowerBoundConstraint(bound="
+            f"{PEER_SURFACE_DISTANCE}, influence_distance_offset=0.05) over capsules r="
+            f"{CAPSULE_RADIUS} along S->E, E->W, W->T vs the sphere, robot-robot pairs filtered",
+            "reuse": "one InverseKinematics program per workload, built once; per solve only the "
+            "target bounds and the initial guess change",
+        }
+
+    def fk(self, q: np.ndarray) -> np.ndarray:
+        self.plant.SetPositions(self.fk_ctx, q)
+        return np.asarray(self.plant.CalcRelativeTransform(self.fk_ctx, self.world, self.flange).translation())
+
+    def solve(self, target: np.ndarray, q0: np.ndarray, obstacle: bool = False) -> np.ndarray | None:
+        _, _, ik, pos = self.progs[obstacle]
+        pos.set_bounds(target, target)
+        result = self.snopt.Solve(ik.prog(), q0, self.opts)
+        return np.asarray(result.GetSolution(ik.q()), dtype=float)
+
+
+class TracIkPeer(Peer):
+    """TRAC-IK through pytracik: full pose only (KDL chain from the URDF)."""
+
+    name = "trac_ik"
+    full_pose_only = True
+
+    def __init__(self, urdf: str) -> None:
+        import pytracik
+
+        self.pt = pytracik
+        self.version = _dist_version("pytracik")
+        self.timeout = 0.05
+        self.eps = 1e-9
+        self.solver = pytracik.TRAC_IK("base_link", "flange", urdf, self.timeout, self.eps, pytracik.SolveType.Speed)
+        self.settings = {
+            "solve type": "Speed",
+            "timeout (s)": self.timeout,
+            "epsilon": self.eps,
+            "target": "full pose (position + orientation); quaternions computed outside the timer",
+        }
+
+    def fk(self, q: np.ndarray) -> np.ndarray:
+        return np.asarray(self.pt.fk(self.solver, np.asarray(q, dtype=float)))[:3, 3]
+
+    def solve_pose_q(self, pos: np.ndarray, quat: tuple[float, float, float, float], q0: np.ndarray) -> np.ndarray | None:
+        r = self.pt.ik(self.solver, q0, pos[0], pos[1], pos[2], *quat)
+        return np.asarray(r[1:], dtype=float) if r[0] >= 0 else None
+
+
+def _dist_version(name: str) -> str:
+    try:
+        from importlib.metadata import version
+
+        return version(name)
+    except Exception:
+        return "?"
+
+
+# --------------------------------------------------------------------------------------------------
+# rnnik adapter (DESIGN section 6). Everything here is guarded: the peers run without it.
+# --------------------------------------------------------------------------------------------------
+class RnnikSide:
+    name = "rnnik"
+
+    def __init__(self) -> None:
+        import rnnik
+
+        self.rnnik = rnnik
+        self.version = getattr(rnnik, "__version__", None) or _dist_version("rnnik")
+        self.robot = rnnik.Robot.pa10()
+        self.solver = rnnik.Solver(self.robot)
+        self.solver_obs = rnnik.Solver(
+            self.robot,
+            obstacles=[rnnik.Sphere(center=tuple(OBSTACLE_CENTER), radius=OBSTACLE_RADIUS)],
+            safety_margin=SAFETY_MARGIN,
+        )
+        self.settings = {"solver": "rnnik.Solver defaults (DESIGN section 6)", "track dt": DT}
+
+    def fk(self, q: np.ndarray) -> np.ndarray:
+        return np.asarray(self.robot.fk(np.asarray(q, dtype=float)), dtype=float)
+
+
+# --------------------------------------------------------------------------------------------------
+# Measurement.
+# --------------------------------------------------------------------------------------------------
+@dataclass
+class Result:
+    library: str
+    workload: str
+    version: str = ""
+    n: int = 0
+    times_s: list[float] = field(default_factory=list)
+    pos_err: list[float] = field(default_factory=list)
+    rot_err: list[float] = field(default_factory=list)
+    limits_ok: list[bool] = field(default_factory=list)
+    clearance: list[float] = field(default_factory=list)
+    ok: list[bool] = field(default_factory=list)
+    returned_none: int = 0
+    max_speed_ratio: float | None = None
+    note: str = ""
+    batch_solves_per_s: float | None = None
+    ratio: float | None = None
+
+    def summary(self) -> dict[str, Any]:
+        t = np.array(self.times_s) * 1e6
+        out: dict[str, Any] = {
+            "library": self.library,
+            "workload": self.workload,
+            "version": self.version,
+            "n": self.n,
+            "success": int(sum(self.ok)),
+            "success_rate": (sum(self.ok) / self.n) if self.n else None,
+            "median_us": float(np.median(t)) if t.size else None,
+            "p95_us": float(np.percentile(t, 95)) if t.size else None,
+            "max_pos_err_m": _nanmax(self.pos_err),
+            "max_rot_err_rad": _nanmax(self.rot_err) if self.rot_err else None,
+            "within_limits": int(sum(self.limits_ok)),
+            "min_clearance_m": _nanmin(self.clearance) if self.clearance else None,
+            "returned_none": self.returned_none,
+            "max_speed_ratio": self.max_speed_ratio,
+            "ratio_to_rnnik": self.ratio,
+            "note": self.note,
+        }
+        if self.batch_solves_per_s is not None:
+            out["batch_solves_per_s"] = self.batch_solves_per_s
+        return out
+
+
+def _nanmax(v: list[float]) -> float | None:
+    a = np.array(v, dtype=float)
+    if a.size == 0 or np.all(np.isnan(a)):
+        return None
+    return float(np.nanmax(np.where(np.isnan(a), np.inf, a)))
+
+
+def _nanmin(v: list[float]) -> float | None:
+    a = np.array(v, dtype=float)
+    if a.size == 0 or np.all(np.isnan(a)):
+        return None
+    return float(np.nanmin(np.where(np.isnan(a), -np.inf, a)))
+
+
+def judge(res: Result, q: np.ndarray | None, target: np.ndarray, obstacle: bool, pose: np.ndarray | None = None) -> None:
+    """Record errors and success of one returned configuration, with this file's own FK."""
+    if q is None or q.shape != (DOF,) or not np.all(np.isfinite(q)):
+        res.returned_none += 1
+        res.pos_err.append(float("nan"))
+        if pose is not None:
+            res.rot_err.append(float("nan"))
+        res.limits_ok.append(False)
+        if obstacle or res.clearance is not None:
+            res.clearance.append(float("nan"))
+        res.ok.append(False)
+        return
+    t = fk_pose(q)
+    e = float(np.linalg.norm(t[:3, 3] - target))
+    lim = bool(np.all(q >= LOWER - LIMIT_SLACK) and np.all(q <= UPPER + LIMIT_SLACK))
+    ok = e < POS_TOL and lim
+    res.pos_err.append(e)
+    res.limits_ok.append(lim)
+    if pose is not None:
+        r = rotation_angle(t[:3, :3], pose[:3, :3])
+        res.rot_err.append(r)
+        ok = ok and r < ROT_TOL
+    c = min_clearance(q, OBSTACLE_CENTER, OBSTACLE_RADIUS)
+    res.clearance.append(c)
+    if obstacle:
+        ok = ok and c >= SAFETY_MARGIN - CLEARANCE_SLACK
+    res.ok.append(ok)
+
+
+def speed_ratio(qs: list[np.ndarray | None], q_start: np.ndarray) -> float | None:
+    """max over waypoints and joints of |dq| / (v_max dt): > 1 breaks the speed limits."""
+    prev, worst = q_start, 0.0
+    for q in qs:
+        if q is None or not np.all(np.isfinite(q)):
+            return None
+        worst = max(worst, float(np.max(np.abs(q - prev) / (VMAX * DT))))
+        prev = q
+    return worst
+
+
+def run_cold(peer: Peer, targets: np.ndarray, warmup: int) -> Result:
+    res = Result(peer.name, "cold", peer.version)
+    for tgt in targets[:warmup]:
+        peer.solve(tgt, Q_SEED)
+    gc.collect()
+    for tgt in targets:
+        t0 = time.perf_counter()
+        q = peer.solve(tgt, Q_SEED)
+        res.times_s.append(time.perf_counter() - t0)
+        judge(res, q, tgt, obstacle=False)
+    res.clearance = []
+    res.n = len(targets)
+    return res
+
+
+def run_cold_pose(peer: TracIkPeer, poses: np.ndarray, warmup: int) -> Result:
+    res = Result(peer.name, "cold_pose", peer.version, note="full pose (6-D), different work")
+    quats = [quat_xyzw(p[:3, :3]) for p in poses]
+    for p, qt in list(zip(poses, quats))[:warmup]:
+        peer.solve_pose_q(p[:3, 3], qt, Q_SEED)
+    gc.collect()
+    for p, qt in zip(poses, quats):
+        t0 = time.perf_counter()
+        q = peer.solve_pose_q(p[:3, 3], qt, Q_SEED)
+        res.times_s.append(time.perf_counter() - t0)
+        judge(res, q, p[:3, 3], obstacle=False, pose=p)
+    res.clearance = []
+    res.n = len(poses)
+    return res
+
+
+def run_track(name: str, version: str, step: Callable[[np.ndarray, np.ndarray], np.ndarray | None],
+              waypoints: np.ndarray, obstacle: bool, workload: str, warmup: int,
+              pose: np.ndarray | None = None) -> Result:
+    res = Result(name, workload, version)
+    # warm-up: the first few waypoints, untimed
+    q = Q_CIRCLE_START.copy()
+    for wp in waypoints[:warmup]:
+        qn = step(wp, q)
+        q = qn if qn is not None else q
+    gc.collect()
+    q = Q_CIRCLE_START.copy()
+    qs: list[np.ndarray | None] = []
+    for wp in waypoints:
+        t0 = time.perf_counter()
+        qn = step(wp, q)
+        res.times_s.append(time.perf_counter() - t0)
+        judge(res, qn, wp, obstacle=obstacle, pose=pose)
+        qs.append(qn)
+        if qn is not None and np.all(np.isfinite(qn)):
+            q = qn
+    res.max_speed_ratio = speed_ratio(qs, Q_CIRCLE_START)
+    res.n = len(waypoints)
+    return res
+
+
+# --------------------------------------------------------------------------------------------------
+# rnnik runs.
+# --------------------------------------------------------------------------------------------------
+def rnnik_results(side: RnnikSide, targets: np.ndarray, waypoints: np.ndarray, warmup: int) -> list[Result]:
+    out: list[Result] = []
+
+    def guarded(label: str, fn: Callable[[], list[Result]]) -> None:
+        try:
+            out.extend(fn())
+        except Exception as exc:  # the API may be incomplete while it is being written
+            print(f"  rnnik {label}: failed: {type(exc).__name__}: {exc}", file=sys.stderr)
+            traceback.print_exc(limit=2, file=sys.stderr)
+
+    def solve_q(solver: Any, target: np.ndarray, q0: np.ndarray) -> np.ndarray:
+        return np.asarray(solver.solve(np.asarray(target, dtype=float), np.asarray(q0, dtype=float)).q, dtype=float)
+
+    def cold() -> list[Result]:
+        peer = Peer()
+        peer.name, peer.version = "rnnik.solve", side.version
+        peer.solve = lambda t, q0, obstacle=False: solve_q(side.solver, t, q0)  # type: ignore[method-assign]
+        return [run_cold(peer, targets, warmup)]
+
+    def batch() -> list[Result]:
+        if not hasattr(side.solver, "solve_many"):
+            print("  rnnik: Solver.solve_many not available, batch row skipped")
+            return []
+        q0s = np.tile(Q_SEED, (len(targets), 1))
+        side.solver.solve_many(targets[:warmup], q0s[:warmup])
+        t0 = time.perf_counter()
+        sols = side.solver.solve_many(targets, q0s)
+        wall = time.perf_counter() - t0
+        res = Result("rnnik.solve_many", "cold", side.version, note="one batch call; time = wall / n")
+        qs = _batch_q(sols, len(targets))
+        for q, tgt in zip(qs, targets):
+            judge(res, q, tgt, obstacle=False)
+        res.clearance = []
+        res.times_s = [wall / len(targets)] * len(targets)
+        res.n = len(targets)
+        res.batch_solves_per_s = len(targets) / wall
+        return [res]
+
+    def warm(obstacle: bool) -> list[Result]:
+        solver = side.solver_obs if obstacle else side.solver
+        wl = "track_obstacle" if obstacle else "track"
+        return [run_track("rnnik.solve(warm)", side.version, lambda wp, q: solve_q(solver, wp, q),
+                          waypoints, obstacle, wl, warmup)]
+
+    def track(obstacle: bool) -> list[Result]:
+        solver = side.solver_obs if obstacle else side.solver
+        wl = "track_obstacle" if obstacle else "track"
+        solver.track(waypoints, Q_CIRCLE_START, dt=DT)  # warm-up
+        t0 = time.perf_counter()
+        traj = solver.track(waypoints, Q_CIRCLE_START, dt=DT)
+        wall = time.perf_counter() - t0
+        qs = np.asarray(traj.q, dtype=float)
+        res = Result("rnnik.track", wl, side.version)
+        for q, wp in zip(qs, waypoints):
+            judge(res, q, wp, obstacle=obstacle)
+        st = getattr(traj, "solve_time", None)
+        if st is not None:
+            res.times_s = [float(x) for x in np.asarray(st)]
+            res.note = f"times: traj.solve_time per waypoint; whole call {wall * 1e6 / len(waypoints):.1f} us/waypoint"
+        else:
+            res.times_s = [wall / len(waypoints)] * len(waypoints)
+            res.note = "times: whole call / n"
+        res.max_speed_ratio = speed_ratio(list(qs), Q_CIRCLE_START)
+        conv = np.asarray(getattr(traj, "converged", []), dtype=bool)
+        if conv.size:
+            res.note += f"; rnnik says converged {int(conv.sum())}/{conv.size}"
+        res.n = len(waypoints)
+        return [res]
+
+    guarded("cold solve", cold)
+    guarded("solve_many", batch)
+    guarded("warm solve (circle)", lambda: warm(False))
+    guarded("track (circle)", lambda: track(False))
+    guarded("warm solve (circle + obstacle)", lambda: warm(True))
+    guarded("track (circle + obstacle)", lambda: track(True))
+    return out
+
+
+def _batch_q(sols: Any, n: int) -> list[np.ndarray | None]:
+    q = getattr(sols, "q", None)
+    if q is not None:
+        a = np.asarray(q, dtype=float)
+        return [a[i] for i in range(n)]
+    return [np.asarray(s.q, dtype=float) for s in sols]
+
+
+# --------------------------------------------------------------------------------------------------
+# Checks and reporting.
+# --------------------------------------------------------------------------------------------------
+def check_own_fk() -> None:
+    for q, want in FK_CHECKS:
+        got = fk_pos(q)
+        if not np.allclose(got, want, atol=1e-6):
+            raise SystemExit(f"own FK check failed at {np.degrees(q)} deg: {got} != {want}")
+
+
+def check_fk(name: str, fk: Callable[[np.ndarray], np.ndarray]) -> str:
+    """Check a library's FK against the DESIGN check values and this file's own FK."""
+    worst_check = max(float(np.linalg.norm(fk(q) - want)) for q, want in FK_CHECKS)
+    rng = np.random.default_rng(7)
+    worst_own = max(float(np.linalg.norm(fk(q) - fk_pos(q))) for q in rng.uniform(LOWER, UPPER, (20, DOF)))
+    ok = worst_check < 1e-6 and worst_own < 1e-9
+    msg = f"FK {name}: check values err {worst_check:.1e} m, vs own FK (20 random) {worst_own:.1e} m: {'ok' if ok else 'MISMATCH'}"
+    if not ok:
+        raise RuntimeError(msg)
+    return msg
+
+
+def fmt(v: Any, spec: str) -> str:
+    if v is None:
+        return "-"
+    if isinstance(v, float) and math.isinf(v):
+        return "inf"
+    return format(v, spec)
+
+
+def print_table(rows: list[dict[str, Any]]) -> None:
+    hdr = (f"{'workload':<15} {'library':<19} {'success':>9} {'median us':>10} {'p95 us':>10} "
+           f"{'max pos err':>11} {'min clear':>10} {'speed':>6} {'x rnnik':>8}")
+    print(hdr)
+    print("-" * len(hdr))
+    for r in rows:
+        succ = f"{r['success']}/{r['n']}"
+        clear = r["min_clearance_m"]
+        print(
+            f"{r['workload']:<15} {r['library']:<19} {succ:>9} {fmt(r['median_us'], '.1f'):>10} "
+            f"{fmt(r['p95_us'], '.1f'):>10} {fmt(r['max_pos_err_m'], '.1e'):>11} "
+            f"{fmt(clear, '.5f'):>10} {fmt(r['max_speed_ratio'], '.2f'):>6} "
+            f"{fmt(r['ratio_to_rnnik'], '.1f'):>8}"
+        )
+        extra = []
+        if r.get("max_rot_err_rad") is not None:
+            extra.append(f"max rot err {r['max_rot_err_rad']:.1e} rad")
+        if r["returned_none"]:
+            extra.append(f"{r['returned_none']} returned no solution")
+        if r["within_limits"] != r["n"]:
+            extra.append(f"{r['n'] - r['within_limits']} outside joint limits")
+        if r.get("batch_solves_per_s") is not None:
+            extra.append(f"{r['batch_solves_per_s']:.0f} solves/s")
+        if r["note"]:
+            extra.append(r["note"])
+        if extra:
+            print(f"{'':<15} {'':<19}   ({'; '.join(extra)})")
+
+
+def cpu_model() -> str:
+    try:
+        with open("/proc/cpuinfo") as f:
+            for line in f:
+                if line.startswith("model name"):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or "?"
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--quick", action="store_true", help="small run: 50 cold targets")
+    ap.add_argument("--targets", type=int, default=None, help="number of cold targets (default 500, 50 with --quick)")
+    ap.add_argument("--json", metavar="PATH", help="write machine-readable results to PATH")
+    ap.add_argument("--only", default="", help="comma-separated subset of: rnnik,rtb,pinocchio,mink,drake,tracik")
+    ap.add_argument("--warmup", type=int, default=5, help="untimed warm-up solves before each timed loop")
+    args = ap.parse_args(argv)
+
+    n_cold = args.targets or (50 if args.quick else 500)
+    only = {s.strip() for s in args.only.split(",") if s.strip()}
+    want = lambda key: not only or key in only  # noqa: E731
+
+    check_own_fk()
+    _, poses = cold_targets(n_cold)
+    targets = poses[:, :3, 3].copy()
+    waypoints = circle_waypoints()
+    print(f"rnnik peer comparison: {n_cold} cold targets (numpy seed {COLD_SEED}), circle {len(waypoints)} waypoints")
+    print(f"machine: {os.cpu_count()} cpus, {cpu_model()}, Python {platform.python_version()}, numpy {np.__version__}")
+    print(f"success: |position error| < {POS_TOL:g} m and within joint limits (+{LIMIT_SLACK:g} rad)"
+          f"; obstacle workload also clearance >= {SAFETY_MARGIN} - {CLEARANCE_SLACK:g} m (own numpy check)")
+
+    tmp = tempfile.mkdtemp(prefix="rnnik-peers-")
+    urdf = pa10_urdf()
+    urdf_path = os.path.join(tmp, "pa10.urdf")
+    with open(urdf_path, "w") as f:
+        f.write(urdf)
+
+    results: list[Result] = []
+    status: dict[str, str] = {}
+    settings: dict[str, Any] = {}
+
+    # ---- rnnik
+    if want("rnnik"):
+        try:
+            side = RnnikSide()
+        except Exception as exc:
+            status["rnnik"] = f"not importable/usable: {type(exc).__name__}: {exc}"
+            print(f"rnnik: {status['rnnik']} -- measuring the peers only")
+        else:
+            try:
+                print(check_fk("rnnik", side.fk))
+            except Exception as exc:
+                print(f"rnnik: FK check: {exc}")
+            status["rnnik"] = f"ok ({side.version})"
+            settings["rnnik"] = side.settings
+            results.extend(rnnik_results(side, targets, waypoints, args.warmup))
+
+    # ---- peers
+    factories: list[tuple[str, Callable[[], Peer]]] = [
+        ("rtb", RtbPeer),
+        ("pinocchio", lambda: PinocchioPeer(urdf)),
+        ("mink", lambda: MinkPeer(urdf)),
+        ("drake", lambda: DrakePeer(pa10_urdf(collision="drake"))),
+        ("tracik", lambda: TracIkPeer(urdf)),
+    ]
+    for key, make in factories:
+        if not want(key):
+            continue
+        try:
+            peer = make()
+            print(check_fk(peer.name, peer.fk))
+        except Exception as exc:
+            status[key] = f"unavailable: {type(exc).__name__}: {exc}"
+            print(f"{key}: {status[key]}")
+            continue
+        status[key] = f"ok ({peer.version})"
+        settings[peer.name] = peer.settings
+        print(f"running {peer.name} ({peer.version}) ...", flush=True)
+        try:
+            if isinstance(peer, TracIkPeer):
+                results.append(run_cold_pose(peer, poses, args.warmup))
+                rot0 = fk_pose(Q_CIRCLE_START)[:3, :3]
+                quat0 = quat_xyzw(rot0)
+                pose0 = np.eye(4)
+                pose0[:3, :3] = rot0
+                r = run_track(peer.name, peer.version, lambda wp, q: peer.solve_pose_q(wp, quat0, q),  # type: ignore[attr-defined]
+                              waypoints, False, "track_pose", args.warmup, pose=pose0)
+                r.note = "full pose: orientation of FK(q_start) held along the circle, different work"
+                results.append(r)
+                continue
+            results.append(run_cold(peer, targets, args.warmup))
+            results.append(run_track(peer.name, peer.version, lambda wp, q: peer.solve(wp, q), waypoints,
+                                     False, "track", args.warmup))
+            if peer.avoids_obstacles:
+                results.append(run_track(peer.name, peer.version, lambda wp, q: peer.solve(wp, q, obstacle=True),
+                                         waypoints, True, "track_obstacle", args.warmup))
+        except Exception as exc:
+            status[key] += f"; run failed: {type(exc).__name__}: {exc}"
+            traceback.print_exc()
+
+    # ---- ratios to rnnik (per-call perf_counter rows: cold -> rnnik.solve, track -> rnnik.solve(warm))
+    ref: dict[str, float] = {}
+    for r in results:
+        if r.library in ("rnnik.solve", "rnnik.solve(warm)") and r.times_s:
+            ref[r.workload] = float(np.median(r.times_s))
+    for r in results:
+        base = ref.get(r.workload) or ref.get({"cold_pose": "cold", "track_pose": "track"}.get(r.workload, ""))
+        if base and r.times_s:
+            r.ratio = float(np.median(r.times_s)) / base
+
+    order = {"cold": 0, "cold_pose": 1, "track": 2, "track_pose": 3, "track_obstacle": 4}
+    rows = [r.summary() for r in sorted(results, key=lambda r: order.get(r.workload, 9))]
+    print()
+    print_table(rows)
+    print()
+    print("speed = max |dq| / (v_max dt) along the circle (dt = 0.1 s; > 1 breaks the speed limits;"
+          " only rnnik.track enforces them). x rnnik = median / rnnik's per-call median of the same"
+          " workload (rnnik.solve for cold, rnnik.solve(warm) for the circles).")
+    for key, st in status.items():
+        print(f"  {key}: {st}")
+
+    if args.json:
+        doc = {
+            "machine": {"nproc": os.cpu_count(), "cpu": cpu_model(), "python": platform.python_version(),
+                        "numpy": np.__version__, "platform": platform.platform()},
+            "inputs": {"cold_targets": n_cold, "cold_seed": COLD_SEED, "q_seed_deg": np.degrees(Q_SEED).tolist(),
+                       "circle_waypoints": len(waypoints), "q_circle_start_deg": np.degrees(Q_CIRCLE_START).tolist(),
+                       "obstacle": {"center": OBSTACLE_CENTER.tolist(), "radius": OBSTACLE_RADIUS},
+                       "safety_margin": SAFETY_MARGIN, "peer_capsule_radius": CAPSULE_RADIUS,
+                       "success": {"pos_tol_m": POS_TOL, "rot_tol_rad": ROT_TOL, "limit_slack_rad": LIMIT_SLACK,
+                                   "clearance_slack_m": CLEARANCE_SLACK}},
+            "status": status,
+            "settings": settings,
+            "results": rows,
+        }
+        with open(args.json, "w") as f:
+            json.dump(doc, f, indent=2, default=_json_default)
+        print(f"wrote {args.json}")
+    return 0
+
+
+def _json_default(o: Any) -> Any:
+    if isinstance(o, np.ndarray):
+        return o.tolist()
+    if isinstance(o, (np.floating, np.integer)):
+        return o.item()
+    return str(o)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
