@@ -131,8 +131,10 @@ def min_clearance(q: np.ndarray, center: np.ndarray, radius: float) -> float:
 
 
 def rotation_angle(r1: np.ndarray, r2: np.ndarray) -> float:
-    c = (np.trace(r1.T @ r2) - 1.0) / 2.0
-    return float(math.acos(max(-1.0, min(1.0, c))))
+    """Angle of r1^T r2 (atan2 form: accurate near zero, unlike acos of the trace)."""
+    r = r1.T @ r2
+    s = 0.5 * math.sqrt((r[2, 1] - r[1, 2]) ** 2 + (r[0, 2] - r[2, 0]) ** 2 + (r[1, 0] - r[0, 1]) ** 2)
+    return float(math.atan2(s, (np.trace(r) - 1.0) / 2.0))
 
 
 def quat_xyzw(r: np.ndarray) -> tuple[float, float, float, float]:
@@ -273,13 +275,15 @@ class RtbPeer(Peer):
         ]
         self.robot = rtb.DHRobot(links, name="PA10")
         self.ets = self.robot.ets()
-        self.kw = dict(ilimit=200, slimit=1, tol=5e-19, joint_limits=True, k=1.0, method="chan")
+        self.kw = dict(ilimit=200, slimit=1, tol=5e-19, joint_limits=True, k=1e-4, method="sugihara")
         self.mask = np.array([1.0, 1.0, 1.0, 0.0, 0.0, 0.0])
         self.settings = {
             **self.kw,
             "mask (we)": self.mask.tolist(),
             "notes": "tol is on E = 0.5 e^T We e, so 5e-19 means |e| <= 1e-9 m; slimit=1: no random "
-            "restarts (one local search from the given seed, as for every other solver)",
+            "restarts (one local search from the given seed, as for every other solver); Sugihara "
+            "damping (E I + k I): the default Chan damping (k E I) is nearly zero once E ~ 1e-19 and "
+            "its last step then throws the arm out of its limits",
         }
         self._tep = np.eye(4)
 
@@ -621,17 +625,14 @@ class Result:
 
 
 def _nanmax(v: list[float]) -> float | None:
+    """Max over the solutions returned (a library returning nothing is counted apart)."""
     a = np.array(v, dtype=float)
-    if a.size == 0 or np.all(np.isnan(a)):
-        return None
-    return float(np.nanmax(np.where(np.isnan(a), np.inf, a)))
+    return None if a.size == 0 or np.all(np.isnan(a)) else float(np.nanmax(a))
 
 
 def _nanmin(v: list[float]) -> float | None:
     a = np.array(v, dtype=float)
-    if a.size == 0 or np.all(np.isnan(a)):
-        return None
-    return float(np.nanmin(np.where(np.isnan(a), -np.inf, a)))
+    return None if a.size == 0 or np.all(np.isnan(a)) else float(np.nanmin(a))
 
 
 def judge(res: Result, q: np.ndarray | None, target: np.ndarray, obstacle: bool, pose: np.ndarray | None = None) -> None:

@@ -22,7 +22,7 @@ pub enum ModelError {
     },
     /// A revolute or prismatic joint on the chain has no `<limit>` element (or an all-zero one, which
     /// URDF readers cannot tell apart from a missing one), so it could not move.
-    #[error("joint `{joint}` of type `{kind}` has no <limit> (or only zeros): give it lower, upper and velocity limits")]
+    #[error("joint `{joint}` of type `{kind}` needs a <limit> with lower, upper and velocity")]
     MissingLimits {
         /// The joint's name.
         joint: String,

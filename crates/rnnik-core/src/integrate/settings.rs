@@ -48,9 +48,11 @@ pub struct IntegratorSettings {
     pub max_steps: usize,
     /// Cap on right-hand-side evaluations.
     pub max_rhs_evals: usize,
-    /// Relative tolerance of the local error estimate (Dormand-Prince).
+    /// Relative tolerance of the local error estimate (Dormand-Prince). It must sit well below
+    /// `tol`: an explicit step held at its stability limit leaves noise of about this size in the
+    /// state, which would keep the residual above `tol` (at 1e-6 the residual stalls near 1e-7).
     pub rtol: Real,
-    /// Absolute tolerance of the local error estimate (Dormand-Prince).
+    /// Absolute tolerance of the local error estimate (Dormand-Prince); see `rtol`.
     pub atol: Real,
     /// Smallest step size before the run counts as stalled (network time, s).
     pub min_step: Real,
@@ -64,8 +66,8 @@ impl Default for IntegratorSettings {
             position_tol: 1e-9,
             max_steps: 20_000,
             max_rhs_evals: 200_000,
-            rtol: 1e-6,
-            atol: 1e-9,
+            rtol: 1e-12,
+            atol: 1e-13,
             min_step: 1e-14,
         }
     }

@@ -56,6 +56,33 @@ impl Robot {
         Ok(Self { name, joints, tip, segments })
     }
 
+    /// Rebuilds a robot from the parts a [`Robot`] reports (joints, tip, segments), e.g. after
+    /// serialising it. The segments must refer to points the chain has.
+    pub fn from_parts(
+        name: impl Into<String>,
+        joints: Vec<Joint>,
+        tip: IsometryMatrix3<Real>,
+        segments: Vec<LinkSegment>,
+    ) -> Result<Self, ModelError> {
+        let mut robot = Self::from_chain(name, joints, tip, &[])?;
+        let dof = robot.dof();
+        for segment in &segments {
+            let finite = segment.start.offset.iter().chain(segment.end.offset.iter()).all(|v| v.is_finite());
+            if segment.start.carried_by > dof || segment.end.carried_by > dof || !finite {
+                return Err(ModelError::InvalidGeometry {
+                    joint: segment.name.clone(),
+                    field: "origin",
+                    reason: format!("link segment endpoints must be finite and carried by at most {dof} joints"),
+                });
+            }
+            if !segment.radius.is_finite() || segment.radius < 0.0 {
+                return Err(ModelError::InvalidLinkRadius { segment: segment.name.clone(), radius: segment.radius });
+            }
+        }
+        robot.segments = segments;
+        Ok(robot)
+    }
+
     /// The robot's name.
     pub fn name(&self) -> &str {
         &self.name

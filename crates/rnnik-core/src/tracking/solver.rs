@@ -75,6 +75,9 @@ impl Solver {
         self.check_target("target", target)?;
         self.robot().check_configuration("q0", q0)?;
         self.prepare(workspace, out);
+        // A cold solve depends on its inputs alone: no step size carried over from an earlier one.
+        workspace.dopri5.reset();
+        workspace.rosenbrock.reset();
         workspace.bounds.set_joint_limits(self.robot());
         let n = self.problem.dof();
         workspace.z.as_mut_slice()[..n].copy_from_slice(q0);
@@ -123,6 +126,8 @@ impl Solver {
         out.waypoints.reserve(len);
         let mut solution = self.empty_solution();
         self.prepare(workspace, &mut solution);
+        workspace.dopri5.reset();
+        workspace.rosenbrock.reset();
         workspace.z.as_mut_slice()[..n].copy_from_slice(q0);
         workspace.z.as_mut_slice()[n..].fill(0.0);
         for (k, target) in waypoints.iter().enumerate() {
@@ -143,6 +148,55 @@ impl Solver {
             out.waypoints.push(WaypointReport::of(&solution));
         }
         Ok(())
+    }
+
+    /// Solves every target (base frame, m) independently, in parallel across `threads` worker
+    /// threads (`None`: rayon's global pool, one per core). `q0s` is either one configuration
+    /// (`dof` values, the seed of every solve) or one per target (`targets.len() * dof` values,
+    /// row-major). Results come in input order and are bit-identical to solving one by one,
+    /// whatever the thread count.
+    pub fn solve_many(&self, targets: &[Point3<Real>], q0s: &[Real], threads: Option<usize>) -> Result<Vec<Solution>> {
+        use rayon::prelude::*;
+        let n = self.problem.dof();
+        let shared_seed = q0s.len() == n;
+        if !shared_seed && q0s.len() != targets.len() * n {
+            return Err(InputError::SizeMismatch { name: "q0s", got: q0s.len(), expected: targets.len() * n }.into());
+        }
+        let seed = |k: usize| if shared_seed { q0s } else { &q0s[k * n..(k + 1) * n] };
+        for (k, target) in targets.iter().enumerate() {
+            self.check_target("targets", target)?;
+            self.robot().check_configuration("q0s", seed(k))?;
+        }
+        let work = || {
+            targets
+                .par_iter()
+                .enumerate()
+                .map_init(
+                    || (self.workspace(), self.empty_solution()),
+                    |(workspace, solution), (k, target)| {
+                        self.solve_with(workspace, target, seed(k), solution).map(|()| solution.clone())
+                    },
+                )
+                .collect::<Result<Vec<_>>>()
+        };
+        match threads {
+            None => work(),
+            Some(count) => {
+                if count == 0 {
+                    return Err(InputError::OutOfRange { name: "threads", value: 0.0, requirement: "must be >= 1" }.into());
+                }
+                match rayon::ThreadPoolBuilder::new().num_threads(count).build() {
+                    Ok(pool) => pool.install(work),
+                    // No threads could be started: solve on this one, with the same results.
+                    Err(_) => {
+                        let (mut workspace, mut solution) = (self.workspace(), self.empty_solution());
+                        (0..targets.len())
+                            .map(|k| self.solve_with(&mut workspace, &targets[k], seed(k), &mut solution).map(|()| solution.clone()))
+                            .collect()
+                    }
+                }
+            }
+        }
     }
 
     fn check_target(&self, name: &'static str, target: &Point3<Real>) -> Result<(), InputError> {
