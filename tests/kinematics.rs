@@ -9,8 +9,7 @@ use common::Rng;
 use nalgebra::{Matrix3xX, Matrix6xX, Point3, Vector3};
 use rnnik::Robot;
 use rnnik::kinematics::{
-    KinematicsData, add_point_jacobian_transpose, forward_kinematics, jacobian, point_jacobian,
-    point_position,
+    KinematicsData, add_point_jacobian_transpose, forward_kinematics, jacobian, point_jacobian, point_position,
 };
 
 fn fk(robot: &Robot, q: &[f64]) -> KinematicsData {
@@ -30,11 +29,7 @@ fn max_abs<R: nalgebra::Dim, C: nalgebra::Dim, S: nalgebra::RawStorage<f64, R, C
 }
 
 /// Central difference (step `h`) of a position function of `q`, one column per joint.
-fn numeric_point_jacobian(
-    q: &[f64],
-    h: f64,
-    mut position: impl FnMut(&[f64]) -> Vector3<f64>,
-) -> Matrix3xX<f64> {
+fn numeric_point_jacobian(q: &[f64], h: f64, mut position: impl FnMut(&[f64]) -> Vector3<f64>) -> Matrix3xX<f64> {
     let mut out = Matrix3xX::zeros(q.len());
     let mut shifted = q.to_vec();
     for i in 0..q.len() {
@@ -52,21 +47,11 @@ fn numeric_point_jacobian(
 fn pa10_flange_golden_values() {
     let robot = Robot::pa10();
     let zero = fk(&robot, &[0.0; 7]).tip;
-    assert!(
-        (zero.translation.vector - Vector3::new(0.0, 0.0, 1.317)).amax() < 1e-12,
-        "{}",
-        zero.translation.vector
-    );
+    assert!((zero.translation.vector - Vector3::new(0.0, 0.0, 1.317)).amax() < 1e-12, "{}", zero.translation.vector);
     assert!((zero.rotation.matrix() - nalgebra::Matrix3::identity()).amax() < 1e-12);
 
-    let p = fk(&robot, &deg([0.0, 30.0, 0.0, 60.0, 0.0, 45.0, 0.0]))
-        .tip
-        .translation
-        .vector;
-    assert!(
-        (p - Vector3::new(0.754497, 0.0, 0.657214)).amax() < 1e-6,
-        "{p}"
-    );
+    let p = fk(&robot, &deg([0.0, 30.0, 0.0, 60.0, 0.0, 45.0, 0.0])).tip.translation.vector;
+    assert!((p - Vector3::new(0.754497, 0.0, 0.657214)).amax() < 1e-6, "{p}");
 }
 
 #[test]
@@ -74,24 +59,12 @@ fn pa10_joint_axes_origins_and_segment_points_at_zero() {
     let robot = Robot::pa10();
     let data = fk(&robot, &[0.0; 7]);
     let (z, y) = (Vector3::z(), Vector3::y());
-    for (i, (axis, expected)) in data
-        .joint_axes
-        .iter()
-        .zip([z, y, z, y, z, y, z])
-        .enumerate()
-    {
-        assert!(
-            (axis - expected).amax() < 1e-15,
-            "joint {}: axis {axis}",
-            i + 1
-        );
+    for (i, (axis, expected)) in data.joint_axes.iter().zip([z, y, z, y, z, y, z]).enumerate() {
+        assert!((axis - expected).amax() < 1e-15, "joint {}: axis {axis}", i + 1);
     }
     let heights = [0.0, 0.317, 0.317, 0.767, 0.767, 1.247, 1.247];
     for (origin, h) in data.joint_origins.iter().zip(heights) {
-        assert!(
-            (origin - Point3::new(0.0, 0.0, h)).amax() < 1e-15,
-            "{origin}"
-        );
+        assert!((origin - Point3::new(0.0, 0.0, h)).amax() < 1e-15, "{origin}");
     }
     // Shoulder -> elbow -> wrist -> flange, named as the paper's links.
     let segments = robot.segments();
@@ -99,20 +72,9 @@ fn pa10_joint_axes_origins_and_segment_points_at_zero() {
     assert_eq!(names, ["upper_arm", "forearm", "hand"]);
     let points = [0.317, 0.767, 1.247, 1.317];
     for (k, segment) in segments.iter().enumerate() {
-        let (m, n) = (
-            point_position(&data, &segment.start),
-            point_position(&data, &segment.end),
-        );
-        assert!(
-            (m - Point3::new(0.0, 0.0, points[k])).amax() < 1e-15,
-            "{}: start {m}",
-            segment.name
-        );
-        assert!(
-            (n - Point3::new(0.0, 0.0, points[k + 1])).amax() < 1e-15,
-            "{}: end {n}",
-            segment.name
-        );
+        let (m, n) = (point_position(&data, &segment.start), point_position(&data, &segment.end));
+        assert!((m - Point3::new(0.0, 0.0, points[k])).amax() < 1e-15, "{}: start {m}", segment.name);
+        assert!((n - Point3::new(0.0, 0.0, points[k + 1])).amax() < 1e-15, "{}: end {n}", segment.name);
     }
 }
 
@@ -136,22 +98,14 @@ fn pa10_jacobian_matches_central_differences_on_1000_configurations() {
             let (tp, tm) = (fk(&robot, &plus).tip, fk(&robot, &minus).tip);
             let linear = (tp.translation.vector - tm.translation.vector) / (2.0 * h);
             // dR/dq R^T is the skew matrix of the angular velocity per unit joint speed.
-            let w =
-                (tp.rotation.matrix() - tm.rotation.matrix()) / (2.0 * h) * rotation.transpose();
-            let angular = Vector3::new(
-                w[(2, 1)] - w[(1, 2)],
-                w[(0, 2)] - w[(2, 0)],
-                w[(1, 0)] - w[(0, 1)],
-            ) / 2.0;
+            let w = (tp.rotation.matrix() - tm.rotation.matrix()) / (2.0 * h) * rotation.transpose();
+            let angular = Vector3::new(w[(2, 1)] - w[(1, 2)], w[(0, 2)] - w[(2, 0)], w[(1, 0)] - w[(0, 1)]) / 2.0;
             numeric.fixed_view_mut::<3, 1>(0, i).copy_from(&linear);
             numeric.fixed_view_mut::<3, 1>(3, i).copy_from(&angular);
         }
         worst = worst.max(max_abs(&(&data.jacobian - numeric)));
     }
-    assert!(
-        worst < 1e-7,
-        "Jacobian differs from central differences by {worst:e}"
-    );
+    assert!(worst < 1e-7, "Jacobian differs from central differences by {worst:e}");
 }
 
 #[test]
@@ -167,10 +121,7 @@ fn pa10_segment_point_jacobians_match_central_differences_on_300_configurations(
         let q = rng.configuration(&robot);
         forward_kinematics(&robot, &mut data, &q);
         for segment in robot.segments() {
-            let (m, n) = (
-                point_position(&data, &segment.start),
-                point_position(&data, &segment.end),
-            );
+            let (m, n) = (point_position(&data, &segment.start), point_position(&data, &segment.end));
             point_jacobian(&robot, &data, &m, segment.start.carried_by, &mut jm);
             point_jacobian(&robot, &data, &n, segment.end.carried_by, &mut jn);
             let robot = &robot;
@@ -180,25 +131,17 @@ fn pa10_segment_point_jacobians_match_central_differences_on_300_configurations(
             // A point a fraction t along the segment moves as (1 - t) m + t n (DESIGN §2).
             let numeric_t = numeric_point_jacobian(&q, h, |qq| {
                 let d = fk(robot, qq);
-                (1.0 - t) * point_position(&d, &segment.start).coords
-                    + t * point_position(&d, &segment.end).coords
+                (1.0 - t) * point_position(&d, &segment.start).coords + t * point_position(&d, &segment.end).coords
             });
             let jt = (1.0 - t) * &jm + t * &jn;
             for (analytic, numeric) in [(&jm, &numeric_m), (&jn, &numeric_n), (&jt, &numeric_t)] {
                 worst = worst.max(max_abs(&(analytic - numeric)));
             }
             // Columns of joints that do not carry the point are exactly zero.
-            assert!(
-                jm.columns(segment.start.carried_by, 7 - segment.start.carried_by)
-                    .iter()
-                    .all(|&v| v == 0.0)
-            );
+            assert!(jm.columns(segment.start.carried_by, 7 - segment.start.carried_by).iter().all(|&v| v == 0.0));
         }
     }
-    assert!(
-        worst < 1e-7,
-        "point Jacobians differ from central differences by {worst:e}"
-    );
+    assert!(worst < 1e-7, "point Jacobians differ from central differences by {worst:e}");
 }
 
 #[test]
@@ -210,16 +153,8 @@ fn add_point_jacobian_transpose_equals_jt_u() {
     for _ in 0..1000 {
         let q = rng.configuration(&robot);
         forward_kinematics(&robot, &mut data, &q);
-        let p = Point3::new(
-            rng.range(-1.0, 1.0),
-            rng.range(-1.0, 1.0),
-            rng.range(0.0, 1.5),
-        );
-        let u = Vector3::new(
-            rng.range(-1.0, 1.0),
-            rng.range(-1.0, 1.0),
-            rng.range(-1.0, 1.0),
-        );
+        let p = Point3::new(rng.range(-1.0, 1.0), rng.range(-1.0, 1.0), rng.range(0.0, 1.5));
+        let u = Vector3::new(rng.range(-1.0, 1.0), rng.range(-1.0, 1.0), rng.range(-1.0, 1.0));
         let scale = rng.range(-2.0, 2.0);
         let carried_by = (rng.next_u64() % 8) as usize;
         let before: Vec<f64> = (0..7).map(|_| rng.range(-1.0, 1.0)).collect();
@@ -228,10 +163,7 @@ fn add_point_jacobian_transpose_equals_jt_u() {
         point_jacobian(&robot, &data, &p, carried_by, &mut jp);
         let expected = jp.transpose() * u * scale;
         for i in 0..7 {
-            assert!(
-                (out[i] - before[i] - expected[i]).abs() < 1e-14,
-                "joint {i}, carried_by {carried_by}"
-            );
+            assert!((out[i] - before[i] - expected[i]).abs() < 1e-14, "joint {i}, carried_by {carried_by}");
         }
     }
 }

@@ -17,9 +17,7 @@ use rnnik::{JointKind, ModelError, Robot};
 const PI: f64 = std::f64::consts::PI;
 
 fn data_path(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("crates/rnnik-core/data")
-        .join(name)
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("crates/rnnik-core/data").join(name)
 }
 
 fn load(name: &str, base: Option<&str>, tip: &str) -> Robot {
@@ -52,11 +50,7 @@ fn numeric_jacobian(robot: &Robot, q: &[f64], h: f64) -> Matrix6xX<f64> {
         let (tp, tm) = (tip_pose(robot, &plus), tip_pose(robot, &minus));
         let linear = (tp.translation.vector - tm.translation.vector) / (2.0 * h);
         let w = (tp.rotation.matrix() - tm.rotation.matrix()) / (2.0 * h) * rotation.transpose();
-        let angular = Vector3::new(
-            w[(2, 1)] - w[(1, 2)],
-            w[(0, 2)] - w[(2, 0)],
-            w[(1, 0)] - w[(0, 1)],
-        ) / 2.0;
+        let angular = Vector3::new(w[(2, 1)] - w[(1, 2)], w[(0, 2)] - w[(2, 0)], w[(1, 0)] - w[(0, 1)]) / 2.0;
         out.fixed_view_mut::<3, 1>(0, i).copy_from(&linear);
         out.fixed_view_mut::<3, 1>(3, i).copy_from(&angular);
     }
@@ -72,10 +66,7 @@ where
     S2: nalgebra::RawStorage<f64, R, C>,
 {
     assert_eq!(a.shape(), b.shape());
-    a.iter()
-        .zip(b.iter())
-        .map(|(x, y)| (x - y).abs())
-        .fold(0.0, f64::max)
+    a.iter().zip(b.iter()).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max)
 }
 
 /// Checks the tip Jacobian against central differences on `samples` seeded configurations.
@@ -84,16 +75,9 @@ fn assert_jacobian_matches_differences(robot: &Robot, seed: u64, samples: usize)
     let mut worst: f64 = 0.0;
     for _ in 0..samples {
         let q = rng.configuration(robot);
-        worst = worst.max(max_abs_diff(
-            &geometric_jacobian(robot, &q),
-            &numeric_jacobian(robot, &q, 1e-6),
-        ));
+        worst = worst.max(max_abs_diff(&geometric_jacobian(robot, &q), &numeric_jacobian(robot, &q, 1e-6)));
     }
-    assert!(
-        worst < 1e-7,
-        "{}: Jacobian differs from central differences by {worst:e}",
-        robot.name()
-    );
+    assert!(worst < 1e-7, "{}: Jacobian differs from central differences by {worst:e}", robot.name());
 }
 
 fn err(xml: &str, base: Option<&str>, tip: &str) -> ModelError {
@@ -116,10 +100,8 @@ fn two_joint_urdf(j1: (&str, &str), j2: (&str, &str)) -> String {
     )
 }
 
-const REVOLUTE: (&str, &str) = (
-    "revolute",
-    r#"<origin xyz="0 0 0.1"/><axis xyz="0 0 1"/><limit lower="-1" upper="1" velocity="1"/>"#,
-);
+const REVOLUTE: (&str, &str) =
+    ("revolute", r#"<origin xyz="0 0 0.1"/><axis xyz="0 0 1"/><limit lower="-1" upper="1" velocity="1"/>"#);
 
 // ---------------------------------------------------------------------------------------------
 // The shipped PA-10 URDF against the built-in table.
@@ -138,10 +120,7 @@ fn pa10_urdf_matches_builtin_fk_jacobian_and_segments_on_1000_configurations() {
         jacobian(&builtin, &mut db);
         jacobian(&urdf, &mut du);
         pos = pos.max((db.tip.translation.vector - du.tip.translation.vector).amax());
-        rot = rot.max(max_abs_diff(
-            db.tip.rotation.matrix(),
-            du.tip.rotation.matrix(),
-        ));
+        rot = rot.max(max_abs_diff(db.tip.rotation.matrix(), du.tip.rotation.matrix()));
         jac = jac.max(max_abs_diff(&db.jacobian, &du.jacobian));
         for (sb, su) in builtin.segments().iter().zip(urdf.segments()) {
             for (pb, pu) in [(&sb.start, &su.start), (&sb.end, &su.end)] {
@@ -162,50 +141,24 @@ fn pa10_urdf_has_the_builtin_joints_limits_and_segments() {
     let urdf = Robot::from_urdf_str(PA10_URDF, None, "flange").unwrap();
     assert_eq!(urdf.name(), "pa10");
     assert_eq!(urdf.dof(), 7);
-    assert_eq!(
-        urdf.joint_names().collect::<Vec<_>>(),
-        builtin.joint_names().collect::<Vec<_>>()
-    );
+    assert_eq!(urdf.joint_names().collect::<Vec<_>>(), builtin.joint_names().collect::<Vec<_>>());
     assert!(urdf.joints().iter().all(|j| j.kind == JointKind::Revolute));
-    assert_eq!(
-        urdf.lower().collect::<Vec<_>>(),
-        builtin.lower().collect::<Vec<_>>()
-    );
-    assert_eq!(
-        urdf.upper().collect::<Vec<_>>(),
-        builtin.upper().collect::<Vec<_>>()
-    );
-    assert_eq!(
-        urdf.velocity_limits().collect::<Vec<_>>(),
-        vec![1.0, 1.0, 2.0, 2.0, 2.0 * PI, 2.0 * PI, 2.0 * PI]
-    );
-    assert_eq!(
-        urdf.velocity_limits().collect::<Vec<_>>(),
-        builtin.velocity_limits().collect::<Vec<_>>()
-    );
+    assert_eq!(urdf.lower().collect::<Vec<_>>(), builtin.lower().collect::<Vec<_>>());
+    assert_eq!(urdf.upper().collect::<Vec<_>>(), builtin.upper().collect::<Vec<_>>());
+    assert_eq!(urdf.velocity_limits().collect::<Vec<_>>(), vec![1.0, 1.0, 2.0, 2.0, 2.0 * PI, 2.0 * PI, 2.0 * PI]);
+    assert_eq!(urdf.velocity_limits().collect::<Vec<_>>(), builtin.velocity_limits().collect::<Vec<_>>());
     assert!((urdf.upper().nth(1).unwrap() - 91f64.to_radians()).abs() < 1e-15);
 
     assert_eq!(urdf.segments().len(), 3);
     let names: Vec<&str> = urdf.segments().iter().map(|s| s.name.as_str()).collect();
-    assert_eq!(
-        names,
-        ["joint3->joint5", "joint5->joint7", "joint7->flange"]
-    );
+    assert_eq!(names, ["joint3->joint5", "joint5->joint7", "joint7->flange"]);
     for (sb, su) in builtin.segments().iter().zip(urdf.segments()) {
-        assert_eq!(
-            (sb.start.carried_by, sb.end.carried_by),
-            (su.start.carried_by, su.end.carried_by)
-        );
+        assert_eq!((sb.start.carried_by, sb.end.carried_by), (su.start.carried_by, su.end.carried_by));
         assert!((sb.start.offset - su.start.offset).amax() < 1e-15);
         assert!((sb.end.offset - su.end.offset).amax() < 1e-15);
         assert_eq!(su.radius, 0.0);
     }
-    assert!(
-        max_abs_diff(
-            &builtin.tip().to_homogeneous(),
-            &urdf.tip().to_homogeneous()
-        ) < 1e-15
-    );
+    assert!(max_abs_diff(&builtin.tip().to_homogeneous(), &urdf.tip().to_homogeneous()) < 1e-15);
 }
 
 #[test]
@@ -218,25 +171,15 @@ fn pa10_urdf_constructor_file_and_explicit_base_agree() {
     let names: Vec<&str> = named.segments().iter().map(|s| s.name.as_str()).collect();
     assert_eq!(names, ["upper_arm", "forearm", "hand"]);
     let builtin = Robot::pa10();
-    assert_eq!(
-        named.joint_names().collect::<Vec<_>>(),
-        builtin.joint_names().collect::<Vec<_>>()
-    );
+    assert_eq!(named.joint_names().collect::<Vec<_>>(), builtin.joint_names().collect::<Vec<_>>());
     let q = [0.1, -0.4, 0.7, 1.2, -0.3, 0.5, 2.0];
-    assert!(
-        (tip_pose(&named, &q).translation.vector - tip_pose(&builtin, &q).translation.vector)
-            .amax()
-            < 1e-12
-    );
+    assert!((tip_pose(&named, &q).translation.vector - tip_pose(&builtin, &q).translation.vector).amax() < 1e-12);
 }
 
 #[test]
 fn pa10_urdf_sub_chains_start_at_the_base_link_given() {
     let forearm = load("pa10.urdf", Some("link3"), "flange");
-    assert_eq!(
-        forearm.joint_names().collect::<Vec<_>>(),
-        ["joint4", "joint5", "joint6", "joint7"]
-    );
+    assert_eq!(forearm.joint_names().collect::<Vec<_>>(), ["joint4", "joint5", "joint6", "joint7"]);
     // At zero, link3's frame sits at the shoulder with z along the upper arm: 0.45 + 0.48 + 0.07.
     let p = tip_pose(&forearm, &[0.0; 4]).translation.vector;
     assert!((p - Vector3::new(0.0, 0.0, 1.0)).amax() < 1e-12, "{p}");
@@ -249,10 +192,7 @@ fn pa10_urdf_sub_chains_start_at_the_base_link_given() {
 fn gripper_tree_with_flange_tip_loads_exactly_the_arm_chain() {
     let builtin = Robot::pa10();
     let robot = load("pa10_gripper.urdf", None, "flange");
-    assert_eq!(
-        robot.joint_names().collect::<Vec<_>>(),
-        builtin.joint_names().collect::<Vec<_>>()
-    );
+    assert_eq!(robot.joint_names().collect::<Vec<_>>(), builtin.joint_names().collect::<Vec<_>>());
     assert_eq!(robot.segments().len(), 3);
     let mut rng = Rng::new(0x5eed_0002);
     for _ in 0..1000 {
@@ -267,10 +207,7 @@ fn gripper_finger_tip_adds_a_prismatic_joint_whose_jacobian_matches_differences(
     let robot = load("pa10_gripper.urdf", None, "finger_left");
     assert_eq!(robot.dof(), 8);
     let last = &robot.joints()[7];
-    assert_eq!(
-        (last.name.as_str(), last.kind),
-        ("finger_left_joint", JointKind::Prismatic)
-    );
+    assert_eq!((last.name.as_str(), last.kind), ("finger_left_joint", JointKind::Prismatic));
     assert_eq!((last.lower, last.upper, last.velocity), (0.0, 0.04, 0.1));
     // The flange and palm fixed joints are folded into the finger joint's origin: flange 0.07 up,
     // palm 0.02 up and turned 45 deg about z, finger 0.01 along the palm's y and 0.04 up.
@@ -279,52 +216,30 @@ fn gripper_finger_tip_adds_a_prismatic_joint_whose_jacobian_matches_differences(
     assert!((last.origin.translation.vector - expected_origin).amax() < 1e-15);
     let mut q = [0.0; 8];
     let p0 = tip_pose(&robot, &q).translation.vector;
-    assert!(
-        (p0 - Vector3::new(-0.01 * s, 0.01 * s, 1.377)).amax() < 1e-12,
-        "{p0}"
-    );
+    assert!((p0 - Vector3::new(-0.01 * s, 0.01 * s, 1.377)).amax() < 1e-12, "{p0}");
     q[7] = 0.03;
     let p1 = tip_pose(&robot, &q).translation.vector;
-    assert!(
-        (p1 - Vector3::new(-0.04 * s, 0.04 * s, 1.377)).amax() < 1e-12,
-        "{p1}"
-    );
+    assert!((p1 - Vector3::new(-0.04 * s, 0.04 * s, 1.377)).amax() < 1e-12, "{p1}");
     assert_jacobian_matches_differences(&robot, 0x5eed_0003, 1000);
 }
 
 #[test]
 fn gripper_mimic_finger_on_the_chain_is_unsupported() {
-    let e =
-        Robot::from_urdf_file(data_path("pa10_gripper.urdf"), None, "finger_right").unwrap_err();
-    assert!(
-        matches!(&e, ModelError::UnsupportedJoint { joint, .. } if joint == "finger_right_joint"),
-        "{e:?}"
-    );
+    let e = Robot::from_urdf_file(data_path("pa10_gripper.urdf"), None, "finger_right").unwrap_err();
+    assert!(matches!(&e, ModelError::UnsupportedJoint { joint, .. } if joint == "finger_right_joint"), "{e:?}");
     let message = e.to_string();
-    assert!(
-        message.contains("finger_right_joint") && message.contains("finger_left_joint"),
-        "{message}"
-    );
+    assert!(message.contains("finger_right_joint") && message.contains("finger_left_joint"), "{message}");
 }
 
 #[test]
 fn gripper_camera_branch_loads_its_own_chain() {
     let camera = load("pa10_gripper.urdf", None, "camera_link");
-    assert_eq!(
-        camera.joint_names().collect::<Vec<_>>(),
-        ["joint1", "joint2", "joint3", "camera_pan"]
-    );
+    assert_eq!(camera.joint_names().collect::<Vec<_>>(), ["joint1", "joint2", "joint3", "camera_pan"]);
     assert_jacobian_matches_differences(&camera, 0x5eed_0004, 200);
 
     let xml = std::fs::read_to_string(data_path("pa10_gripper.urdf")).unwrap();
     let e = err(&xml, Some("camera_link"), "flange");
-    assert_eq!(
-        e,
-        ModelError::TipNotBelowBase {
-            base: "camera_link".into(),
-            tip: "flange".into()
-        }
-    );
+    assert_eq!(e, ModelError::TipNotBelowBase { base: "camera_link".into(), tip: "flange".into() });
     assert!(e.to_string().contains("camera_link") && e.to_string().contains("flange"));
 }
 
@@ -359,10 +274,7 @@ fn prismatic_joint_fk_and_jacobian_match_central_differences() {
     let slide = &robot.joints()[1];
     assert_eq!(slide.kind, JointKind::Prismatic);
     assert!((slide.axis.into_inner() - Vector3::new(1.0, 1.0, 0.0) / 2f64.sqrt()).amax() < 1e-15);
-    assert_eq!(
-        (slide.lower, slide.upper, slide.velocity),
-        (-0.2, 0.5, 0.25)
-    );
+    assert_eq!((slide.lower, slide.upper, slide.velocity), (-0.2, 0.5, 0.25));
 
     let mut rng = Rng::new(0x5eed_0005);
     let mut worst: f64 = 0.0;
@@ -376,21 +288,13 @@ fn prismatic_joint_fk_and_jacobian_match_central_differences() {
         moved[1] += 0.1;
         let after = tip_pose(&robot, &moved);
         let axis = data.joint_axes[1];
-        assert!(
-            (after.translation.vector - data.tip.translation.vector - 0.1 * axis).amax() < 1e-14
-        );
+        assert!((after.translation.vector - data.tip.translation.vector - 0.1 * axis).amax() < 1e-14);
         assert!(max_abs_diff(after.rotation.matrix(), data.tip.rotation.matrix()) < 1e-15);
         assert!((data.jacobian.fixed_view::<3, 1>(0, 1) - axis).amax() < 1e-15);
         assert_eq!(data.jacobian.fixed_view::<3, 1>(3, 1).amax(), 0.0);
-        worst = worst.max(max_abs_diff(
-            &data.jacobian,
-            &numeric_jacobian(&robot, &q, 1e-6),
-        ));
+        worst = worst.max(max_abs_diff(&data.jacobian, &numeric_jacobian(&robot, &q, 1e-6)));
     }
-    assert!(
-        worst < 1e-7,
-        "Jacobian differs from central differences by {worst:e}"
-    );
+    assert!(worst < 1e-7, "Jacobian differs from central differences by {worst:e}");
 }
 
 #[test]
@@ -425,13 +329,9 @@ fn fixed_joints_fold_into_the_next_origin_and_the_tip() {
 </robot>"#;
     let robot = Robot::from_urdf_str(xml, Some("base"), "tip").unwrap();
     assert_eq!(robot.joint_names().collect::<Vec<_>>(), ["m1", "m2"]);
-    assert!(
-        (robot.joints()[0].origin.translation.vector - Vector3::new(0.0, 0.0, 0.3)).amax() < 1e-15
-    );
+    assert!((robot.joints()[0].origin.translation.vector - Vector3::new(0.0, 0.0, 0.3)).amax() < 1e-15);
     // f2 then f3: 0.2 along x, then 0.3 along the turned frame's x (the base y).
-    assert!(
-        (robot.joints()[1].origin.translation.vector - Vector3::new(0.2, 0.3, 0.0)).amax() < 1e-15
-    );
+    assert!((robot.joints()[1].origin.translation.vector - Vector3::new(0.2, 0.3, 0.0)).amax() < 1e-15);
     assert!((robot.tip().translation.vector - Vector3::new(0.0, 0.0, 0.05)).amax() < 1e-15);
     // From the root `w`, f0 adds a metre in front of everything.
     let from_root = Robot::from_urdf_str(xml, None, "tip").unwrap();
@@ -441,37 +341,19 @@ fn fixed_joints_fold_into_the_next_origin_and_the_tip() {
 
 #[test]
 fn continuous_joints_have_no_position_limits() {
-    let with_limit = two_joint_urdf(
-        REVOLUTE,
-        (
-            "continuous",
-            r#"<axis xyz="0 1 0"/><limit effort="1" velocity="3"/>"#,
-        ),
-    );
+    let with_limit = two_joint_urdf(REVOLUTE, ("continuous", r#"<axis xyz="0 1 0"/><limit effort="1" velocity="3"/>"#));
     let robot = Robot::from_urdf_str(&with_limit, None, "b").unwrap();
     let j = &robot.joints()[1];
-    assert_eq!(
-        (j.kind, j.lower, j.upper, j.velocity),
-        (JointKind::Revolute, f64::NEG_INFINITY, f64::INFINITY, 3.0)
-    );
+    assert_eq!((j.kind, j.lower, j.upper, j.velocity), (JointKind::Revolute, f64::NEG_INFINITY, f64::INFINITY, 3.0));
 
     let bare = two_joint_urdf(REVOLUTE, ("continuous", r#"<axis xyz="0 1 0"/>"#));
     let j = Robot::from_urdf_str(&bare, None, "b").unwrap().joints()[1].clone();
-    assert_eq!(
-        (j.lower, j.upper, j.velocity),
-        (f64::NEG_INFINITY, f64::INFINITY, f64::INFINITY)
-    );
+    assert_eq!((j.lower, j.upper, j.velocity), (f64::NEG_INFINITY, f64::INFINITY, f64::INFINITY));
 }
 
 #[test]
 fn zero_velocity_means_no_speed_limit() {
-    let xml = two_joint_urdf(
-        REVOLUTE,
-        (
-            "prismatic",
-            r#"<limit lower="-0.1" upper="0.1" effort="0" velocity="0"/>"#,
-        ),
-    );
+    let xml = two_joint_urdf(REVOLUTE, ("prismatic", r#"<limit lower="-0.1" upper="0.1" effort="0" velocity="0"/>"#));
     let robot = Robot::from_urdf_str(&xml, None, "b").unwrap();
     let j = &robot.joints()[1];
     assert_eq!((j.lower, j.upper, j.velocity), (-0.1, 0.1, f64::INFINITY));
@@ -481,14 +363,10 @@ fn zero_velocity_means_no_speed_limit() {
 
 #[test]
 fn urdf_1_2_omitted_limit_attributes_mean_no_limit() {
-    let xml = two_joint_urdf(REVOLUTE, ("prismatic", "<limit/>"))
-        .replace(r#"name="t""#, r#"name="t" version="1.2""#);
+    let xml = two_joint_urdf(REVOLUTE, ("prismatic", "<limit/>")).replace(r#"name="t""#, r#"name="t" version="1.2""#);
     let robot = Robot::from_urdf_str(&xml, None, "b").unwrap();
     let j = &robot.joints()[1];
-    assert_eq!(
-        (j.lower, j.upper, j.velocity),
-        (f64::NEG_INFINITY, f64::INFINITY, f64::INFINITY)
-    );
+    assert_eq!((j.lower, j.upper, j.velocity), (f64::NEG_INFINITY, f64::INFINITY, f64::INFINITY));
 }
 
 #[test]
@@ -512,10 +390,7 @@ fn ur5_like_loads_with_six_joints_and_its_zero_pose() {
     assert_eq!(robot.name(), "ur5_like");
     assert_eq!(load("ur5_like.urdf", Some("base_link"), "tool0"), robot);
     let p = tip_pose(&robot, &[0.0; 6]).translation.vector;
-    assert!(
-        (p - Vector3::new(0.81725, 0.19145, -0.005491)).amax() < 1e-12,
-        "{p}"
-    );
+    assert!((p - Vector3::new(0.81725, 0.19145, -0.005491)).amax() < 1e-12, "{p}");
     // Every joint origin is distinct and mobile except the first, which sits on the base axis.
     assert_eq!(robot.segments().len(), 6);
     assert!(robot.velocity_limits().all(|v| v == 3.15));
@@ -528,11 +403,7 @@ fn snake12_loads_with_twelve_joints() {
     assert_eq!(robot.dof(), 12);
     assert_eq!(robot.segments().len(), 12);
     for (i, joint) in robot.joints().iter().enumerate() {
-        let expected = if i % 2 == 0 {
-            Vector3::y()
-        } else {
-            Vector3::z()
-        };
+        let expected = if i % 2 == 0 { Vector3::y() } else { Vector3::z() };
         assert_eq!(joint.axis.into_inner(), expected, "{}", joint.name);
         assert!((joint.upper - 150f64.to_radians()).abs() < 1e-15 && joint.lower == -joint.upper);
         assert_eq!(joint.velocity, 2.0);
@@ -547,30 +418,13 @@ fn snake12_loads_with_twelve_joints() {
 
 #[test]
 fn malformed_xml_is_malformed_urdf() {
-    for xml in [
-        "",
-        "garbage",
-        "<robot",
-        "<robot name=\"x\"><link name=\"a\"></robot>",
-        "\u{0}\u{1}<<>>",
-    ] {
-        assert!(
-            matches!(err(xml, None, "a"), ModelError::MalformedUrdf { .. }),
-            "{xml:?}"
-        );
+    for xml in ["", "garbage", "<robot", "<robot name=\"x\"><link name=\"a\"></robot>", "\u{0}\u{1}<<>>"] {
+        assert!(matches!(err(xml, None, "a"), ModelError::MalformedUrdf { .. }), "{xml:?}");
     }
     // A vector with the wrong number of values.
-    let xml = two_joint_urdf(
-        REVOLUTE,
-        (
-            "revolute",
-            r#"<origin xyz="0 0"/><limit lower="-1" upper="1" velocity="1"/>"#,
-        ),
-    );
-    assert!(matches!(
-        err(&xml, None, "b"),
-        ModelError::MalformedUrdf { .. }
-    ));
+    let xml =
+        two_joint_urdf(REVOLUTE, ("revolute", r#"<origin xyz="0 0"/><limit lower="-1" upper="1" velocity="1"/>"#));
+    assert!(matches!(err(&xml, None, "b"), ModelError::MalformedUrdf { .. }));
 }
 
 #[test]
@@ -578,10 +432,7 @@ fn truncated_pa10_urdf_is_malformed_urdf_at_every_length() {
     let end = PA10_URDF.find("</robot>").unwrap() + "</robot>".len();
     for cut in (0..end).filter(|&c| PA10_URDF.is_char_boundary(c)) {
         let e = err(&PA10_URDF[..cut], None, "flange");
-        assert!(
-            matches!(e, ModelError::MalformedUrdf { .. }),
-            "cut at {cut}: {e:?}"
-        );
+        assert!(matches!(e, ModelError::MalformedUrdf { .. }), "cut at {cut}: {e:?}");
     }
 }
 
@@ -606,33 +457,18 @@ fn mutated_urdf_never_panics() {
 #[test]
 fn unknown_links_are_named_with_the_links_available() {
     let e = err(PA10_URDF, None, "wrist");
-    assert!(
-        matches!(&e, ModelError::UnknownLink { link, .. } if link == "wrist"),
-        "{e:?}"
-    );
+    assert!(matches!(&e, ModelError::UnknownLink { link, .. } if link == "wrist"), "{e:?}");
     let message = e.to_string();
-    assert!(
-        message.contains("`wrist`") && message.contains("base_link") && message.contains("flange"),
-        "{message}"
-    );
+    assert!(message.contains("`wrist`") && message.contains("base_link") && message.contains("flange"), "{message}");
     let e = err(PA10_URDF, Some("plinth"), "flange");
-    assert!(
-        matches!(&e, ModelError::UnknownLink { link, .. } if link == "plinth"),
-        "{e:?}"
-    );
+    assert!(matches!(&e, ModelError::UnknownLink { link, .. } if link == "plinth"), "{e:?}");
     assert!(e.to_string().contains("plinth"));
 }
 
 #[test]
 fn tip_above_base_is_tip_not_below_base() {
     let e = err(PA10_URDF, Some("link5"), "link3");
-    assert_eq!(
-        e,
-        ModelError::TipNotBelowBase {
-            base: "link5".into(),
-            tip: "link3".into()
-        }
-    );
+    assert_eq!(e, ModelError::TipNotBelowBase { base: "link5".into(), tip: "link3".into() });
     assert!(e.to_string().contains("link5") && e.to_string().contains("link3"));
 }
 
@@ -640,13 +476,7 @@ fn tip_above_base_is_tip_not_below_base() {
 fn floating_planar_and_spherical_joints_on_the_chain_are_unsupported() {
     for kind in ["floating", "planar", "spherical"] {
         let e = err(&two_joint_urdf(REVOLUTE, (kind, "")), None, "b");
-        assert_eq!(
-            e,
-            ModelError::UnsupportedJoint {
-                joint: "j2".into(),
-                kind: kind.into()
-            }
-        );
+        assert_eq!(e, ModelError::UnsupportedJoint { joint: "j2".into(), kind: kind.into() });
         assert!(e.to_string().contains("`j2`") && e.to_string().contains(kind));
     }
 }
@@ -664,13 +494,7 @@ fn nan_and_inverted_limits_are_invalid_limits() {
     for (limit, what) in cases {
         let j2 = format!(r#"<axis xyz="0 1 0"/><limit {limit}/>"#);
         let e = err(&two_joint_urdf(REVOLUTE, ("revolute", &j2)), None, "b");
-        let ModelError::InvalidLimits {
-            joint,
-            lower,
-            upper,
-            velocity,
-        } = &e
-        else {
+        let ModelError::InvalidLimits { joint, lower, upper, velocity } = &e else {
             panic!("{what}: expected InvalidLimits, got {e:?}");
         };
         assert_eq!(joint, "j2", "{what}");
@@ -687,46 +511,24 @@ fn nan_and_inverted_limits_are_invalid_limits() {
 #[test]
 fn revolute_and_prismatic_joints_without_limits_are_missing_limits() {
     for kind in ["revolute", "prismatic"] {
-        let e = err(
-            &two_joint_urdf(REVOLUTE, (kind, r#"<axis xyz="0 1 0"/>"#)),
-            None,
-            "b",
-        );
-        assert_eq!(
-            e,
-            ModelError::MissingLimits {
-                joint: "j2".into(),
-                kind: kind.into()
-            }
-        );
+        let e = err(&two_joint_urdf(REVOLUTE, (kind, r#"<axis xyz="0 1 0"/>"#)), None, "b");
+        assert_eq!(e, ModelError::MissingLimits { joint: "j2".into(), kind: kind.into() });
         assert!(e.to_string().contains("`j2`"));
     }
 }
 
 #[test]
 fn non_finite_origins_are_invalid_geometry_naming_the_joint() {
-    let nan_xyz =
-        r#"<origin xyz="0 nan 0.1"/><axis xyz="0 0 1"/><limit lower="-1" upper="1" velocity="1"/>"#;
-    let inf_rpy =
-        r#"<origin rpy="0 inf 0"/><axis xyz="0 0 1"/><limit lower="-1" upper="1" velocity="1"/>"#;
+    let nan_xyz = r#"<origin xyz="0 nan 0.1"/><axis xyz="0 0 1"/><limit lower="-1" upper="1" velocity="1"/>"#;
+    let inf_rpy = r#"<origin rpy="0 inf 0"/><axis xyz="0 0 1"/><limit lower="-1" upper="1" velocity="1"/>"#;
     for inner in [nan_xyz, inf_rpy] {
         let e = err(&two_joint_urdf(REVOLUTE, ("revolute", inner)), None, "b");
-        assert!(
-            matches!(&e, ModelError::InvalidGeometry { joint, field: "origin", .. } if joint == "j2"),
-            "{e:?}"
-        );
+        assert!(matches!(&e, ModelError::InvalidGeometry { joint, field: "origin", .. } if joint == "j2"), "{e:?}");
         assert!(e.to_string().contains("`j2`"));
     }
     // A fixed joint's bad origin is reported against the fixed joint, not the one it folds into.
-    let e = err(
-        &two_joint_urdf(("fixed", r#"<origin xyz="nan 0 0"/>"#), REVOLUTE),
-        None,
-        "b",
-    );
-    assert!(
-        matches!(&e, ModelError::InvalidGeometry { joint, field: "origin", .. } if joint == "j1"),
-        "{e:?}"
-    );
+    let e = err(&two_joint_urdf(("fixed", r#"<origin xyz="nan 0 0"/>"#), REVOLUTE), None, "b");
+    assert!(matches!(&e, ModelError::InvalidGeometry { joint, field: "origin", .. } if joint == "j1"), "{e:?}");
 }
 
 #[test]
@@ -746,27 +548,12 @@ fn zero_or_non_finite_axes_are_invalid_geometry() {
 fn chains_without_movable_joints_are_no_joints() {
     let fixed = ("fixed", r#"<origin xyz="0 0 0.1"/>"#);
     let e = err(&two_joint_urdf(fixed, fixed), None, "b");
-    assert_eq!(
-        e,
-        ModelError::NoJoints {
-            base: "base".into(),
-            tip: "b".into()
-        }
-    );
+    assert_eq!(e, ModelError::NoJoints { base: "base".into(), tip: "b".into() });
     assert!(e.to_string().contains("`base`") && e.to_string().contains("`b`"));
     let e = err(PA10_URDF, Some("link4"), "link4");
-    assert_eq!(
-        e,
-        ModelError::NoJoints {
-            base: "link4".into(),
-            tip: "link4".into()
-        }
-    );
+    assert_eq!(e, ModelError::NoJoints { base: "link4".into(), tip: "link4".into() });
     // Only the fixed flange joint between link7 and the flange.
-    assert!(matches!(
-        err(PA10_URDF, Some("link7"), "flange"),
-        ModelError::NoJoints { .. }
-    ));
+    assert!(matches!(err(PA10_URDF, Some("link7"), "flange"), ModelError::NoJoints { .. }));
 }
 
 #[test]
@@ -789,10 +576,7 @@ fn non_tree_urdfs_are_malformed_and_name_the_culprit() {
         (&twice_joint, "b", "`j1`"),
     ] {
         let e = err(xml, None, tip);
-        assert!(
-            matches!(e, ModelError::MalformedUrdf { .. }),
-            "{culprit}: {e:?}"
-        );
+        assert!(matches!(e, ModelError::MalformedUrdf { .. }), "{culprit}: {e:?}");
         assert!(e.to_string().contains(culprit), "{e}");
     }
 }
@@ -801,23 +585,14 @@ fn non_tree_urdfs_are_malformed_and_name_the_culprit() {
 fn unreadable_and_malformed_files_name_the_path() {
     let missing = Path::new("/nonexistent/rnnik/robot.urdf");
     let e = Robot::from_urdf_file(missing, None, "flange").unwrap_err();
-    assert!(
-        matches!(&e, ModelError::UrdfIo { path, .. } if path == missing),
-        "{e:?}"
-    );
-    assert!(
-        e.to_string().contains("/nonexistent/rnnik/robot.urdf"),
-        "{e}"
-    );
+    assert!(matches!(&e, ModelError::UrdfIo { path, .. } if path == missing), "{e:?}");
+    assert!(e.to_string().contains("/nonexistent/rnnik/robot.urdf"), "{e}");
 
     let bad = std::env::temp_dir().join(format!("rnnik-urdf-test-{}.urdf", std::process::id()));
     std::fs::write(&bad, &PA10_URDF[..200]).unwrap();
     let e = Robot::from_urdf_file(&bad, None, "flange").unwrap_err();
     std::fs::remove_file(&bad).unwrap();
-    assert!(
-        matches!(&e, ModelError::MalformedUrdf { reason } if reason.contains(&*bad.to_string_lossy())),
-        "{e:?}"
-    );
+    assert!(matches!(&e, ModelError::MalformedUrdf { reason } if reason.contains(&*bad.to_string_lossy())), "{e:?}");
 }
 
 #[test]
@@ -831,15 +606,9 @@ fn deeply_nested_xml_is_malformed_urdf_not_a_stack_overflow() {
         )
     };
     // Well within the limit the document loads (the comment, CDATA and quoted `>` do not count).
-    assert_eq!(
-        Robot::from_urdf_str(&nested(100), None, "b").unwrap().dof(),
-        1
-    );
+    assert_eq!(Robot::from_urdf_str(&nested(100), None, "b").unwrap().dof(), 1);
     for depth in [129, 10_000, 1_000_000] {
         let e = err(&nested(depth), None, "b");
-        assert!(
-            matches!(&e, ModelError::MalformedUrdf { reason } if reason.contains("nest")),
-            "{depth}: {e:?}"
-        );
+        assert!(matches!(&e, ModelError::MalformedUrdf { reason } if reason.contains("nest")), "{depth}: {e:?}");
     }
 }

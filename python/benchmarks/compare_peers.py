@@ -574,6 +574,19 @@ class RnnikSide:
         )
         self.settings = {"solver": "rnnik.Solver defaults (DESIGN section 6)", "track dt": DT}
 
+    def scenario_note(self, waypoints: np.ndarray) -> str:
+        """Compare this file's circle with rnnik.scenarios.paper_circle(), if rnnik has it."""
+        try:
+            sc = self.rnnik.scenarios.paper_circle()
+            wp = np.asarray(sc.waypoints, dtype=float)
+            q0 = np.asarray(sc.q0, dtype=float)
+        except Exception as exc:
+            return f"rnnik.scenarios.paper_circle() not usable ({type(exc).__name__}); using this file's circle"
+        if wp.shape != waypoints.shape:
+            return f"rnnik's paper_circle has {wp.shape} waypoints, this file {waypoints.shape}: using this file's"
+        return (f"rnnik's paper_circle vs this file's: max waypoint diff {np.max(np.abs(wp - waypoints)):.1e} m, "
+                f"q0 diff {np.max(np.abs(q0 - Q_CIRCLE_START)):.1e} rad (every library gets this file's)")
+
     def fk(self, q: np.ndarray) -> np.ndarray:
         return np.asarray(self.robot.fk(np.asarray(q, dtype=float)), dtype=float)
 
@@ -934,6 +947,7 @@ def main(argv: list[str] | None = None) -> int:
                 print(check_fk("rnnik", side.fk))
             except Exception as exc:
                 print(f"rnnik: FK check: {exc}")
+            print(side.scenario_note(waypoints))
             status["rnnik"] = f"ok ({side.version})"
             settings["rnnik"] = side.settings
             results.extend(rnnik_results(side, targets, waypoints, args.warmup))

@@ -46,7 +46,9 @@ pub enum ModelError {
         tip: String,
     },
     /// A joint on the chain has a type rnnik cannot handle.
-    #[error("joint `{joint}` on the chain is of unsupported type `{kind}` (revolute, continuous, prismatic and fixed are supported)")]
+    #[error(
+        "joint `{joint}` on the chain is of unsupported type `{kind}` (revolute, continuous, prismatic and fixed are supported)"
+    )]
     UnsupportedJoint {
         /// The joint's name.
         joint: String,

@@ -13,10 +13,10 @@ pub mod tracking;
 /// The scalar type used throughout (metres, radians, seconds).
 pub type Real = f64;
 
-pub use error::{Error, InputError, ModelError, Result, SettingsError};
-pub use model::{Joint, JointKind, LinkPoint, LinkSegment, Robot};
 pub use collision::{Obstacle, Sphere};
+pub use error::{Error, InputError, ModelError, Result, SettingsError};
 pub use integrate::{IntegratorKind, IntegratorSettings, Statistics, StopReason};
+pub use model::{Joint, JointKind, LinkPoint, LinkSegment, Robot};
 pub use scenarios::{Scenario, paper_circle, paper_rectangle};
 pub use tracking::{Solution, Solver, SolverSettings, Status, Trajectory, WaypointReport, Workspace};
 

@@ -39,7 +39,13 @@ pub fn closest_point_on_segment(a: &Point3<Real>, b: &Point3<Real>, c: &Point3<R
 /// When the centre lies exactly on the segment the direction is undefined; a fixed unit vector
 /// perpendicular to the segment is used, so the result stays finite and deterministic.
 #[inline]
-pub fn segment_sphere(a: &Point3<Real>, b: &Point3<Real>, link_radius: Real, center: &Point3<Real>, radius: Real) -> Proximity {
+pub fn segment_sphere(
+    a: &Point3<Real>,
+    b: &Point3<Real>,
+    link_radius: Real,
+    center: &Point3<Real>,
+    radius: Real,
+) -> Proximity {
     let (t, point) = closest_point_on_segment(a, b, center);
     let offset = point - center;
     let distance = offset.norm();

@@ -136,7 +136,7 @@ impl Integrator for Dopri5 {
         };
         let mut rejected_last = false;
         loop {
-            if !(h >= settings.min_step) {
+            if h.is_nan() || h < settings.min_step {
                 network.rhs(eval, z, dz);
                 stats.rhs_evals += 1;
                 return StopReason::Stalled { step: h };

@@ -189,7 +189,7 @@ impl Integrator for Rosenbrock {
         let mut scaled = self.last_scaled_step.unwrap_or(INITIAL_SCALED_STEP);
         loop {
             let h = scaled / scale;
-            if !(h >= settings.min_step) {
+            if h.is_nan() || h < settings.min_step {
                 network.problem.evaluate(eval, &z.as_slice()[..n], &network.target, true);
                 network.rhs_from(eval, z, dz, None);
                 stats.rhs_evals += 1;

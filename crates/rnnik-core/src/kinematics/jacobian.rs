@@ -35,7 +35,13 @@ pub fn jacobian(robot: &Robot, data: &mut KinematicsData) {
 
 /// Position Jacobian (3 x dof, base frame) of a point `p` carried by the first `carried_by`
 /// joints: columns after `carried_by` are zero. `out` must have `dof` columns.
-pub fn point_jacobian(robot: &Robot, data: &KinematicsData, p: &Point3<Real>, carried_by: usize, out: &mut Matrix3xX<Real>) {
+pub fn point_jacobian(
+    robot: &Robot,
+    data: &KinematicsData,
+    p: &Point3<Real>,
+    carried_by: usize,
+    out: &mut Matrix3xX<Real>,
+) {
     for i in 0..robot.dof() {
         let column = if i < carried_by { linear_column(robot, data, i, p) } else { Vector3::zeros() };
         out.column_mut(i).copy_from(&column);

@@ -42,14 +42,12 @@ impl Joint {
     #[inline]
     pub fn motion(&self, q: Real) -> IsometryMatrix3<Real> {
         match self.kind {
-            JointKind::Revolute => IsometryMatrix3::from_parts(
-                Translation3::identity(),
-                Rotation3::from_axis_angle(&self.axis, q),
-            ),
-            JointKind::Prismatic => IsometryMatrix3::from_parts(
-                Translation3::from(self.axis.into_inner() * q),
-                Rotation3::identity(),
-            ),
+            JointKind::Revolute => {
+                IsometryMatrix3::from_parts(Translation3::identity(), Rotation3::from_axis_angle(&self.axis, q))
+            }
+            JointKind::Prismatic => {
+                IsometryMatrix3::from_parts(Translation3::from(self.axis.into_inner() * q), Rotation3::identity())
+            }
         }
     }
 

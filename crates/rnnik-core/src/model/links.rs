@@ -112,9 +112,9 @@ pub(crate) fn derive_segments(joints: &[Joint], tip: &IsometryMatrix3<Real>, nam
     let mut merged: Vec<(LinkPoint, &str)> = Vec::with_capacity(points.len());
     for point in points {
         if let Some(last) = merged.last() {
-            let coincide = frames.iter().all(|f| {
-                (point_position(f, &point.0) - point_position(f, &last.0)).norm() <= MERGE_DISTANCE
-            });
+            let coincide = frames
+                .iter()
+                .all(|f| (point_position(f, &point.0) - point_position(f, &last.0)).norm() <= MERGE_DISTANCE);
             if coincide {
                 merged.pop();
             }

@@ -29,7 +29,10 @@ const PA10_TABLE: [DhRow; 7] = [
 
 /// `Tz(d) Rx(alpha)`: the fixed part of a DH row (all `a_i` are 0 on the PA-10).
 fn dh_fixed(row: &DhRow) -> IsometryMatrix3<Real> {
-    IsometryMatrix3::from_parts(Translation3::new(0.0, 0.0, row.d), Rotation3::from_axis_angle(&Vector3::x_axis(), row.alpha))
+    IsometryMatrix3::from_parts(
+        Translation3::new(0.0, 0.0, row.d),
+        Rotation3::from_axis_angle(&Vector3::x_axis(), row.alpha),
+    )
 }
 
 impl Robot {

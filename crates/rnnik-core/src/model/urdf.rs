@@ -43,21 +43,13 @@ impl Robot {
     /// spherical or mimic joints on the chain), [`ModelError::MissingLimits`],
     /// [`ModelError::InvalidLimits`], [`ModelError::InvalidGeometry`] and [`ModelError::NoJoints`],
     /// each naming the joint or link at fault.
-    pub fn from_urdf_str(
-        xml: &str,
-        base_link: Option<&str>,
-        tip_link: &str,
-    ) -> Result<Robot, ModelError> {
+    pub fn from_urdf_str(xml: &str, base_link: Option<&str>, tip_link: &str) -> Result<Robot, ModelError> {
         if nests_deeper_than(xml, MAX_NESTING) {
             return Err(ModelError::MalformedUrdf {
-                reason: format!(
-                    "elements nest deeper than {MAX_NESTING} levels (a URDF needs about 6)"
-                ),
+                reason: format!("elements nest deeper than {MAX_NESTING} levels (a URDF needs about 6)"),
             });
         }
-        let urdf = urdf_rs::read_from_string(xml).map_err(|e| ModelError::MalformedUrdf {
-            reason: e.to_string(),
-        })?;
+        let urdf = urdf_rs::read_from_string(xml).map_err(|e| ModelError::MalformedUrdf { reason: e.to_string() })?;
         from_urdf_robot(&urdf, base_link, tip_link)
     }
 
@@ -73,14 +65,12 @@ impl Robot {
         tip_link: &str,
     ) -> Result<Robot, ModelError> {
         let path = path.as_ref();
-        let xml = std::fs::read_to_string(path).map_err(|e| ModelError::UrdfIo {
-            path: path.to_path_buf(),
-            reason: e.to_string(),
-        })?;
+        let xml = std::fs::read_to_string(path)
+            .map_err(|e| ModelError::UrdfIo { path: path.to_path_buf(), reason: e.to_string() })?;
         Robot::from_urdf_str(&xml, base_link, tip_link).map_err(|e| match e {
-            ModelError::MalformedUrdf { reason } => ModelError::MalformedUrdf {
-                reason: format!("{}: {reason}", path.display()),
-            },
+            ModelError::MalformedUrdf { reason } => {
+                ModelError::MalformedUrdf { reason: format!("{}: {reason}", path.display()) }
+            }
             other => other,
         })
     }
@@ -100,21 +90,12 @@ impl Robot {
 }
 
 /// Converts a parsed URDF into the chain from `base_link` (or the root) to `tip_link`.
-fn from_urdf_robot(
-    urdf: &urdf_rs::Robot,
-    base_link: Option<&str>,
-    tip_link: &str,
-) -> Result<Robot, ModelError> {
+fn from_urdf_robot(urdf: &urdf_rs::Robot, base_link: Option<&str>, tip_link: &str) -> Result<Robot, ModelError> {
     let parent_joint = parent_joints(urdf)?;
     let link_exists = |name: &str| urdf.links.iter().any(|l| l.name == name);
     let unknown = |name: &str| ModelError::UnknownLink {
         link: name.to_string(),
-        available: urdf
-            .links
-            .iter()
-            .map(|l| l.name.as_str())
-            .collect::<Vec<_>>()
-            .join(", "),
+        available: urdf.links.iter().map(|l| l.name.as_str()).collect::<Vec<_>>().join(", "),
     };
     if let Some(base) = base_link.filter(|b| !link_exists(b)) {
         return Err(unknown(base));
@@ -138,9 +119,7 @@ fn from_urdf_robot(
             }
             urdf_rs::JointType::Revolute | urdf_rs::JointType::Continuous => JointKind::Revolute,
             urdf_rs::JointType::Prismatic => JointKind::Prismatic,
-            urdf_rs::JointType::Floating
-            | urdf_rs::JointType::Planar
-            | urdf_rs::JointType::Spherical => {
+            urdf_rs::JointType::Floating | urdf_rs::JointType::Planar | urdf_rs::JointType::Spherical => {
                 return Err(ModelError::UnsupportedJoint {
                     joint: joint.name.clone(),
                     kind: type_name(&joint.joint_type).to_string(),
@@ -151,42 +130,20 @@ fn from_urdf_robot(
             // Its value follows another joint's, so it is no independent degree of freedom.
             return Err(ModelError::UnsupportedJoint {
                 joint: joint.name.clone(),
-                kind: format!(
-                    "{} mimicking `{}`",
-                    type_name(&joint.joint_type),
-                    mimic.joint
-                ),
+                kind: format!("{} mimicking `{}`", type_name(&joint.joint_type), mimic.joint),
             });
         }
         let (lower, upper, velocity) = limits(joint)?;
-        joints.push(Joint {
-            name: joint.name.clone(),
-            kind,
-            origin,
-            axis: axis(joint)?,
-            lower,
-            upper,
-            velocity,
-        });
+        joints.push(Joint { name: joint.name.clone(), kind, origin, axis: axis(joint)?, lower, upper, velocity });
         pending = IsometryMatrix3::identity();
     }
     if joints.is_empty() {
-        return Err(ModelError::NoJoints {
-            base: base.to_string(),
-            tip: tip_link.to_string(),
-        });
+        return Err(ModelError::NoJoints { base: base.to_string(), tip: tip_link.to_string() });
     }
 
-    let point_names: Vec<String> = joints
-        .iter()
-        .map(|j| j.name.clone())
-        .chain(std::iter::once(tip_link.to_string()))
-        .collect();
-    let name = if urdf.name.is_empty() {
-        "urdf"
-    } else {
-        urdf.name.as_str()
-    };
+    let point_names: Vec<String> =
+        joints.iter().map(|j| j.name.clone()).chain(std::iter::once(tip_link.to_string())).collect();
+    let name = if urdf.name.is_empty() { "urdf" } else { urdf.name.as_str() };
     Robot::from_chain(name, joints, pending, &point_names)
 }
 
@@ -201,14 +158,10 @@ fn parent_joints(urdf: &urdf_rs::Robot) -> Result<HashMap<&str, &urdf_rs::Joint>
         }
     }
     let mut joint_names: HashSet<&str> = HashSet::with_capacity(urdf.joints.len());
-    let mut parent_joint: HashMap<&str, &urdf_rs::Joint> =
-        HashMap::with_capacity(urdf.joints.len());
+    let mut parent_joint: HashMap<&str, &urdf_rs::Joint> = HashMap::with_capacity(urdf.joints.len());
     for joint in &urdf.joints {
         if !joint_names.insert(joint.name.as_str()) {
-            return Err(malformed(format!(
-                "joint `{}` is defined twice",
-                joint.name
-            )));
+            return Err(malformed(format!("joint `{}` is defined twice", joint.name)));
         }
         for (role, link) in [("parent", &joint.parent.link), ("child", &joint.child.link)] {
             if !links.contains(link.as_str()) {
@@ -246,9 +199,7 @@ fn chain_path<'a>(
                 // A walk longer than the joint count has gone round a cycle.
                 if path.len() == urdf.joints.len() {
                     return Err(ModelError::MalformedUrdf {
-                        reason: format!(
-                            "the joints above link `{tip_link}` form a cycle (not a tree)"
-                        ),
+                        reason: format!("the joints above link `{tip_link}` form a cycle (not a tree)"),
                     });
                 }
                 path.push(*joint);
@@ -256,10 +207,7 @@ fn chain_path<'a>(
             }
             None => match base_link {
                 Some(base) => {
-                    return Err(ModelError::TipNotBelowBase {
-                        base: base.to_string(),
-                        tip: tip_link.to_string(),
-                    });
+                    return Err(ModelError::TipNotBelowBase { base: base.to_string(), tip: tip_link.to_string() });
                 }
                 None => break,
             },
@@ -281,43 +229,30 @@ fn pose(joint: &urdf_rs::Joint) -> Result<IsometryMatrix3<Real>, ModelError> {
         });
     }
     // URDF's rpy is Rz(yaw) Ry(pitch) Rx(roll), which is nalgebra's Euler-angle convention.
-    Ok(IsometryMatrix3::from_parts(
-        Translation3::new(x, y, z),
-        Rotation3::from_euler_angles(roll, pitch, yaw),
-    ))
+    Ok(IsometryMatrix3::from_parts(Translation3::new(x, y, z), Rotation3::from_euler_angles(roll, pitch, yaw)))
 }
 
 /// The joint's unit axis in its own frame.
 fn axis(joint: &urdf_rs::Joint) -> Result<Unit<Vector3<Real>>, ModelError> {
     let [x, y, z] = joint.axis.xyz.0;
     let v = Vector3::new(x, y, z);
-    let invalid = |reason: String| ModelError::InvalidGeometry {
-        joint: joint.name.clone(),
-        field: "axis",
-        reason,
-    };
+    let invalid = |reason: String| ModelError::InvalidGeometry { joint: joint.name.clone(), field: "axis", reason };
     if !v.iter().all(|c| c.is_finite()) {
         return Err(invalid(format!("xyz ({x} {y} {z}) must be finite")));
     }
-    Unit::try_new(v, MIN_AXIS_NORM)
-        .ok_or_else(|| invalid(format!("xyz ({x} {y} {z}) has zero length")))
+    Unit::try_new(v, MIN_AXIS_NORM).ok_or_else(|| invalid(format!("xyz ({x} {y} {z}) has zero length")))
 }
 
 /// Position limits (rad or m) and speed limit (rad/s or m/s, `inf` for none) of a movable joint.
 /// Their consistency is checked by [`Joint::validate`], so NaN and inverted values pass through.
 fn limits(joint: &urdf_rs::Joint) -> Result<(Real, Real, Real), ModelError> {
     let limit = &joint.limit;
-    let velocity = if limit.velocity == 0.0 {
-        Real::INFINITY
-    } else {
-        limit.velocity
-    };
+    let velocity = if limit.velocity == 0.0 { Real::INFINITY } else { limit.velocity };
     match joint.joint_type {
         urdf_rs::JointType::Continuous => Ok((Real::NEG_INFINITY, Real::INFINITY, velocity)),
-        _ if *limit == urdf_rs::JointLimit::default() => Err(ModelError::MissingLimits {
-            joint: joint.name.clone(),
-            kind: type_name(&joint.joint_type).to_string(),
-        }),
+        _ if *limit == urdf_rs::JointLimit::default() => {
+            Err(ModelError::MissingLimits { joint: joint.name.clone(), kind: type_name(&joint.joint_type).to_string() })
+        }
         _ => Ok((limit.lower, limit.upper, velocity)),
     }
 }
@@ -341,10 +276,7 @@ fn type_name(kind: &urdf_rs::JointType) -> &'static str {
 fn nests_deeper_than(xml: &str, limit: usize) -> bool {
     let bytes = xml.as_bytes();
     let skip_past = |from: usize, end: &[u8]| -> usize {
-        bytes[from..]
-            .windows(end.len())
-            .position(|w| w == end)
-            .map_or(bytes.len(), |at| from + at + end.len())
+        bytes[from..].windows(end.len()).position(|w| w == end).map_or(bytes.len(), |at| from + at + end.len())
     };
     let mut depth = 0_usize;
     let mut i = 0;

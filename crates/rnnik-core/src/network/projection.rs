@@ -70,7 +70,13 @@ impl Network<'_> {
 
     /// The right-hand side from an evaluation already made at `z`; records the active sets in
     /// `linearization` when given.
-    pub fn rhs_from(&self, eval: &Evaluation, z: &DVector<Real>, dz: &mut DVector<Real>, mut linearization: Option<&mut Linearization>) {
+    pub fn rhs_from(
+        &self,
+        eval: &Evaluation,
+        z: &DVector<Real>,
+        dz: &mut DVector<Real>,
+        mut linearization: Option<&mut Linearization>,
+    ) {
         let n = self.dof();
         let m = self.constraint_count();
         let (gain, alpha) = (self.gain, self.alpha);

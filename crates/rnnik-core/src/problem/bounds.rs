@@ -56,9 +56,6 @@ impl Bounds {
 
     /// Largest distance of `x` outside the box (0 inside).
     pub fn violation(&self, x: &[Real]) -> Real {
-        x.iter()
-            .enumerate()
-            .map(|(i, &xi)| (self.lower[i] - xi).max(xi - self.upper[i]).max(0.0))
-            .fold(0.0, Real::max)
+        x.iter().enumerate().map(|(i, &xi)| (self.lower[i] - xi).max(xi - self.upper[i]).max(0.0)).fold(0.0, Real::max)
     }
 }

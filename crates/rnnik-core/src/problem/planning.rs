@@ -6,7 +6,9 @@ use super::evaluation::Evaluation;
 use crate::Real;
 use crate::collision::Obstacle;
 use crate::error::InputError;
-use crate::kinematics::{KinematicsData, add_point_jacobian_transpose, forward_kinematics, point_jacobian, point_position};
+use crate::kinematics::{
+    KinematicsData, add_point_jacobian_transpose, forward_kinematics, point_jacobian, point_position,
+};
 use crate::model::Robot;
 
 /// `min 1/2 |x_d - p(q)|^2` subject to the box and `g_j(q) = ds - clearance_j(q) <= 0` for every
@@ -75,7 +77,15 @@ impl Problem {
         out.error = target - out.position;
         out.cost = 0.5 * out.error.norm_squared();
         out.gradient.fill(0.0);
-        add_point_jacobian_transpose(robot, kin, &out.position, robot.dof(), &out.error, -1.0, out.gradient.as_mut_slice());
+        add_point_jacobian_transpose(
+            robot,
+            kin,
+            &out.position,
+            robot.dof(),
+            &out.error,
+            -1.0,
+            out.gradient.as_mut_slice(),
+        );
         if derivatives {
             point_jacobian(robot, kin, &out.position, robot.dof(), &mut out.position_jacobian);
         }
@@ -96,8 +106,24 @@ impl Problem {
                     let dof = robot.dof();
                     let slots = &mut out.constraint_gradients.as_mut_slice()[j * dof..(j + 1) * dof];
                     slots.fill(0.0);
-                    add_point_jacobian_transpose(robot, kin, &a, segment.start.carried_by, &proximity.normal, -(1.0 - proximity.t), slots);
-                    add_point_jacobian_transpose(robot, kin, &b, segment.end.carried_by, &proximity.normal, -proximity.t, slots);
+                    add_point_jacobian_transpose(
+                        robot,
+                        kin,
+                        &a,
+                        segment.start.carried_by,
+                        &proximity.normal,
+                        -(1.0 - proximity.t),
+                        slots,
+                    );
+                    add_point_jacobian_transpose(
+                        robot,
+                        kin,
+                        &b,
+                        segment.end.carried_by,
+                        &proximity.normal,
+                        -proximity.t,
+                        slots,
+                    );
                 }
             }
         }
@@ -117,4 +143,3 @@ impl Problem {
         }
     }
 }
-

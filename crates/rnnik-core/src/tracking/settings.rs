@@ -52,7 +52,12 @@ impl SolverSettings {
                 self.constraint_tol.is_finite() && self.constraint_tol >= 0.0,
                 "must be finite and >= 0 (m)",
             ),
-            ("active_tol", self.active_tol, self.active_tol.is_finite() && self.active_tol >= 0.0, "must be finite and >= 0 (m)"),
+            (
+                "active_tol",
+                self.active_tol,
+                self.active_tol.is_finite() && self.active_tol >= 0.0,
+                "must be finite and >= 0 (m)",
+            ),
         ];
         for (field, value, ok, requirement) in checks {
             if !ok {

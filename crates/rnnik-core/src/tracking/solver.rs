@@ -71,7 +71,13 @@ impl Solver {
     }
 
     /// [`Solver::solve`] into a reused workspace and solution, without allocating.
-    pub fn solve_with(&self, workspace: &mut Workspace, target: &Point3<Real>, q0: &[Real], out: &mut Solution) -> Result<()> {
+    pub fn solve_with(
+        &self,
+        workspace: &mut Workspace,
+        target: &Point3<Real>,
+        q0: &[Real],
+        out: &mut Solution,
+    ) -> Result<()> {
         self.check_target("target", target)?;
         self.robot().check_configuration("q0", q0)?;
         self.prepare(workspace, out);
@@ -91,7 +97,8 @@ impl Solver {
     /// waypoints) the box also holds the speed limits: `|q_k - q_{k-1}| <= v_max dt`.
     pub fn track(&self, waypoints: &[Point3<Real>], q0: &[Real], dt: Option<Real>) -> Result<Trajectory> {
         let mut workspace = self.workspace();
-        let mut trajectory = Trajectory::with_capacity(waypoints.len(), self.problem.dof(), self.problem.constraint_count());
+        let mut trajectory =
+            Trajectory::with_capacity(waypoints.len(), self.problem.dof(), self.problem.constraint_count());
         self.track_with(&mut workspace, waypoints, q0, dt, &mut trajectory)?;
         Ok(trajectory)
     }
@@ -108,14 +115,18 @@ impl Solver {
     ) -> Result<()> {
         for (index, waypoint) in waypoints.iter().enumerate() {
             if let Some(bad) = waypoint.iter().position(|v| !v.is_finite()) {
-                return Err(InputError::NonFinite { name: "waypoints", index: 3 * index + bad, value: waypoint[bad] }.into());
+                return Err(
+                    InputError::NonFinite { name: "waypoints", index: 3 * index + bad, value: waypoint[bad] }.into()
+                );
             }
         }
         self.robot().check_configuration("q0", q0)?;
         if let Some(dt) = dt
             && !(dt.is_finite() && dt > 0.0)
         {
-            return Err(InputError::OutOfRange { name: "dt", value: dt, requirement: "must be finite and > 0 (s)" }.into());
+            return Err(
+                InputError::OutOfRange { name: "dt", value: dt, requirement: "must be finite and > 0 (s)" }.into()
+            );
         }
         let (n, m) = (self.problem.dof(), self.problem.constraint_count());
         let len = waypoints.len();
@@ -183,7 +194,9 @@ impl Solver {
             None => work(),
             Some(count) => {
                 if count == 0 {
-                    return Err(InputError::OutOfRange { name: "threads", value: 0.0, requirement: "must be >= 1" }.into());
+                    return Err(
+                        InputError::OutOfRange { name: "threads", value: 0.0, requirement: "must be >= 1" }.into()
+                    );
                 }
                 match rayon::ThreadPoolBuilder::new().num_threads(count).build() {
                     Ok(pool) => pool.install(work),
@@ -191,7 +204,10 @@ impl Solver {
                     Err(_) => {
                         let (mut workspace, mut solution) = (self.workspace(), self.empty_solution());
                         (0..targets.len())
-                            .map(|k| self.solve_with(&mut workspace, &targets[k], seed(k), &mut solution).map(|()| solution.clone()))
+                            .map(|k| {
+                                self.solve_with(&mut workspace, &targets[k], seed(k), &mut solution)
+                                    .map(|()| solution.clone())
+                            })
                             .collect()
                     }
                 }
@@ -217,8 +233,13 @@ impl Solver {
     fn run(&self, workspace: &mut Workspace, target: &Point3<Real>, out: &mut Solution) {
         let started = Instant::now();
         let Workspace { eval, bounds, z, dz, dopri5, rosenbrock, .. } = workspace;
-        let network =
-            Network { problem: &self.problem, bounds, target: *target, gain: self.settings.gain, alpha: self.settings.alpha };
+        let network = Network {
+            problem: &self.problem,
+            bounds,
+            target: *target,
+            gain: self.settings.gain,
+            alpha: self.settings.alpha,
+        };
         // The start may lie outside this waypoint's box only through rounding; the network needs it inside.
         network.project(z);
         let integrator: &mut dyn Integrator = match self.settings.integrator.kind {
