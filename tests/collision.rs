@@ -1,6 +1,6 @@
 //! Closed-form link-obstacle distances against parry3d-f64, and constraint gradients against
-#![allow(clippy::expect_used, clippy::unwrap_used)]
 //! central differences.
+#![allow(clippy::expect_used, clippy::unwrap_used)]
 
 mod common;
 

@@ -15,6 +15,7 @@ use nalgebra::{Cholesky, DMatrix, DVector, Dyn};
 use super::statistics::{Statistics, StopReason};
 use super::{Integrator, IntegratorSettings, check_stop};
 use crate::Real;
+use crate::kinematics::add_point_hessian_along;
 use crate::network::{Linearization, Network};
 use crate::problem::Evaluation;
 
@@ -23,6 +24,13 @@ const GROW: Real = 3.0;
 const CUT: Real = 0.3;
 /// First step of a cold run, in units of `1 / (lambda alpha)`.
 const INITIAL_SCALED_STEP: Real = 10.0;
+/// Once this many steps were rejected while the flange is farther than [`CURVATURE_ERROR`] (m) from
+/// the target, the Hessian model adds the curvature term `-e . d2p` to Gauss-Newton's `J^T J`.
+/// Gauss-Newton alone overshoots and crawls where the error cannot vanish (an unreachable target,
+/// a joint on its limit); where it can, Gauss-Newton converges fast and takes the smallest joint
+/// motion, which is what path tracking wants, so the term is left out there.
+const CURVATURE_AFTER_REJECTIONS: usize = 3;
+const CURVATURE_ERROR: Real = 1e-3;
 /// Largest `c = h lambda alpha`: beyond this the elimination loses accuracy to conditioning.
 const MAX_SCALED_STEP: Real = 1e7;
 
@@ -32,6 +40,8 @@ pub struct Rosenbrock {
     lin: Linearization,
     /// Normal matrix, `dof x dof`; moved into the factorisation and back, never reallocated.
     normal: DMatrix<Real>,
+    /// Hessian model of the cost at the current state, `dof x dof`.
+    hessian: DMatrix<Real>,
     rhs: DVector<Real>,
     delta: DVector<Real>,
     trial: DVector<Real>,
@@ -52,6 +62,7 @@ impl Rosenbrock {
         Self {
             lin: Linearization::new(dof, constraints),
             normal: DMatrix::zeros(dof, dof),
+            hessian: DMatrix::zeros(dof, dof),
             rhs: DVector::zeros(dof),
             delta: DVector::zeros(dof + constraints),
             trial: DVector::zeros(dof + constraints),
@@ -65,6 +76,23 @@ impl Rosenbrock {
         self.last_scaled_step = None;
     }
 
+    /// Fills `self.hessian` with `J^T J`, plus `-e . d2p` when `curvature`.
+    fn build_hessian(&mut self, network: &Network<'_>, eval: &Evaluation, curvature: bool) {
+        let jp = &eval.position_jacobian;
+        let n = network.dof();
+        for col in 0..n {
+            for row in col..n {
+                let value = jp.column(row).dot(&jp.column(col));
+                self.hessian[(row, col)] = value;
+                self.hessian[(col, row)] = value;
+            }
+        }
+        if curvature {
+            let robot = network.problem.robot();
+            add_point_hessian_along(robot, &eval.kinematics, &eval.position, n, &eval.error, -1.0, &mut self.hessian);
+        }
+    }
+
     /// Solves `(I - h A) delta = h F` for the linearisation in `self.lin` at the evaluation
     /// `eval`, with `F = dz`. Returns `false` when the normal matrix is not positive definite
     /// (only with non-finite numbers).
@@ -74,9 +102,8 @@ impl Rosenbrock {
         let gain = network.gain;
         let c = h * gain * network.alpha;
         let damped = h / (1.0 + h * gain);
-        let jp = &eval.position_jacobian;
         let g = &eval.constraint_gradients;
-        let Self { lin, normal, rhs, delta, .. } = self;
+        let Self { lin, normal, hessian, rhs, delta, .. } = self;
 
         // Decoupled rows: joints held by the box and disengaged constraints.
         for i in 0..n {
@@ -95,7 +122,7 @@ impl Rosenbrock {
                 normal[(row, col)] = if !(lin.free[row] && lin.free[col]) {
                     if row == col { 1.0 } else { 0.0 }
                 } else {
-                    let mut value = c * jp.column(row).dot(&jp.column(col));
+                    let mut value = c * hessian[(row, col)];
                     for j in 0..m {
                         if lin.engaged[j] {
                             value += c * c * g[(row, j)] * g[(col, j)];
@@ -114,7 +141,7 @@ impl Rosenbrock {
             let mut value = h * dz[row];
             for col in 0..n {
                 if !lin.free[col] {
-                    value -= c * jp.column(row).dot(&jp.column(col)) * delta[col];
+                    value -= c * hessian[(row, col)] * delta[col];
                 }
             }
             for j in 0..m {
@@ -196,7 +223,14 @@ impl Integrator for Rosenbrock {
                 return StopReason::Stalled { step: h };
             }
             stats.jacobian_evals += 1;
-            let solved = self.solve_step(network, eval, dz, h);
+            let curvature = stats.rejected >= CURVATURE_AFTER_REJECTIONS && eval.position_error() > CURVATURE_ERROR;
+            self.build_hessian(network, eval, curvature);
+            let mut solved = self.solve_step(network, eval, dz, h);
+            if !solved && curvature {
+                // The curvature made the model indefinite at this step size: fall back to Gauss-Newton.
+                self.build_hessian(network, eval, false);
+                solved = self.solve_step(network, eval, dz, h);
+            }
             if solved {
                 self.trial.copy_from(z);
                 self.trial += &self.delta;

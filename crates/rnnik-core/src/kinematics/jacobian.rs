@@ -65,3 +65,35 @@ pub fn add_point_jacobian_transpose(
         *slot += scale * linear_column(robot, data, i, p).dot(u);
     }
 }
+
+/// Adds `scale * sum_k u_k d^2 p_k / dq_i dq_j` to `out` (`dof x dof`): the second derivative of
+/// `u . p` for the point `p` carried by the first `carried_by` joints, with `u` held fixed. For
+/// `i <= j` and both revolute it is `u . (z_i x (z_j x (p - o_j)))`; a revolute `i` before a
+/// prismatic `j` gives `u . (z_i x z_j)`; a prismatic `i` gives 0.
+pub fn add_point_hessian_along(
+    robot: &Robot,
+    data: &KinematicsData,
+    p: &Point3<Real>,
+    carried_by: usize,
+    u: &Vector3<Real>,
+    scale: Real,
+    out: &mut nalgebra::DMatrix<Real>,
+) {
+    for j in 0..carried_by {
+        let zj = data.joint_axes[j];
+        let along_j = match robot.joints[j].kind {
+            JointKind::Revolute => zj.cross(&(p - data.joint_origins[j])),
+            JointKind::Prismatic => zj,
+        };
+        for i in 0..=j {
+            if robot.joints[i].kind == JointKind::Prismatic {
+                continue;
+            }
+            let value = scale * u.dot(&data.joint_axes[i].cross(&along_j));
+            out[(i, j)] += value;
+            if i != j {
+                out[(j, i)] += value;
+            }
+        }
+    }
+}
