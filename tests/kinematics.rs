@@ -9,7 +9,8 @@ use common::Rng;
 use nalgebra::{Matrix3xX, Matrix6xX, Point3, Vector3};
 use rnnik::Robot;
 use rnnik::kinematics::{
-    KinematicsData, add_point_jacobian_transpose, forward_kinematics, jacobian, point_jacobian, point_position,
+    KinematicsData, add_point_hessian_along, add_point_jacobian_transpose, forward_kinematics, jacobian,
+    point_jacobian, point_position,
 };
 
 fn fk(robot: &Robot, q: &[f64]) -> KinematicsData {
@@ -164,6 +165,53 @@ fn add_point_jacobian_transpose_equals_jt_u() {
         let expected = jp.transpose() * u * scale;
         for i in 0..7 {
             assert!((out[i] - before[i] - expected[i]).abs() < 1e-14, "joint {i}, carried_by {carried_by}");
+        }
+    }
+}
+
+#[test]
+fn point_hessian_along_matches_differences_of_the_jacobian() {
+    // Revolute PA-10 and a chain with a prismatic joint (the gripper finger).
+    let gripper = Robot::from_urdf_file(
+        concat!(env!("CARGO_MANIFEST_DIR"), "/crates/rnnik-core/data/pa10_gripper.urdf"),
+        None,
+        "finger_left",
+    )
+    .unwrap();
+    for robot in [Robot::pa10(), gripper] {
+        let n = robot.dof();
+        let mut rng = Rng::new(31);
+        for _ in 0..200 {
+            let q = rng.configuration(&robot);
+            let u = Vector3::new(rng.range(-1.0, 1.0), rng.range(-1.0, 1.0), rng.range(-1.0, 1.0));
+            let data = fk(&robot, &q);
+            let p = Point3::from(data.tip.translation.vector);
+            let mut analytic = nalgebra::DMatrix::zeros(n, n);
+            add_point_hessian_along(&robot, &data, &p, n, &u, 1.0, &mut analytic);
+            // Row i of the Hessian of u.p is the derivative of (J^T u)_i.
+            let gradient = |q: &[f64]| {
+                let data = fk(&robot, q);
+                let p = Point3::from(data.tip.translation.vector);
+                let mut g = vec![0.0; n];
+                add_point_jacobian_transpose(&robot, &data, &p, n, &u, 1.0, &mut g);
+                g
+            };
+            let h = 1e-6;
+            for j in 0..n {
+                let (mut qp, mut qm) = (q.clone(), q.clone());
+                qp[j] += h;
+                qm[j] -= h;
+                let (gp, gm) = (gradient(&qp), gradient(&qm));
+                for i in 0..n {
+                    let numeric = (gp[i] - gm[i]) / (2.0 * h);
+                    assert!(
+                        (numeric - analytic[(i, j)]).abs() < 1e-7,
+                        "{}: H[{i},{j}] {numeric} vs {}",
+                        robot.name(),
+                        analytic[(i, j)]
+                    );
+                }
+            }
         }
     }
 }

@@ -10,7 +10,7 @@
 //! positive definite `dof x dof` system, `(I + c H + c^2 G_E^T G_E) dx = r` with `c = h lambda alpha`,
 //! whatever the number of obstacles.
 
-use nalgebra::{Cholesky, DMatrix, DVector, Dyn};
+use nalgebra::{DMatrix, DVector};
 
 use super::statistics::{Statistics, StopReason};
 use super::{Integrator, IntegratorSettings, check_stop};
@@ -159,13 +159,9 @@ impl Rosenbrock {
             }
             rhs[row] = value;
         }
-        let matrix = std::mem::replace(normal, DMatrix::zeros(0, 0));
-        let Some(cholesky) = Cholesky::<Real, Dyn>::new(matrix) else {
-            *normal = DMatrix::zeros(n, n);
+        if !cholesky_solve_in_place(normal, rhs) {
             return false;
-        };
-        cholesky.solve_mut(rhs);
-        *normal = cholesky.unpack();
+        }
         for i in 0..n {
             delta[i] = rhs[i];
         }
@@ -272,4 +268,46 @@ impl Integrator for Rosenbrock {
             }
         }
     }
+}
+
+/// Solves `A x = b` for symmetric positive definite `A` by an in-place Cholesky factorisation
+/// (`A` is overwritten by its factor, `b` by `x`). Returns `false`, with both clobbered but still
+/// allocated, when `A` is not positive definite. nalgebra's `Cholesky` consumes the matrix and
+/// drops it on failure, which would cost an allocation on exactly the steps that fail.
+fn cholesky_solve_in_place(a: &mut DMatrix<Real>, b: &mut DVector<Real>) -> bool {
+    let n = b.len();
+    for j in 0..n {
+        let mut diagonal = a[(j, j)];
+        for k in 0..j {
+            diagonal -= a[(j, k)] * a[(j, k)];
+        }
+        if diagonal.is_nan() || diagonal <= 0.0 || diagonal.is_infinite() {
+            return false;
+        }
+        let root = diagonal.sqrt();
+        a[(j, j)] = root;
+        for i in (j + 1)..n {
+            let mut value = a[(i, j)];
+            for k in 0..j {
+                value -= a[(i, k)] * a[(j, k)];
+            }
+            a[(i, j)] = value / root;
+        }
+    }
+    // Forward then backward substitution with the lower factor L (A = L L^T).
+    for i in 0..n {
+        let mut value = b[i];
+        for k in 0..i {
+            value -= a[(i, k)] * b[k];
+        }
+        b[i] = value / a[(i, i)];
+    }
+    for i in (0..n).rev() {
+        let mut value = b[i];
+        for k in (i + 1)..n {
+            value -= a[(k, i)] * b[k];
+        }
+        b[i] = value / a[(i, i)];
+    }
+    true
 }

@@ -135,7 +135,8 @@ impl Solver {
         }
         out.waypoints.clear();
         out.waypoints.reserve(len);
-        let mut solution = self.empty_solution();
+        // The per-waypoint solution lives in the workspace, so tracking allocates nothing per call.
+        let mut solution = std::mem::replace(&mut workspace.solution, Solution::new(0, 0));
         self.prepare(workspace, &mut solution);
         workspace.dopri5.reset();
         workspace.rosenbrock.reset();
@@ -153,11 +154,12 @@ impl Solver {
                 None => workspace.bounds.set_joint_limits(self.robot()),
             }
             self.run(workspace, target, &mut solution);
-            out.q.row_mut(k).copy_from(&solution.q.transpose());
-            out.multipliers.row_mut(k).copy_from(&solution.multipliers.transpose());
-            out.clearances.row_mut(k).copy_from(&solution.clearances.transpose());
+            out.q.row_mut(k).tr_copy_from(&solution.q);
+            out.multipliers.row_mut(k).tr_copy_from(&solution.multipliers);
+            out.clearances.row_mut(k).tr_copy_from(&solution.clearances);
             out.waypoints.push(WaypointReport::of(&solution));
         }
+        workspace.solution = solution;
         Ok(())
     }
 

@@ -2,6 +2,7 @@
 
 use nalgebra::DVector;
 
+use super::solution::Solution;
 use crate::Real;
 use crate::integrate::{Dopri5, Rosenbrock};
 use crate::problem::{Bounds, Evaluation, Problem};
@@ -17,6 +18,8 @@ pub struct Workspace {
     pub(crate) dz: DVector<Real>,
     pub(crate) dopri5: Dopri5,
     pub(crate) rosenbrock: Rosenbrock,
+    /// Scratch solution for the waypoints of a track.
+    pub(crate) solution: Solution,
     pub(crate) dof: usize,
     pub(crate) constraints: usize,
 }
@@ -32,6 +35,7 @@ impl Workspace {
             dz: DVector::zeros(dof + constraints),
             dopri5: Dopri5::new(dof, constraints),
             rosenbrock: Rosenbrock::new(dof, constraints),
+            solution: Solution::new(dof, constraints),
             dof,
             constraints,
         }

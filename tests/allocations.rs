@@ -1,0 +1,87 @@
+//! No heap allocation per waypoint: `solve_with` and `track_with` run on a reused workspace
+//! without touching the allocator (counted by a wrapping global allocator).
+#![allow(unsafe_code, clippy::unwrap_used)]
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+
+use rnnik::nalgebra::Point3;
+use rnnik::scenarios::{paper_circle, paper_rectangle};
+use rnnik::{IntegratorKind, IntegratorSettings, Solver, SolverSettings, Sphere, Trajectory};
+
+thread_local! {
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
+
+struct Counting;
+
+// SAFETY: forwards every call to the system allocator unchanged; only counts them.
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCATIONS.with(|c| c.set(c.get() + 1));
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        ALLOCATIONS.with(|c| c.set(c.get() + 1));
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+fn allocations_during(f: impl FnOnce()) -> usize {
+    let before = ALLOCATIONS.with(Cell::get);
+    f();
+    ALLOCATIONS.with(Cell::get) - before
+}
+
+#[test]
+fn counting_allocator_sees_allocations() {
+    // The counter itself works, so a zero below means something.
+    let n = allocations_during(|| {
+        let v: Vec<u64> = std::hint::black_box(vec![1, 2, 3]);
+        drop(v);
+    });
+    assert_eq!(n, 1);
+}
+
+#[test]
+fn solve_and_track_do_not_allocate_on_a_reused_workspace() {
+    for kind in [IntegratorKind::Rosenbrock, IntegratorKind::Dopri5] {
+        for scenario in [paper_circle(), paper_rectangle()] {
+            let mut obstacles = scenario.obstacles.clone();
+            obstacles.push(Sphere::new([-0.4, 0.3, 0.7], 0.05).into());
+            let settings =
+                SolverSettings { integrator: IntegratorSettings { kind, ..Default::default() }, ..Default::default() };
+            let solver = Solver::new(scenario.robot.clone(), obstacles, settings).unwrap();
+            let mut workspace = solver.workspace();
+            let mut solution = solver.empty_solution();
+            let mut trajectory =
+                Trajectory::with_capacity(scenario.waypoints.len(), 7, solver.problem().constraint_count());
+            // Size everything once.
+            solver.solve_with(&mut workspace, &scenario.waypoints[0], &scenario.q0, &mut solution).unwrap();
+            solver
+                .track_with(&mut workspace, &scenario.waypoints, &scenario.q0, Some(scenario.dt), &mut trajectory)
+                .unwrap();
+
+            let solves = allocations_during(|| {
+                for target in scenario.waypoints.iter().step_by(10) {
+                    solver.solve_with(&mut workspace, target, &scenario.q0, &mut solution).unwrap();
+                }
+                solver.solve_with(&mut workspace, &Point3::new(3.0, 0.0, 0.0), &scenario.q0, &mut solution).unwrap();
+            });
+            assert_eq!(solves, 0, "{kind:?}/{}: solve_with allocated {solves} times", scenario.name);
+            let tracks = allocations_during(|| {
+                solver
+                    .track_with(&mut workspace, &scenario.waypoints, &scenario.q0, Some(scenario.dt), &mut trajectory)
+                    .unwrap();
+            });
+            assert_eq!(tracks, 0, "{kind:?}/{}: track_with allocated {tracks} times for 100 waypoints", scenario.name);
+            assert!(trajectory.all_converged());
+        }
+    }
+}
