@@ -625,7 +625,7 @@ class Result:
             "p95_us": float(np.percentile(t, 95)) if t.size else None,
             "max_pos_err_m": _nanmax(self.pos_err),
             "max_rot_err_rad": _nanmax(self.rot_err) if self.rot_err else None,
-            "within_limits": int(sum(self.limits_ok)),
+            "outside_limits": int(sum(1 for ok, e in zip(self.limits_ok, self.pos_err) if not ok and not math.isnan(e))),
             "min_clearance_m": _nanmin(self.clearance) if self.clearance else None,
             "returned_none": self.returned_none,
             "max_speed_ratio": self.max_speed_ratio,
@@ -688,32 +688,36 @@ def speed_ratio(qs: list[np.ndarray | None], q_start: np.ndarray) -> float | Non
     return worst
 
 
-def run_cold(peer: Peer, targets: np.ndarray, warmup: int) -> Result:
+def run_cold(peer: Peer, targets: np.ndarray, warmup: int, repeat: int = 1) -> Result:
     res = Result(peer.name, "cold", peer.version)
     for tgt in targets[:warmup]:
         peer.solve(tgt, Q_SEED)
-    gc.collect()
-    for tgt in targets:
-        t0 = time.perf_counter()
-        q = peer.solve(tgt, Q_SEED)
-        res.times_s.append(time.perf_counter() - t0)
-        judge(res, q, tgt, obstacle=False)
+    for rep in range(repeat):
+        gc.collect()
+        for tgt in targets:
+            t0 = time.perf_counter()
+            q = peer.solve(tgt, Q_SEED)
+            res.times_s.append(time.perf_counter() - t0)
+            if rep == 0:
+                judge(res, q, tgt, obstacle=False)
     res.clearance = []
     res.n = len(targets)
     return res
 
 
-def run_cold_pose(peer: TracIkPeer, poses: np.ndarray, warmup: int) -> Result:
+def run_cold_pose(peer: TracIkPeer, poses: np.ndarray, warmup: int, repeat: int = 1) -> Result:
     res = Result(peer.name, "cold_pose", peer.version, note="full pose (6-D), different work")
     quats = [quat_xyzw(p[:3, :3]) for p in poses]
     for p, qt in list(zip(poses, quats))[:warmup]:
         peer.solve_pose_q(p[:3, 3], qt, Q_SEED)
-    gc.collect()
-    for p, qt in zip(poses, quats):
-        t0 = time.perf_counter()
-        q = peer.solve_pose_q(p[:3, 3], qt, Q_SEED)
-        res.times_s.append(time.perf_counter() - t0)
-        judge(res, q, p[:3, 3], obstacle=False, pose=p)
+    for rep in range(repeat):
+        gc.collect()
+        for p, qt in zip(poses, quats):
+            t0 = time.perf_counter()
+            q = peer.solve_pose_q(p[:3, 3], qt, Q_SEED)
+            res.times_s.append(time.perf_counter() - t0)
+            if rep == 0:
+                judge(res, q, p[:3, 3], obstacle=False, pose=p)
     res.clearance = []
     res.n = len(poses)
     return res
@@ -721,25 +725,30 @@ def run_cold_pose(peer: TracIkPeer, poses: np.ndarray, warmup: int) -> Result:
 
 def run_track(name: str, version: str, step: Callable[[np.ndarray, np.ndarray], np.ndarray | None],
               waypoints: np.ndarray, obstacle: bool, workload: str, warmup: int,
-              pose: np.ndarray | None = None) -> Result:
+              pose: np.ndarray | None = None, repeat: int = 1) -> Result:
+    """Each waypoint solved from the previous solution; errors judged on the first pass, times
+    pooled over ``repeat`` passes."""
     res = Result(name, workload, version)
     # warm-up: the first few waypoints, untimed
     q = Q_CIRCLE_START.copy()
     for wp in waypoints[:warmup]:
         qn = step(wp, q)
         q = qn if qn is not None else q
-    gc.collect()
-    q = Q_CIRCLE_START.copy()
-    qs: list[np.ndarray | None] = []
-    for wp in waypoints:
-        t0 = time.perf_counter()
-        qn = step(wp, q)
-        res.times_s.append(time.perf_counter() - t0)
-        judge(res, qn, wp, obstacle=obstacle, pose=pose)
-        qs.append(qn)
-        if qn is not None and np.all(np.isfinite(qn)):
-            q = qn
-    res.max_speed_ratio = speed_ratio(qs, Q_CIRCLE_START)
+    for rep in range(repeat):
+        gc.collect()
+        q = Q_CIRCLE_START.copy()
+        qs: list[np.ndarray | None] = []
+        for wp in waypoints:
+            t0 = time.perf_counter()
+            qn = step(wp, q)
+            res.times_s.append(time.perf_counter() - t0)
+            qs.append(qn)
+            if qn is not None and np.all(np.isfinite(qn)):
+                q = qn
+        if rep == 0:
+            for qn, wp in zip(qs, waypoints):
+                judge(res, qn, wp, obstacle=obstacle, pose=pose)
+            res.max_speed_ratio = speed_ratio(qs, Q_CIRCLE_START)
     res.n = len(waypoints)
     return res
 
@@ -747,7 +756,8 @@ def run_track(name: str, version: str, step: Callable[[np.ndarray, np.ndarray], 
 # --------------------------------------------------------------------------------------------------
 # rnnik runs.
 # --------------------------------------------------------------------------------------------------
-def rnnik_results(side: RnnikSide, targets: np.ndarray, waypoints: np.ndarray, warmup: int) -> list[Result]:
+def rnnik_results(side: RnnikSide, targets: np.ndarray, waypoints: np.ndarray, warmup: int,
+                  repeat: int = 1) -> list[Result]:
     out: list[Result] = []
 
     def guarded(label: str, fn: Callable[[], list[Result]]) -> None:
@@ -764,7 +774,7 @@ def rnnik_results(side: RnnikSide, targets: np.ndarray, waypoints: np.ndarray, w
         peer = Peer()
         peer.name, peer.version = "rnnik.solve", side.version
         peer.solve = lambda t, q0, obstacle=False: solve_q(side.solver, t, q0)  # type: ignore[method-assign]
-        return [run_cold(peer, targets, warmup)]
+        return [run_cold(peer, targets, warmup, repeat)]
 
     def batch() -> list[Result]:
         if not hasattr(side.solver, "solve_many"):
@@ -772,10 +782,14 @@ def rnnik_results(side: RnnikSide, targets: np.ndarray, waypoints: np.ndarray, w
             return []
         q0s = np.tile(Q_SEED, (len(targets), 1))
         side.solver.solve_many(targets[:warmup], q0s[:warmup])
-        t0 = time.perf_counter()
-        sols = side.solver.solve_many(targets, q0s)
-        wall = time.perf_counter() - t0
-        res = Result("rnnik.solve_many", "cold", side.version, note="one batch call; time = wall / n")
+        walls = []
+        for _ in range(repeat):
+            t0 = time.perf_counter()
+            sols = side.solver.solve_many(targets, q0s)
+            walls.append(time.perf_counter() - t0)
+        wall = float(np.median(walls))
+        res = Result("rnnik.solve_many", "cold", side.version,
+                     note=f"one batch call; time = wall / n (median of {repeat} calls)")
         qs = _batch_q(sols, len(targets))
         for q, tgt in zip(qs, targets):
             judge(res, q, tgt, obstacle=False)
@@ -789,25 +803,28 @@ def rnnik_results(side: RnnikSide, targets: np.ndarray, waypoints: np.ndarray, w
         solver = side.solver_obs if obstacle else side.solver
         wl = "track_obstacle" if obstacle else "track"
         return [run_track("rnnik.solve(warm)", side.version, lambda wp, q: solve_q(solver, wp, q),
-                          waypoints, obstacle, wl, warmup)]
+                          waypoints, obstacle, wl, warmup, repeat=repeat)]
 
     def track(obstacle: bool) -> list[Result]:
         solver = side.solver_obs if obstacle else side.solver
         wl = "track_obstacle" if obstacle else "track"
         solver.track(waypoints, Q_CIRCLE_START, dt=DT)  # warm-up
-        t0 = time.perf_counter()
-        traj = solver.track(waypoints, Q_CIRCLE_START, dt=DT)
-        wall = time.perf_counter() - t0
+        trajs, walls = [], []
+        for _ in range(repeat):
+            t0 = time.perf_counter()
+            trajs.append(solver.track(waypoints, Q_CIRCLE_START, dt=DT))
+            walls.append(time.perf_counter() - t0)
+        traj, wall = trajs[0], float(np.median(walls))
         qs = np.asarray(traj.q, dtype=float)
         res = Result("rnnik.track", wl, side.version)
         for q, wp in zip(qs, waypoints):
             judge(res, q, wp, obstacle=obstacle)
         st = getattr(traj, "solve_time", None)
         if st is not None:
-            res.times_s = [float(x) for x in np.asarray(st)]
+            res.times_s = [float(x) for t in trajs for x in np.asarray(t.solve_time)]
             res.note = f"times: traj.solve_time per waypoint; whole call {wall * 1e6 / len(waypoints):.1f} us/waypoint"
         else:
-            res.times_s = [wall / len(waypoints)] * len(waypoints)
+            res.times_s = [w / len(waypoints) for w in walls for _ in waypoints]
             res.note = "times: whole call / n"
         res.max_speed_ratio = speed_ratio(list(qs), Q_CIRCLE_START)
         conv = np.asarray(getattr(traj, "converged", []), dtype=bool)
@@ -875,15 +892,15 @@ def print_table(rows: list[dict[str, Any]]) -> None:
             f"{r['workload']:<15} {r['library']:<19} {succ:>9} {fmt(r['median_us'], '.1f'):>10} "
             f"{fmt(r['p95_us'], '.1f'):>10} {fmt(r['max_pos_err_m'], '.1e'):>11} "
             f"{fmt(clear, '.5f'):>10} {fmt(r['max_speed_ratio'], '.2f'):>6} "
-            f"{fmt(r['ratio_to_rnnik'], '.1f'):>8}"
+            f"{fmt(r['ratio_to_rnnik'], '.3g'):>8}"
         )
         extra = []
         if r.get("max_rot_err_rad") is not None:
             extra.append(f"max rot err {r['max_rot_err_rad']:.1e} rad")
         if r["returned_none"]:
             extra.append(f"{r['returned_none']} returned no solution")
-        if r["within_limits"] != r["n"]:
-            extra.append(f"{r['n'] - r['within_limits']} outside joint limits")
+        if r["outside_limits"]:
+            extra.append(f"{r['outside_limits']} outside joint limits")
         if r.get("batch_solves_per_s") is not None:
             extra.append(f"{r['batch_solves_per_s']:.0f} solves/s")
         if r["note"]:
@@ -910,9 +927,12 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--json", metavar="PATH", help="write machine-readable results to PATH")
     ap.add_argument("--only", default="", help="comma-separated subset of: rnnik,rtb,pinocchio,mink,drake,tracik")
     ap.add_argument("--warmup", type=int, default=5, help="untimed warm-up solves before each timed loop")
+    ap.add_argument("--repeat", type=int, default=None,
+                    help="timed passes over each workload, times pooled (default 3, 1 with --quick)")
     args = ap.parse_args(argv)
 
     n_cold = args.targets or (50 if args.quick else 500)
+    repeat = max(1, args.repeat or (1 if args.quick else 3))
     only = {s.strip() for s in args.only.split(",") if s.strip()}
     want = lambda key: not only or key in only  # noqa: E731
 
@@ -920,16 +940,26 @@ def main(argv: list[str] | None = None) -> int:
     _, poses = cold_targets(n_cold)
     targets = poses[:, :3, 3].copy()
     waypoints = circle_waypoints()
-    print(f"rnnik peer comparison: {n_cold} cold targets (numpy seed {COLD_SEED}), circle {len(waypoints)} waypoints")
+    print(f"rnnik peer comparison: {n_cold} cold targets (numpy seed {COLD_SEED}), circle {len(waypoints)} waypoints,"
+          f" {repeat} timed pass(es) per workload after {args.warmup} warm-up solves")
     print(f"machine: {os.cpu_count()} cpus, {cpu_model()}, Python {platform.python_version()}, numpy {np.__version__}")
     print(f"success: |position error| < {POS_TOL:g} m and within joint limits (+{LIMIT_SLACK:g} rad)"
           f"; obstacle workload also clearance >= {SAFETY_MARGIN} - {CLEARANCE_SLACK:g} m (own numpy check)")
 
-    tmp = tempfile.mkdtemp(prefix="rnnik-peers-")
-    urdf = pa10_urdf()
-    urdf_path = os.path.join(tmp, "pa10.urdf")
-    with open(urdf_path, "w") as f:
-        f.write(urdf)
+    # The URDFs are written to a temporary directory (removed at exit) and read back from there.
+    tmpdir = tempfile.TemporaryDirectory(prefix="rnnik-peers-")
+    urdf_files = {}
+    for variant, collision in (("plain", None), ("drake", "drake")):
+        path = os.path.join(tmpdir.name, f"pa10_{variant}.urdf")
+        with open(path, "w") as f:
+            f.write(pa10_urdf(collision=collision))
+        urdf_files[variant] = path
+
+    def read(variant: str) -> str:
+        with open(urdf_files[variant]) as f:
+            return f.read()
+
+    urdf = read("plain")
 
     results: list[Result] = []
     status: dict[str, str] = {}
@@ -950,14 +980,14 @@ def main(argv: list[str] | None = None) -> int:
             print(side.scenario_note(waypoints))
             status["rnnik"] = f"ok ({side.version})"
             settings["rnnik"] = side.settings
-            results.extend(rnnik_results(side, targets, waypoints, args.warmup))
+            results.extend(rnnik_results(side, targets, waypoints, args.warmup, repeat))
 
     # ---- peers
     factories: list[tuple[str, Callable[[], Peer]]] = [
         ("rtb", RtbPeer),
         ("pinocchio", lambda: PinocchioPeer(urdf)),
         ("mink", lambda: MinkPeer(urdf)),
-        ("drake", lambda: DrakePeer(pa10_urdf(collision="drake"))),
+        ("drake", lambda: DrakePeer(read("drake"))),
         ("tracik", lambda: TracIkPeer(urdf)),
     ]
     for key, make in factories:
@@ -975,22 +1005,22 @@ def main(argv: list[str] | None = None) -> int:
         print(f"running {peer.name} ({peer.version}) ...", flush=True)
         try:
             if isinstance(peer, TracIkPeer):
-                results.append(run_cold_pose(peer, poses, args.warmup))
+                results.append(run_cold_pose(peer, poses, args.warmup, repeat))
                 rot0 = fk_pose(Q_CIRCLE_START)[:3, :3]
                 quat0 = quat_xyzw(rot0)
                 pose0 = np.eye(4)
                 pose0[:3, :3] = rot0
                 r = run_track(peer.name, peer.version, lambda wp, q: peer.solve_pose_q(wp, quat0, q),  # type: ignore[attr-defined]
-                              waypoints, False, "track_pose", args.warmup, pose=pose0)
+                              waypoints, False, "track_pose", args.warmup, pose=pose0, repeat=repeat)
                 r.note = "full pose: orientation of FK(q_start) held along the circle, different work"
                 results.append(r)
                 continue
-            results.append(run_cold(peer, targets, args.warmup))
+            results.append(run_cold(peer, targets, args.warmup, repeat))
             results.append(run_track(peer.name, peer.version, lambda wp, q: peer.solve(wp, q), waypoints,
-                                     False, "track", args.warmup))
+                                     False, "track", args.warmup, repeat=repeat))
             if peer.avoids_obstacles:
                 results.append(run_track(peer.name, peer.version, lambda wp, q: peer.solve(wp, q, obstacle=True),
-                                         waypoints, True, "track_obstacle", args.warmup))
+                                         waypoints, True, "track_obstacle", args.warmup, repeat=repeat))
         except Exception as exc:
             status[key] += f"; run failed: {type(exc).__name__}: {exc}"
             traceback.print_exc()
@@ -1020,7 +1050,7 @@ def main(argv: list[str] | None = None) -> int:
         doc = {
             "machine": {"nproc": os.cpu_count(), "cpu": cpu_model(), "python": platform.python_version(),
                         "numpy": np.__version__, "platform": platform.platform()},
-            "inputs": {"cold_targets": n_cold, "cold_seed": COLD_SEED, "q_seed_deg": np.degrees(Q_SEED).tolist(),
+            "inputs": {"cold_targets": n_cold, "repeat": repeat, "warmup": args.warmup, "cold_seed": COLD_SEED, "q_seed_deg": np.degrees(Q_SEED).tolist(),
                        "circle_waypoints": len(waypoints), "q_circle_start_deg": np.degrees(Q_CIRCLE_START).tolist(),
                        "obstacle": {"center": OBSTACLE_CENTER.tolist(), "radius": OBSTACLE_RADIUS},
                        "safety_margin": SAFETY_MARGIN, "peer_capsule_radius": CAPSULE_RADIUS,
@@ -1033,6 +1063,7 @@ def main(argv: list[str] | None = None) -> int:
         with open(args.json, "w") as f:
             json.dump(doc, f, indent=2, default=_json_default)
         print(f"wrote {args.json}")
+    tmpdir.cleanup()
     return 0
 
 

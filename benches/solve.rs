@@ -1,0 +1,111 @@
+//! Solver benchmarks: a cold solve, per-waypoint tracking of the paper's paths (with and without
+//! the obstacle), each integrator as its own id, and batch throughput on 1 and 2 threads.
+
+use std::hint::black_box;
+
+use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
+use rnnik::kinematics::{KinematicsData, forward_kinematics};
+use rnnik::nalgebra::Point3;
+use rnnik::scenarios::{Scenario, paper_circle, paper_rectangle};
+use rnnik::{IntegratorKind, IntegratorSettings, Robot, Solver, SolverSettings, Trajectory};
+
+const KINDS: [IntegratorKind; 2] = [IntegratorKind::Rosenbrock, IntegratorKind::Dopri5];
+
+fn solver(robot: &Robot, obstacles: Vec<rnnik::collision::Obstacle>, kind: IntegratorKind) -> Solver {
+    let settings = SolverSettings { integrator: IntegratorSettings { kind, ..Default::default() }, ..Default::default() };
+    Solver::new(robot.clone(), obstacles, settings).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// Reachable targets: the flange at seeded random configurations.
+pub fn random_targets(robot: &Robot, count: usize, seed: u64) -> Vec<Point3<f64>> {
+    let mut state = seed;
+    let mut uniform = move || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let mut data = KinematicsData::new(robot);
+    (0..count)
+        .map(|_| {
+            let q: Vec<f64> = robot.joints().iter().map(|j| j.lower + uniform() * (j.upper - j.lower)).collect();
+            forward_kinematics(robot, &mut data, &q);
+            Point3::from(data.tip.translation.vector)
+        })
+        .collect()
+}
+
+fn seed() -> Vec<f64> {
+    [0.0, 30.0, 0.0, 60.0, 0.0, 45.0, 0.0].iter().map(|v: &f64| v.to_radians()).collect()
+}
+
+fn cold_solve(c: &mut Criterion) {
+    let robot = Robot::pa10();
+    let targets = random_targets(&robot, 200, 7);
+    let q0 = seed();
+    let mut group = c.benchmark_group("cold_solve");
+    group.throughput(Throughput::Elements(targets.len() as u64));
+    for kind in KINDS {
+        let solver = solver(&robot, Vec::new(), kind);
+        let mut workspace = solver.workspace();
+        let mut solution = solver.empty_solution();
+        if kind == IntegratorKind::Dopri5 {
+            group.sample_size(10);
+        }
+        group.bench_function(BenchmarkId::from_parameter(kind.as_str()), |b| {
+            b.iter(|| {
+                for target in &targets {
+                    solver.solve_with(&mut workspace, target, &q0, &mut solution).unwrap_or_else(|e| panic!("{e}"));
+                }
+            })
+        });
+    }
+    group.finish();
+}
+
+fn track_group(c: &mut Criterion, name: &str, scenario: &Scenario, with_obstacles: bool) {
+    let mut group = c.benchmark_group(name);
+    group.throughput(Throughput::Elements(scenario.waypoints.len() as u64));
+    for kind in KINDS {
+        let obstacles = if with_obstacles { scenario.obstacles.clone() } else { Vec::new() };
+        let solver = solver(&scenario.robot, obstacles, kind);
+        let mut workspace = solver.workspace();
+        let mut trajectory = Trajectory::with_capacity(0, 0, 0);
+        if kind == IntegratorKind::Dopri5 {
+            group.sample_size(10);
+        }
+        group.bench_function(BenchmarkId::from_parameter(kind.as_str()), |b| {
+            b.iter(|| {
+                solver
+                    .track_with(&mut workspace, black_box(&scenario.waypoints), &scenario.q0, Some(scenario.dt), &mut trajectory)
+                    .unwrap_or_else(|e| panic!("{e}"))
+            })
+        });
+    }
+    group.finish();
+}
+
+fn tracking(c: &mut Criterion) {
+    track_group(c, "track_circle_free", &paper_circle(), false);
+    track_group(c, "track_circle", &paper_circle(), true);
+    track_group(c, "track_rectangle", &paper_rectangle(), true);
+}
+
+fn batch(c: &mut Criterion) {
+    let robot = Robot::pa10();
+    let targets = random_targets(&robot, 2000, 11);
+    let q0 = seed();
+    let solver = solver(&robot, Vec::new(), IntegratorKind::Rosenbrock);
+    let mut group = c.benchmark_group("solve_many");
+    group.throughput(Throughput::Elements(targets.len() as u64));
+    group.sample_size(20);
+    for threads in [1usize, 2] {
+        group.bench_function(BenchmarkId::new("threads", threads), |b| {
+            b.iter(|| solver.solve_many(&targets, &q0, Some(threads)).unwrap_or_else(|e| panic!("{e}")))
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, cold_solve, tracking, batch);
+criterion_main!(benches);
