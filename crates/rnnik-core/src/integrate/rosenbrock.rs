@@ -46,6 +46,8 @@ pub struct Rosenbrock {
     delta: DVector<Real>,
     trial: DVector<Real>,
     trial_dz: DVector<Real>,
+    /// Indices of the engaged constraints at the current linearisation.
+    engaged: Vec<usize>,
     /// The step size (scaled, `c`) the last run ended with, reused by the next (warm start).
     last_scaled_step: Option<Real>,
 }
@@ -67,6 +69,7 @@ impl Rosenbrock {
             delta: DVector::zeros(dof + constraints),
             trial: DVector::zeros(dof + constraints),
             trial_dz: DVector::zeros(dof + constraints),
+            engaged: Vec::with_capacity(constraints),
             last_scaled_step: None,
         }
     }
@@ -78,13 +81,16 @@ impl Rosenbrock {
 
     /// Fills `self.hessian` with `J^T J`, plus `-e . d2p` when `curvature`.
     fn build_hessian(&mut self, network: &Network<'_>, eval: &Evaluation, curvature: bool) {
-        let jp = &eval.position_jacobian;
+        let jp = eval.position_jacobian.as_slice(); // column i = dp/dq_i, 3 values
         let n = network.dof();
+        let hs = self.hessian.as_mut_slice();
         for col in 0..n {
+            let a = &jp[3 * col..3 * col + 3];
             for row in col..n {
-                let value = jp.column(row).dot(&jp.column(col));
-                self.hessian[(row, col)] = value;
-                self.hessian[(col, row)] = value;
+                let b = &jp[3 * row..3 * row + 3];
+                let value = a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+                hs[col * n + row] = value;
+                hs[row * n + col] = value;
             }
         }
         if curvature {
@@ -95,87 +101,103 @@ impl Rosenbrock {
 
     /// Solves `(I - h A) delta = h F` for the linearisation in `self.lin` at the evaluation
     /// `eval`, with `F = dz`. Returns `false` when the normal matrix is not positive definite
-    /// (only with non-finite numbers).
+    /// (only with non-finite numbers, or an indefinite curvature model).
     fn solve_step(&mut self, network: &Network<'_>, eval: &Evaluation, dz: &DVector<Real>, h: Real) -> bool {
         let n = network.dof();
         let m = network.constraint_count();
         let gain = network.gain;
         let c = h * gain * network.alpha;
         let damped = h / (1.0 + h * gain);
-        let g = &eval.constraint_gradients;
-        let Self { lin, normal, hessian, rhs, delta, .. } = self;
+        let g = eval.constraint_gradients.as_slice(); // column j = grad g_j, length n
+        let Self { lin, normal, hessian, rhs, delta, engaged, .. } = self;
+        let free = &lin.free;
+        let hs = hessian.as_slice();
+        let dzs = dz.as_slice();
+        let ds = delta.as_mut_slice();
 
         // Decoupled rows: joints held by the box and disengaged constraints.
+        engaged.clear();
         for i in 0..n {
-            if !lin.free[i] {
-                delta[i] = damped * dz[i];
+            if !free[i] {
+                ds[i] = damped * dzs[i];
             }
         }
-        for j in 0..m {
-            if !lin.engaged[j] {
-                delta[n + j] = damped * dz[n + j];
-            }
-        }
-        // Normal matrix over the free joints: I + c H + c^2 G_E^T G_E; identity rows for held ones.
-        for col in 0..n {
-            for row in 0..n {
-                normal[(row, col)] = if !(lin.free[row] && lin.free[col]) {
-                    if row == col { 1.0 } else { 0.0 }
-                } else {
-                    let mut value = c * hessian[(row, col)];
-                    for j in 0..m {
-                        if lin.engaged[j] {
-                            value += c * c * g[(row, j)] * g[(col, j)];
-                        }
-                    }
-                    if row == col { value + 1.0 } else { value }
-                };
-            }
-        }
-        // Right-hand side: h F_F - c H_FB dx_B - c G_NF^T dy_N - c G_EF^T (h F_E + c G_EB dx_B).
-        for row in 0..n {
-            if !lin.free[row] {
-                rhs[row] = delta[row];
-                continue;
-            }
-            let mut value = h * dz[row];
-            for col in 0..n {
-                if !lin.free[col] {
-                    value -= c * hessian[(row, col)] * delta[col];
-                }
-            }
-            for j in 0..m {
-                if lin.engaged[j] {
-                    let mut held = h * dz[n + j];
-                    for col in 0..n {
-                        if !lin.free[col] {
-                            held += c * g[(col, j)] * delta[col];
-                        }
-                    }
-                    value -= c * g[(row, j)] * held;
-                } else {
-                    value -= c * g[(row, j)] * delta[n + j];
-                }
-            }
-            rhs[row] = value;
-        }
-        if !cholesky_solve_in_place(normal, rhs) {
-            return false;
-        }
-        for i in 0..n {
-            delta[i] = rhs[i];
-        }
-        // Engaged constraints: dy_E = h F_E + c G_E dx.
         for j in 0..m {
             if lin.engaged[j] {
-                let mut value = h * dz[n + j];
-                for i in 0..n {
-                    value += c * g[(i, j)] * delta[i];
-                }
-                delta[n + j] = value;
+                engaged.push(j);
+            } else {
+                ds[n + j] = damped * dzs[n + j];
             }
         }
-        delta.iter().all(|v| v.is_finite())
+        // Normal matrix over the free joints, I + c H + c^2 G_E^T G_E (identity rows and columns
+        // for held joints), and its right-hand side
+        // h F_F - c H_FB dx_B - c G_NF^T dy_N - c G_EF^T (h F_E + c G_EB dx_B).
+        let ns = normal.as_mut_slice();
+        let rs = rhs.as_mut_slice();
+        let all_free = free.iter().all(|&f| f);
+        if all_free {
+            for (out, &value) in ns.iter_mut().zip(hs) {
+                *out = c * value;
+            }
+        } else {
+            for col in 0..n {
+                for row in 0..n {
+                    ns[col * n + row] = if free[row] && free[col] { c * hs[col * n + row] } else { 0.0 };
+                }
+            }
+        }
+        for i in 0..n {
+            ns[i * n + i] += 1.0;
+        }
+        for row in 0..n {
+            rs[row] = if free[row] { h * dzs[row] } else { ds[row] };
+        }
+        if !all_free {
+            for col in (0..n).filter(|&col| !free[col]) {
+                for row in (0..n).filter(|&row| free[row]) {
+                    rs[row] -= c * hs[col * n + row] * ds[col];
+                }
+            }
+        }
+        for j in 0..m {
+            let gj = &g[j * n..(j + 1) * n];
+            if lin.engaged[j] {
+                let mut held = h * dzs[n + j];
+                for col in (0..n).filter(|&col| !free[col]) {
+                    held += c * gj[col] * ds[col];
+                }
+                for row in (0..n).filter(|&row| free[row]) {
+                    rs[row] -= c * gj[row] * held;
+                }
+            } else if ds[n + j] != 0.0 {
+                for row in (0..n).filter(|&row| free[row]) {
+                    rs[row] -= c * gj[row] * ds[n + j];
+                }
+            }
+        }
+        for &j in engaged.iter() {
+            let gj = &g[j * n..(j + 1) * n];
+            let c2 = c * c;
+            for col in (0..n).filter(|&col| free[col]) {
+                for row in (0..n).filter(|&row| free[row]) {
+                    ns[col * n + row] += c2 * gj[row] * gj[col];
+                }
+            }
+        }
+        if !cholesky_solve_in_place(ns, rs, n) {
+            return false;
+        }
+        ds[..n].copy_from_slice(rs);
+        // Engaged constraints: dy_E = h F_E + c G_E dx.
+        for &j in engaged.iter() {
+            let gj = &g[j * n..(j + 1) * n];
+            let mut value = h * dzs[n + j];
+            for i in 0..n {
+                value += c * gj[i] * ds[i];
+            }
+            ds[n + j] = value;
+        }
+        ds.iter().all(|v| v.is_finite())
     }
 }
 
@@ -270,44 +292,40 @@ impl Integrator for Rosenbrock {
     }
 }
 
-/// Solves `A x = b` for symmetric positive definite `A` by an in-place Cholesky factorisation
-/// (`A` is overwritten by its factor, `b` by `x`). Returns `false`, with both clobbered but still
+/// Solves `A x = b` for symmetric positive definite `A` (`n x n` in `a`; symmetric, so row- and
+/// column-major agree) by an in-place Cholesky factorisation: `a` is overwritten by the factor
+/// `L` (row `i` of `L` in row `i`), `b` by `x`. Returns `false`, with both clobbered but still
 /// allocated, when `A` is not positive definite. nalgebra's `Cholesky` consumes the matrix and
-/// drops it on failure, which would cost an allocation on exactly the steps that fail.
-fn cholesky_solve_in_place(a: &mut DMatrix<Real>, b: &mut DVector<Real>) -> bool {
-    let n = b.len();
-    for j in 0..n {
-        let mut diagonal = a[(j, j)];
-        for k in 0..j {
-            diagonal -= a[(j, k)] * a[(j, k)];
+/// drops it on failure, which would cost an allocation on exactly the steps that fail; rows as
+/// contiguous slices keep the inner products free of bounds checks.
+fn cholesky_solve_in_place(a: &mut [Real], b: &mut [Real], n: usize) -> bool {
+    for i in 0..n {
+        let (done, rest) = a.split_at_mut(i * n);
+        let row_i = &mut rest[..n];
+        for j in 0..i {
+            let row_j = &done[j * n..j * n + n];
+            let dot: Real = row_i[..j].iter().zip(&row_j[..j]).map(|(x, y)| x * y).sum();
+            row_i[j] = (row_i[j] - dot) / row_j[j];
         }
+        let squares: Real = row_i[..i].iter().map(|x| x * x).sum();
+        let diagonal = row_i[i] - squares;
         if diagonal.is_nan() || diagonal <= 0.0 || diagonal.is_infinite() {
             return false;
         }
-        let root = diagonal.sqrt();
-        a[(j, j)] = root;
-        for i in (j + 1)..n {
-            let mut value = a[(i, j)];
-            for k in 0..j {
-                value -= a[(i, k)] * a[(j, k)];
-            }
-            a[(i, j)] = value / root;
-        }
+        row_i[i] = diagonal.sqrt();
     }
-    // Forward then backward substitution with the lower factor L (A = L L^T).
+    // L z = b, then L^T x = z.
     for i in 0..n {
-        let mut value = b[i];
-        for k in 0..i {
-            value -= a[(i, k)] * b[k];
-        }
-        b[i] = value / a[(i, i)];
+        let row = &a[i * n..i * n + n];
+        let dot: Real = row[..i].iter().zip(&b[..i]).map(|(x, y)| x * y).sum();
+        b[i] = (b[i] - dot) / row[i];
     }
     for i in (0..n).rev() {
-        let mut value = b[i];
-        for k in (i + 1)..n {
-            value -= a[(k, i)] * b[k];
+        let value = b[i] / a[i * n + i];
+        b[i] = value;
+        for (k, bk) in b.iter_mut().enumerate().take(i) {
+            *bk -= a[i * n + k] * value;
         }
-        b[i] = value / a[(i, i)];
     }
     true
 }

@@ -1,22 +1,33 @@
 //! Forward kinematics: every joint frame and the tip pose.
 
-use nalgebra::Point3;
+use nalgebra::{IsometryMatrix3, Matrix3, Point3, Rotation3, Vector3};
 
 use super::data::KinematicsData;
 use crate::Real;
-use crate::model::{LinkPoint, Robot};
+use crate::model::{JointKind, LinkPoint, Robot};
 
 /// Computes every joint frame and the tip pose for configuration `q` (length `dof`, rad or m)
 /// into `data`. Does not allocate. `q` must have `robot.dof()` entries (checked in debug builds;
 /// the solvers check user input before calling this).
 pub fn forward_kinematics(robot: &Robot, data: &mut KinematicsData, q: &[Real]) {
     debug_assert_eq!(q.len(), robot.dof());
-    let mut current = nalgebra::IsometryMatrix3::identity();
+    let mut current = IsometryMatrix3::identity();
     for (i, (joint, &qi)) in robot.joints.iter().zip(q).enumerate() {
-        let frame = current * joint.origin;
+        let frame = if i == 0 { joint.origin } else { current * joint.origin };
         data.joint_origins[i] = Point3::from(frame.translation.vector);
-        data.joint_axes[i] = frame.rotation * joint.axis.into_inner();
-        current = frame * joint.motion(qi);
+        let axis = joint.axis.into_inner();
+        current = if joint.kind == JointKind::Revolute && axis == Vector3::z() {
+            // The common case (every DH joint): turning about the frame's own z mixes two columns.
+            let r = frame.rotation.matrix();
+            let (s, c) = qi.sin_cos();
+            let (x, y, z) = (r.column(0), r.column(1), r.column(2));
+            data.joint_axes[i] = z.into_owned();
+            let rotated = Matrix3::from_columns(&[x * c + y * s, y * c - x * s, z.into_owned()]);
+            IsometryMatrix3::from_parts(frame.translation, Rotation3::from_matrix_unchecked(rotated))
+        } else {
+            data.joint_axes[i] = frame.rotation * axis;
+            frame * joint.motion(qi)
+        };
         data.moving_frames[i] = current;
     }
     data.tip = current * robot.tip;

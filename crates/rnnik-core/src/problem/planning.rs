@@ -76,18 +76,14 @@ impl Problem {
         out.position = Point3::from(kin.tip.translation.vector);
         out.error = target - out.position;
         out.cost = 0.5 * out.error.norm_squared();
-        out.gradient.fill(0.0);
-        add_point_jacobian_transpose(
-            robot,
-            kin,
-            &out.position,
-            robot.dof(),
-            &out.error,
-            -1.0,
-            out.gradient.as_mut_slice(),
-        );
         if derivatives {
+            // grad f = -J_p^T e, from the Jacobian the integrators need anyway.
             point_jacobian(robot, kin, &out.position, robot.dof(), &mut out.position_jacobian);
+            out.gradient.gemv_tr(-1.0, &out.position_jacobian, &out.error, 0.0);
+        } else {
+            out.gradient.fill(0.0);
+            let dof = robot.dof();
+            add_point_jacobian_transpose(robot, kin, &out.position, dof, &out.error, -1.0, out.gradient.as_mut_slice());
         }
         let n_obstacles = self.obstacles.len();
         if n_obstacles == 0 {
