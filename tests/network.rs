@@ -18,7 +18,6 @@ fn problem() -> Problem {
 fn rhs_jacobian_matches_central_differences_where_the_active_sets_are_fixed() {
     let problem = problem();
     let bounds = Bounds::joint_limits(problem.robot());
-    let target = Point3::new(0.55, 0.1, 0.62);
     let (n, m) = (problem.dof(), problem.constraint_count());
     let mut rng = common::Rng::new(21);
     let mut eval = problem.evaluation();
