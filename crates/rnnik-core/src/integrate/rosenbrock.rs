@@ -10,7 +10,7 @@
 //! positive definite `dof x dof` system, `(I + c H + c^2 G_E^T G_E) dx = r` with `c = h lambda alpha`,
 //! whatever the number of obstacles.
 
-use nalgebra::{DMatrix, DVector};
+use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 
 use super::statistics::{Statistics, StopReason};
 use super::{Integrator, IntegratorSettings, check_stop};
@@ -38,6 +38,8 @@ const MAX_SCALED_STEP: Real = 1e7;
 #[derive(Debug, Clone)]
 pub struct Rosenbrock {
     lin: Linearization,
+    /// The active sets at the trial state, swapped in when it is accepted.
+    trial_lin: Linearization,
     /// Normal matrix, `dof x dof`; moved into the factorisation and back, never reallocated.
     normal: DMatrix<Real>,
     /// Hessian model of the cost at the current state, `dof x dof`.
@@ -63,6 +65,7 @@ impl Rosenbrock {
     pub fn new(dof: usize, constraints: usize) -> Self {
         Self {
             lin: Linearization::new(dof, constraints),
+            trial_lin: Linearization::new(dof, constraints),
             normal: DMatrix::zeros(dof, dof),
             hessian: DMatrix::zeros(dof, dof),
             rhs: DVector::zeros(dof),
@@ -99,10 +102,50 @@ impl Rosenbrock {
         }
     }
 
+    /// The step when every joint is free, no constraint is engaged and the Hessian is `J^T J`:
+    /// `dx = (I + c J^T J)^-1 h F_x = h F_x - c J^T (I + c J J^T)^-1 J h F_x` (Woodbury), a 3 x 3
+    /// solve instead of a `dof x dof` one. Disengaged multipliers decay as in the general case.
+    fn solve_step_reduced(
+        eval: &Evaluation,
+        dzs: &[Real],
+        ds: &mut [Real],
+        n: usize,
+        h: Real,
+        c: Real,
+        damped: Real,
+    ) -> bool {
+        let jp = &eval.position_jacobian;
+        let mut jjt = Matrix3::identity();
+        let mut t = Vector3::zeros();
+        for i in 0..n {
+            let column = jp.fixed_view::<3, 1>(0, i);
+            jjt += column * column.transpose() * c;
+            t += column * (h * dzs[i]);
+        }
+        let Some(cholesky) = jjt.cholesky() else {
+            return false;
+        };
+        let s = cholesky.solve(&t);
+        for i in 0..n {
+            ds[i] = h * dzs[i] - c * jp.fixed_view::<3, 1>(0, i).dot(&s);
+        }
+        for j in n..ds.len() {
+            ds[j] = damped * dzs[j];
+        }
+        ds.iter().all(|v| v.is_finite())
+    }
+
     /// Solves `(I - h A) delta = h F` for the linearisation in `self.lin` at the evaluation
     /// `eval`, with `F = dz`. Returns `false` when the normal matrix is not positive definite
     /// (only with non-finite numbers, or an indefinite curvature model).
-    fn solve_step(&mut self, network: &Network<'_>, eval: &Evaluation, dz: &DVector<Real>, h: Real) -> bool {
+    fn solve_step(
+        &mut self,
+        network: &Network<'_>,
+        eval: &Evaluation,
+        dz: &DVector<Real>,
+        h: Real,
+        curvature: bool,
+    ) -> bool {
         let n = network.dof();
         let m = network.constraint_count();
         let gain = network.gain;
@@ -129,12 +172,16 @@ impl Rosenbrock {
                 ds[n + j] = damped * dzs[n + j];
             }
         }
+        let all_free = free.iter().all(|&f| f);
+        if all_free && engaged.is_empty() && !curvature {
+            // Nothing held, nothing engaged, Gauss-Newton Hessian: a 3 x 3 solve does.
+            return Self::solve_step_reduced(eval, dzs, ds, n, h, c, damped);
+        }
         // Normal matrix over the free joints, I + c H + c^2 G_E^T G_E (identity rows and columns
         // for held joints), and its right-hand side
         // h F_F - c H_FB dx_B - c G_NF^T dy_N - c G_EF^T (h F_E + c G_EB dx_B).
         let ns = normal.as_mut_slice();
         let rs = rhs.as_mut_slice();
-        let all_free = free.iter().all(|&f| f);
         if all_free {
             for (out, &value) in ns.iter_mut().zip(hs) {
                 *out = c * value;
@@ -232,6 +279,8 @@ impl Integrator for Rosenbrock {
         let mut residual = network.residual(dz);
         let mut merit = network.merit(eval);
         let mut scaled = self.last_scaled_step.unwrap_or(INITIAL_SCALED_STEP);
+        // Which Hessian model `self.hessian` holds for the current state, if any.
+        let mut hessian_model: Option<bool> = None;
         loop {
             let h = scaled / scale;
             if h.is_nan() || h < settings.min_step {
@@ -242,12 +291,18 @@ impl Integrator for Rosenbrock {
             }
             stats.jacobian_evals += 1;
             let curvature = stats.rejected >= CURVATURE_AFTER_REJECTIONS && eval.position_error() > CURVATURE_ERROR;
-            self.build_hessian(network, eval, curvature);
-            let mut solved = self.solve_step(network, eval, dz, h);
+            let reduced = !curvature && self.lin.free.iter().all(|&f| f) && !self.lin.engaged.iter().any(|&e| e);
+            // The Hessian model depends on the state only: a rejected step reuses it.
+            if !reduced && hessian_model != Some(curvature) {
+                self.build_hessian(network, eval, curvature);
+                hessian_model = Some(curvature);
+            }
+            let mut solved = self.solve_step(network, eval, dz, h, curvature);
             if !solved && curvature {
                 // The curvature made the model indefinite at this step size: fall back to Gauss-Newton.
                 self.build_hessian(network, eval, false);
-                solved = self.solve_step(network, eval, dz, h);
+                hessian_model = Some(false);
+                solved = self.solve_step(network, eval, dz, h, false);
             }
             if solved {
                 self.trial.copy_from(z);
@@ -255,7 +310,7 @@ impl Integrator for Rosenbrock {
                 network.project(&mut self.trial);
                 // Evaluate at the trial point: `eval` now describes it, not `z`.
                 network.problem.evaluate(eval, &self.trial.as_slice()[..n], &network.target, true);
-                network.rhs_from(eval, &self.trial, &mut self.trial_dz, None);
+                network.rhs_from(eval, &self.trial, &mut self.trial_dz, Some(&mut self.trial_lin));
                 stats.rhs_evals += 1;
             }
             let trial_residual = if solved { network.residual(&self.trial_dz) } else { Real::INFINITY };
@@ -265,7 +320,8 @@ impl Integrator for Rosenbrock {
                 std::mem::swap(z, &mut self.trial);
                 dz.copy_from(&self.trial_dz);
                 // The active sets at the accepted state, for the next linearisation.
-                network.rhs_from(eval, z, &mut self.trial_dz, Some(&mut self.lin));
+                std::mem::swap(&mut self.lin, &mut self.trial_lin);
+                hessian_model = None;
                 residual = trial_residual;
                 merit = trial_merit;
                 self.last_scaled_step = Some(scaled);

@@ -25,9 +25,24 @@ pub struct Evaluation {
     pub constraints: DVector<Real>,
     /// Signed clearance of each link-obstacle pair (m).
     pub clearances: DVector<Real>,
+    /// The configuration this evaluation describes, and whether it holds derivatives: a new
+    /// target at the same configuration (the next waypoint of a track) reuses the kinematics.
+    pub(crate) evaluated_at: DVector<Real>,
+    pub(crate) state: EvaluationState,
     /// Column `j` is `grad g_j` (dof x m): the transposed constraint Jacobian, filled when
     /// derivatives are asked for.
     pub constraint_gradients: DMatrix<Real>,
+}
+
+/// What an [`Evaluation`] currently holds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum EvaluationState {
+    /// Nothing yet.
+    Empty,
+    /// Values at `evaluated_at`, without the Jacobians.
+    Values,
+    /// Values and Jacobians at `evaluated_at`.
+    Derivatives,
 }
 
 impl Evaluation {
@@ -43,6 +58,8 @@ impl Evaluation {
             constraints: DVector::zeros(constraints),
             clearances: DVector::zeros(constraints),
             constraint_gradients: DMatrix::zeros(dof, constraints),
+            evaluated_at: DVector::zeros(dof),
+            state: EvaluationState::Empty,
         }
     }
 

@@ -2,7 +2,7 @@
 
 use nalgebra::{DVector, Point3};
 
-use super::evaluation::Evaluation;
+use super::evaluation::{Evaluation, EvaluationState};
 use crate::Real;
 use crate::collision::Obstacle;
 use crate::error::InputError;
@@ -71,6 +71,18 @@ impl Problem {
     /// Does not allocate.
     pub fn evaluate(&self, out: &mut Evaluation, q: &[Real], target: &Point3<Real>, derivatives: bool) {
         let robot = &self.robot;
+        let reusable = match out.state {
+            EvaluationState::Empty => false,
+            EvaluationState::Values => !derivatives,
+            EvaluationState::Derivatives => true,
+        };
+        if reusable && out.evaluated_at.as_slice() == q {
+            // Same configuration, new target: only the error and the cost gradient change.
+            self.retarget(out, target);
+            return;
+        }
+        out.evaluated_at.copy_from_slice(q);
+        out.state = if derivatives { EvaluationState::Derivatives } else { EvaluationState::Values };
         forward_kinematics(robot, &mut out.kinematics, q);
         let kin = &out.kinematics;
         out.position = Point3::from(kin.tip.translation.vector);
@@ -122,6 +134,28 @@ impl Problem {
                     );
                 }
             }
+        }
+    }
+
+    /// Updates the target-dependent parts of `out` (error, cost, cost gradient) for `target`.
+    fn retarget(&self, out: &mut Evaluation, target: &Point3<Real>) {
+        out.error = target - out.position;
+        out.cost = 0.5 * out.error.norm_squared();
+        if out.state == EvaluationState::Derivatives {
+            out.gradient.gemv_tr(-1.0, &out.position_jacobian, &out.error, 0.0);
+        } else {
+            out.gradient.fill(0.0);
+            let dof = self.robot.dof();
+            let kin = &out.kinematics;
+            add_point_jacobian_transpose(
+                &self.robot,
+                kin,
+                &out.position,
+                dof,
+                &out.error,
+                -1.0,
+                out.gradient.as_mut_slice(),
+            );
         }
     }
 
