@@ -42,7 +42,8 @@ fn distance(c: &mut Criterion) {
         b.iter(|| segment_sphere(black_box(&a), black_box(&b_), 0.0, black_box(&center), 0.1))
     });
     // Everything a network step needs from the problem: FK, cost, gradient, 3 constraints and their gradients.
-    let problem = Problem::new(robot.clone(), vec![Sphere::new([0.6, 0.0, 0.5], 0.1).into()], 0.01).unwrap_or_else(|e| panic!("{e}"));
+    let problem = Problem::new(robot.clone(), vec![Sphere::new([0.6, 0.0, 0.5], 0.1).into()], 0.01)
+        .unwrap_or_else(|e| panic!("{e}"));
     let mut eval = problem.evaluation();
     let q = q_test();
     let target = Point3::new(0.6, 0.2, 0.5);

@@ -70,7 +70,8 @@ fn chain_length(c: &mut Criterion) {
                 Point3::from(kin.tip.translation.vector)
             })
             .collect();
-        let solver = Solver::new(robot.clone(), Vec::new(), SolverSettings::default()).unwrap_or_else(|e| panic!("{e}"));
+        let solver =
+            Solver::new(robot.clone(), Vec::new(), SolverSettings::default()).unwrap_or_else(|e| panic!("{e}"));
         let mut workspace = solver.workspace();
         let mut solution = solver.empty_solution();
         group.throughput(Throughput::Elements(targets.len() as u64));

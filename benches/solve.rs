@@ -12,7 +12,8 @@ use rnnik::{IntegratorKind, IntegratorSettings, Robot, Solver, SolverSettings, T
 const KINDS: [IntegratorKind; 2] = [IntegratorKind::Rosenbrock, IntegratorKind::Dopri5];
 
 fn solver(robot: &Robot, obstacles: Vec<rnnik::collision::Obstacle>, kind: IntegratorKind) -> Solver {
-    let settings = SolverSettings { integrator: IntegratorSettings { kind, ..Default::default() }, ..Default::default() };
+    let settings =
+        SolverSettings { integrator: IntegratorSettings { kind, ..Default::default() }, ..Default::default() };
     Solver::new(robot.clone(), obstacles, settings).unwrap_or_else(|e| panic!("{e}"))
 }
 
@@ -77,7 +78,13 @@ fn track_group(c: &mut Criterion, name: &str, scenario: &Scenario, with_obstacle
         group.bench_function(BenchmarkId::from_parameter(kind.as_str()), |b| {
             b.iter(|| {
                 solver
-                    .track_with(&mut workspace, black_box(&scenario.waypoints), &scenario.q0, Some(scenario.dt), &mut trajectory)
+                    .track_with(
+                        &mut workspace,
+                        black_box(&scenario.waypoints),
+                        &scenario.q0,
+                        Some(scenario.dt),
+                        &mut trajectory,
+                    )
                     .unwrap_or_else(|e| panic!("{e}"))
             })
         });

@@ -1,1 +1,35 @@
-//! Python bindings for rnnik: conversion, errors and GIL release only (filled in by the Python package).
+//! Python bindings for rnnik: conversion, errors and GIL release only.
+//!
+//! The module is `rnnik._rnnik`; the Python package `rnnik` re-exports it and adds the pure
+//! Python parts (scenarios, metrics, plots, CLI). Numpy arrays are read and made in
+//! `convert`, every error becomes a Python exception in `errors`, and the solves release
+//! the GIL.
+
+mod convert;
+mod errors;
+mod results;
+mod robot;
+mod scenarios;
+mod solver;
+mod sphere;
+
+use pyo3::prelude::*;
+
+/// rnnik's native core: robots, obstacles, the solver and its results.
+#[pymodule]
+fn _rnnik(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    errors::register(m)?;
+    m.add_class::<robot::PyRobot>()?;
+    m.add_class::<sphere::PySphere>()?;
+    m.add_class::<solver::PySolver>()?;
+    m.add_class::<results::PySolution>()?;
+    m.add_class::<results::PyTrajectory>()?;
+    m.add_function(wrap_pyfunction!(scenarios::_paper_scenario, m)?)?;
+    m.add("PA10_URDF", rnnik_core::model::PA10_URDF)?;
+    let statuses: Vec<&str> = rnnik_core::Status::ALL.iter().map(|s| s.as_str()).collect();
+    m.add("STATUSES", pyo3::types::PyTuple::new(m.py(), statuses)?)?;
+    let integrators: Vec<&str> = rnnik_core::IntegratorKind::ALL.iter().map(|k| k.as_str()).collect();
+    m.add("INTEGRATORS", pyo3::types::PyTuple::new(m.py(), integrators)?)?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    Ok(())
+}

@@ -117,17 +117,16 @@ impl Rosenbrock {
         let jp = &eval.position_jacobian;
         let mut jjt = Matrix3::identity();
         let mut t = Vector3::zeros();
-        for i in 0..n {
-            let column = jp.fixed_view::<3, 1>(0, i);
+        for (column, &f) in jp.column_iter().zip(&dzs[..n]) {
             jjt += column * column.transpose() * c;
-            t += column * (h * dzs[i]);
+            t += column * (h * f);
         }
         let Some(cholesky) = jjt.cholesky() else {
             return false;
         };
         let s = cholesky.solve(&t);
-        for i in 0..n {
-            ds[i] = h * dzs[i] - c * jp.fixed_view::<3, 1>(0, i).dot(&s);
+        for ((d, &f), column) in ds[..n].iter_mut().zip(&dzs[..n]).zip(jp.column_iter()) {
+            *d = h * f - c * column.dot(&s);
         }
         for j in n..ds.len() {
             ds[j] = damped * dzs[j];

@@ -14,6 +14,9 @@ pub enum IntegratorKind {
 }
 
 impl IntegratorKind {
+    /// Every integrator, the default first.
+    pub const ALL: [IntegratorKind; 2] = [IntegratorKind::Rosenbrock, IntegratorKind::Dopri5];
+
     /// The names accepted by [`IntegratorKind::from_name`].
     pub const NAMES: &'static str = "dopri5, rosenbrock";
 

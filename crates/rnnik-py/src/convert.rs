@@ -1,0 +1,141 @@
+//! numpy <-> Rust conversions: every array that crosses the boundary goes through here.
+//!
+//! Inputs may be float64 arrays (the fast path, no copy through Python), other real-valued
+//! arrays or nested lists (converted with `numpy.asarray`). Each check names the argument, so a
+//! user reads `q0 has length 6, expected 7` rather than a numpy traceback.
+
+use nalgebra::Point3;
+use numpy::ndarray::{Array, ArrayD, IxDyn};
+use numpy::{IntoPyArray, PyArrayDescrMethods, PyArrayDyn, PyArrayMethods, PyUntypedArray, PyUntypedArrayMethods};
+use pyo3::prelude::*;
+use pyo3::sync::PyOnceLock;
+use pyo3::types::PyAny;
+
+use crate::errors::{ArgumentError, BindingError};
+use rnnik_core::InputError;
+
+/// A float64 array read from Python: its values in C (row-major) order and its shape.
+pub(crate) struct Floats {
+    pub(crate) values: Vec<f64>,
+    pub(crate) shape: Vec<usize>,
+}
+
+static ASARRAY: PyOnceLock<Py<PyAny>> = PyOnceLock::new();
+
+/// Reads `obj` as a float64 array; `name` labels the errors.
+pub(crate) fn floats(obj: &Bound<'_, PyAny>, name: &'static str) -> PyResult<Floats> {
+    if let Ok(array) = obj.cast::<PyArrayDyn<f64>>() {
+        return read(array, name);
+    }
+    let py = obj.py();
+    let asarray = ASARRAY.import(py, "numpy", "asarray")?;
+    let not_numbers =
+        |reason: String| -> PyErr { BindingError::Argument(ArgumentError::NotReal { name, reason }).into() };
+    let array = asarray.call1((obj,)).map_err(|e| not_numbers(e.to_string()))?;
+    let untyped =
+        array.cast::<PyUntypedArray>().map_err(|_| not_numbers("numpy.asarray did not return an array".into()))?;
+    let kind = untyped.dtype().kind();
+    // bool, signed and unsigned integers, floats: the real numbers. Complex values, strings and
+    // objects would be truncated or fail late, so they are refused here.
+    if !matches!(kind, b'b' | b'i' | b'u' | b'f') {
+        return Err(not_numbers(format!("got an array of dtype {}", untyped.dtype())));
+    }
+    let converted = array.call_method1("astype", ("float64",))?;
+    let array = converted.cast::<PyArrayDyn<f64>>().map_err(|e| not_numbers(e.to_string()))?;
+    read(array, name)
+}
+
+fn read(array: &Bound<'_, PyArrayDyn<f64>>, name: &'static str) -> PyResult<Floats> {
+    let readonly = array
+        .try_readonly()
+        .map_err(|e| BindingError::Argument(ArgumentError::NotReal { name, reason: e.to_string() }))?;
+    let shape = readonly.shape().to_vec();
+    let values = match readonly.as_slice() {
+        Ok(slice) => slice.to_vec(),
+        // Not contiguous: the view iterates in logical (C) order.
+        Err(_) => readonly.as_array().iter().copied().collect(),
+    };
+    if let Some(index) = values.iter().position(|v| !v.is_finite()) {
+        return Err(BindingError::from(InputError::NonFinite { name, index, value: values[index] }).into());
+    }
+    Ok(Floats { values, shape })
+}
+
+/// A vector of exactly `len` finite values (shape `(len,)`).
+pub(crate) fn vector(obj: &Bound<'_, PyAny>, name: &'static str, len: usize) -> PyResult<Vec<f64>> {
+    let floats = floats(obj, name)?;
+    match floats.shape.as_slice() {
+        [n] if *n == len => Ok(floats.values),
+        [n] => Err(BindingError::from(InputError::SizeMismatch { name, got: *n, expected: len }).into()),
+        shape => Err(ArgumentError::Shape { name, expected: format!("({len},)"), got: shape.to_vec() }.into()),
+    }
+}
+
+/// A point (shape `(3,)`), base frame, m.
+pub(crate) fn point(obj: &Bound<'_, PyAny>, name: &'static str) -> PyResult<Point3<f64>> {
+    let v = vector(obj, name, 3)?;
+    Ok(Point3::new(v[0], v[1], v[2]))
+}
+
+/// Points, shape `(N, 3)` (N may be 0).
+pub(crate) fn points(obj: &Bound<'_, PyAny>, name: &'static str) -> PyResult<Vec<Point3<f64>>> {
+    let floats = floats(obj, name)?;
+    match floats.shape.as_slice() {
+        [_, 3] => Ok(floats.values.chunks_exact(3).map(|c| Point3::new(c[0], c[1], c[2])).collect()),
+        // An empty list reads as shape (0,): no points.
+        [0] => Ok(Vec::new()),
+        shape => Err(ArgumentError::Shape { name, expected: "(N, 3)".into(), got: shape.to_vec() }.into()),
+    }
+}
+
+/// One vector of `len` values or a stack of them: `(len,)` gives `rows = None`, `(N, len)` gives
+/// `Some(N)`. The values are row-major.
+pub(crate) fn vector_or_stack(
+    obj: &Bound<'_, PyAny>,
+    name: &'static str,
+    len: usize,
+) -> PyResult<(Option<usize>, Vec<f64>)> {
+    let floats = floats(obj, name)?;
+    match floats.shape.as_slice() {
+        [n] if *n == len => Ok((None, floats.values)),
+        [n] => Err(BindingError::from(InputError::SizeMismatch { name, got: *n, expected: len }).into()),
+        [rows, n] if *n == len => Ok((Some(*rows), floats.values)),
+        shape => {
+            Err(ArgumentError::Shape { name, expected: format!("({len},) or (N, {len})"), got: shape.to_vec() }.into())
+        }
+    }
+}
+
+/// A float64 numpy array of `shape` from row-major `values`.
+pub(crate) fn array<'py>(py: Python<'py>, shape: &[usize], values: Vec<f64>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    let array: ArrayD<f64> = Array::from_shape_vec(IxDyn(shape), values)
+        .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(format!("internal shape error: {e}")))?;
+    Ok(array.into_pyarray(py))
+}
+
+/// A 1-D float64 numpy array.
+pub(crate) fn array1<'py>(py: Python<'py>, values: &[f64]) -> Bound<'py, numpy::PyArray1<f64>> {
+    numpy::PyArray1::from_slice(py, values)
+}
+
+/// A 2-D float64 numpy array from an nalgebra matrix (which is column-major).
+pub(crate) fn matrix<'py>(py: Python<'py>, m: &nalgebra::DMatrix<f64>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    let (rows, cols) = m.shape();
+    let values = (0..rows).flat_map(|i| (0..cols).map(move |j| m[(i, j)])).collect();
+    array(py, &[rows, cols], values)
+}
+
+/// `s` as Python's `repr` writes a str (single quotes unless the text holds one), for `__repr__`.
+pub(crate) fn py_repr(s: &str) -> String {
+    if s.contains('\'') && !s.contains('"') {
+        format!("\"{s}\"")
+    } else {
+        format!("'{}'", s.replace('\\', "\\\\").replace('\'', "\\'"))
+    }
+}
+
+/// A list of str as Python's `repr` writes it.
+pub(crate) fn py_repr_list<S: AsRef<str>>(items: &[S]) -> String {
+    let items: Vec<String> = items.iter().map(|s| py_repr(s.as_ref())).collect();
+    format!("[{}]", items.join(", "))
+}

@@ -1,0 +1,60 @@
+"""rnnik: joint path planning for redundant robot arms with a projection recurrent neural network.
+
+Give it a Cartesian path for the flange and it finds joint values waypoint by waypoint that track
+the path, keep the joint position and speed limits, and keep every link at least a safety margin
+away from obstacles. Units: metres, radians, seconds; positions in the robot's base frame; arrays
+are numpy float64.
+
+Example:
+    >>> import rnnik
+    >>> robot = rnnik.Robot.pa10()
+    >>> solver = rnnik.Solver(robot, obstacles=[rnnik.Sphere(center=(0.6, 0.0, 0.5), radius=0.1)])
+    >>> sc = rnnik.scenarios.paper_circle()
+    >>> traj = solver.track(sc.waypoints, sc.q0, dt=sc.dt)
+    >>> bool(traj.converged.all())
+    True
+
+Modules:
+    scenarios: the paper's two scenarios (``paper_circle``, ``paper_rectangle``).
+    metrics: the scenario metrics (the same keys as the Rust example's JSON).
+    plot: matplotlib figures of a tracked path (imported on demand: it needs matplotlib).
+    cli: ``python -m rnnik demo`` (also the ``rnnik`` command).
+"""
+
+from __future__ import annotations
+
+from rnnik import scenarios
+from rnnik._rnnik import (
+    INTEGRATORS,
+    PA10_URDF,
+    STATUSES,
+    InputError,
+    ModelError,
+    RnnikError,
+    Robot,
+    SettingsError,
+    Solution,
+    Solver,
+    Sphere,
+    Trajectory,
+    UrdfError,
+    __version__,
+)
+
+__all__ = [
+    "INTEGRATORS",
+    "PA10_URDF",
+    "STATUSES",
+    "InputError",
+    "ModelError",
+    "RnnikError",
+    "Robot",
+    "SettingsError",
+    "Solution",
+    "Solver",
+    "Sphere",
+    "Trajectory",
+    "UrdfError",
+    "__version__",
+    "scenarios",
+]

@@ -1,0 +1,479 @@
+"""rnnik's native core: robots, obstacles, the solver and its results.
+
+Units: metres, radians, seconds; positions in the robot's base frame. Every array argument
+accepts a numpy array or a (nested) list of real numbers; every array returned is numpy float64
+unless said otherwise.
+"""
+
+import os
+from typing import Any, ClassVar, Iterable, Literal, Optional, Union, final
+
+import numpy as np
+import numpy.typing as npt
+
+_Status = Literal["converged", "target_not_reached", "step_cap", "stalled", "infeasible"]
+_StopReason = Literal["converged", "equilibrium", "step_cap", "evaluation_cap", "stalled"]
+_IntegratorName = Literal["rosenbrock", "dopri5"]
+_FloatArray = npt.NDArray[np.float64]
+_IntArray = npt.NDArray[np.int64]
+_BoolArray = npt.NDArray[np.bool_]
+
+__all__ = [
+    "INTEGRATORS",
+    "InputError",
+    "ModelError",
+    "PA10_URDF",
+    "RnnikError",
+    "Robot",
+    "STATUSES",
+    "SettingsError",
+    "Solution",
+    "Solver",
+    "Sphere",
+    "Trajectory",
+    "UrdfError",
+    "__version__",
+    "_paper_scenario",
+]
+
+PA10_URDF: str
+"""The shipped URDF of the Mitsubishi PA-10-7C (base ``base_link``, tip ``flange``)."""
+STATUSES: tuple[str, ...]
+"""Every value ``Solution.status`` takes."""
+INTEGRATORS: tuple[str, ...]
+"""The integrator names ``Solver`` accepts."""
+__version__: str
+
+class RnnikError(Exception):
+    """Root of every error rnnik raises."""
+
+class InputError(RnnikError, ValueError):
+    """Bad input data: a wrong shape, a NaN or infinite value, a value outside its range or limits."""
+
+class SettingsError(RnnikError, ValueError):
+    """Invalid solver settings (a non-positive gain or tolerance, an unknown integrator...)."""
+
+class ModelError(RnnikError, ValueError):
+    """An invalid robot description or change to one (limits, geometry, link radius)."""
+
+class UrdfError(ModelError):
+    """A URDF that cannot be loaded: malformed text, an unreadable file, an unknown link, an unsupported joint."""
+
+@final
+class Robot:
+    """A serial robot arm: movable joints from the base to the tip (flange), and the link segments
+    kept clear of obstacles. Immutable; positions in m in the base frame, angles in rad.
+
+    Build one with ``Robot.pa10()``, ``Robot.from_urdf(path, tip_link=...)`` or
+    ``Robot.from_urdf_string(xml, tip_link=...)``. Picklable.
+    """
+
+    __hash__: ClassVar[None]  # type: ignore[assignment]
+    @staticmethod
+    def pa10() -> Robot:
+        """The built-in Mitsubishi PA-10-7C (7 revolute joints, standard DH).
+
+        The base frame is on the mounting plate with z up; the flange is at (0, 0, 1.317) m when
+        every joint is 0. Link segments: ``upper_arm`` (shoulder -> elbow), ``forearm`` (elbow ->
+        wrist), ``hand`` (wrist -> flange).
+        """
+    @staticmethod
+    def from_urdf(path: Union[str, os.PathLike[str]], tip_link: str, base_link: Optional[str] = None) -> Robot:
+        """Loads the serial chain from ``base_link`` to ``tip_link`` of a URDF file.
+
+        Only the joints on the path from the base link to the tip link count; branches off it
+        (gripper fingers, mimic joints) are ignored and fixed joints are folded in.
+
+        Args:
+            path: the URDF file.
+            tip_link: the link whose frame is the tip (flange) frame.
+            base_link: the link whose frame is the base frame; None takes the root of the tree.
+
+        Raises:
+            UrdfError: the file cannot be read or parsed, a link is unknown, a joint on the chain
+                is unsupported or lacks limits.
+        """
+    @staticmethod
+    def from_urdf_string(xml: str, tip_link: str, base_link: Optional[str] = None) -> Robot:
+        """Loads the serial chain from ``base_link`` to ``tip_link`` of a URDF document.
+
+        Args:
+            xml: the URDF text.
+            tip_link: the link whose frame is the tip (flange) frame.
+            base_link: the link whose frame is the base frame; None takes the root of the tree.
+
+        Raises:
+            UrdfError: malformed text, an unknown link, an unsupported joint, missing limits.
+        """
+    @property
+    def name(self) -> str:
+        """The robot's name."""
+    @property
+    def dof(self) -> int:
+        """Number of movable joints."""
+    @property
+    def joint_names(self) -> list[str]:
+        """Joint names, base to tip."""
+    @property
+    def joint_kinds(self) -> list[Literal["revolute", "prismatic"]]:
+        """Joint kinds, base to tip: ``"revolute"`` (values in rad) or ``"prismatic"`` (m)."""
+    @property
+    def lower(self) -> _FloatArray:
+        """Lower position limits, shape (dof,), rad or m."""
+    @property
+    def upper(self) -> _FloatArray:
+        """Upper position limits, shape (dof,), rad or m."""
+    @property
+    def velocity_limits(self) -> _FloatArray:
+        """Speed limits, shape (dof,), rad/s or m/s (``inf`` where a joint has none)."""
+    @property
+    def link_names(self) -> list[str]:
+        """Names of the link segments checked against obstacles, base to tip."""
+    @property
+    def link_radii(self) -> _FloatArray:
+        """Capsule radius of each link segment, shape (k,), m (0 for a bare segment)."""
+    def fk(self, q: npt.ArrayLike) -> _FloatArray:
+        """Flange position in the base frame.
+
+        Args:
+            q: joint values, shape (dof,) or a stack (N, dof), rad or m.
+
+        Returns:
+            Shape (3,) (or (N, 3) for a stack), m, base frame.
+
+        Raises:
+            InputError: a wrong shape or a non-finite value.
+        """
+    def fk_pose(self, q: npt.ArrayLike) -> _FloatArray:
+        """Flange pose in the base frame as a homogeneous transform.
+
+        Args:
+            q: joint values, shape (dof,) or a stack (N, dof), rad or m.
+
+        Returns:
+            Shape (4, 4) (or (N, 4, 4)): rotation block and translation (m).
+        """
+    def jacobian(self, q: npt.ArrayLike) -> _FloatArray:
+        """Geometric Jacobian of the flange in the base frame.
+
+        Args:
+            q: joint values, shape (dof,) or a stack (N, dof), rad or m.
+
+        Returns:
+            Shape (6, dof) (or (N, 6, dof)): rows 0-2 linear velocity (m per unit joint speed),
+            rows 3-5 angular velocity (rad per unit joint speed).
+        """
+    def link_segments(self, q: npt.ArrayLike) -> _FloatArray:
+        """End points of the link segments checked against obstacles.
+
+        Args:
+            q: joint values, shape (dof,) or a stack (N, dof), rad or m.
+
+        Returns:
+            Shape (k, 2, 3) (or (N, k, 2, 3)): each segment's start and end point, m, base frame.
+        """
+    def with_link_radius(self, radius: float) -> Robot:
+        """A copy of this robot whose link segments are capsules of radius ``radius`` (m, >= 0).
+
+        Raises:
+            ModelError: the radius is negative or not finite.
+        """
+    def __eq__(self, other: object, /) -> bool: ...
+    def __reduce__(self) -> tuple[Any, ...]: ...
+
+@final
+class Sphere:
+    """A sphere obstacle: centre in the base frame (m) and radius (m). Picklable, hashable.
+
+    Args:
+        center: centre, shape (3,), m, base frame.
+        radius: radius, m, finite and >= 0.
+
+    Raises:
+        InputError: the centre is not 3 finite values or the radius is negative or not finite.
+    """
+
+    def __new__(cls, center: npt.ArrayLike, radius: float) -> Sphere: ...
+    @property
+    def center(self) -> _FloatArray:
+        """Centre, shape (3,), m, base frame."""
+    @property
+    def radius(self) -> float:
+        """Radius, m."""
+    def __eq__(self, other: object, /) -> bool: ...
+    def __hash__(self) -> int: ...
+    def __reduce__(self) -> tuple[Any, ...]: ...
+
+@final
+class Solution:
+    """The outcome of one waypoint solve: joint values and the evidence for them.
+
+    Only ``status == "converged"`` is success: residual <= tol, position error <= position_tol
+    and every constraint held. Distances in m, angles in rad, times in s. Picklable.
+    """
+
+    @property
+    def q(self) -> _FloatArray:
+        """Joint values, shape (dof,), rad or m."""
+    @property
+    def converged(self) -> bool:
+        """Whether the status is ``"converged"``."""
+    @property
+    def status(self) -> _Status:
+        """``"converged"``, ``"target_not_reached"``, ``"step_cap"``, ``"stalled"`` or ``"infeasible"``."""
+    @property
+    def stop_reason(self) -> _StopReason:
+        """Why the integrator stopped."""
+    @property
+    def position(self) -> _FloatArray:
+        """Flange position reached, shape (3,), m, base frame."""
+    @property
+    def position_error(self) -> float:
+        """Distance from the flange to the target, m."""
+    @property
+    def min_clearance(self) -> float:
+        """Smallest signed link-obstacle clearance, m (``inf`` without obstacles); the
+        constraints hold when it is >= the safety margin."""
+    @property
+    def residual(self) -> float:
+        """The network residual at the end (m^2 scale)."""
+    @property
+    def stationarity(self) -> float:
+        """KKT stationarity at the end (m^2 scale)."""
+    @property
+    def max_violation(self) -> float:
+        """Largest constraint violation, m."""
+    @property
+    def complementarity(self) -> float:
+        """Complementarity ``max_j y_j |g_j|``."""
+    @property
+    def active_constraints(self) -> int:
+        """Number of active constraints (clearance within 1e-6 m of the margin or below it)."""
+    @property
+    def multipliers(self) -> _FloatArray:
+        """Constraint multipliers y >= 0, shape (m,), index ``link * n_obstacles + obstacle``."""
+    @property
+    def clearances(self) -> _FloatArray:
+        """Signed clearance of each link-obstacle pair, shape (m,), m."""
+    @property
+    def steps(self) -> int:
+        """Accepted integrator steps."""
+    @property
+    def rejected_steps(self) -> int:
+        """Rejected integrator steps."""
+    @property
+    def rhs_evals(self) -> int:
+        """Right-hand-side evaluations."""
+    @property
+    def jacobian_evals(self) -> int:
+        """Jacobian evaluations and factorisations (0 for dopri5)."""
+    @property
+    def solve_time(self) -> float:
+        """Wall time of the solve, s (the only field that varies between identical runs)."""
+    def __reduce__(self) -> tuple[Any, ...]: ...
+
+@final
+class Trajectory:
+    """A tracked path: row k holds the solution at waypoint k, reached at time (k + 1) dt.
+
+    Distances in m, angles in rad, times in s. Picklable.
+    """
+
+    @property
+    def q(self) -> _FloatArray:
+        """Joint values, shape (N, dof), rad or m."""
+    @property
+    def converged(self) -> _BoolArray:
+        """Whether each waypoint converged, shape (N,)."""
+    @property
+    def status(self) -> list[_Status]:
+        """_Status of each waypoint."""
+    @property
+    def stop_reason(self) -> list[_StopReason]:
+        """Why the integrator stopped at each waypoint."""
+    @property
+    def position_error(self) -> _FloatArray:
+        """Flange distance to each waypoint, shape (N,), m."""
+    @property
+    def min_clearance(self) -> _FloatArray:
+        """Smallest signed link-obstacle clearance at each waypoint, shape (N,), m."""
+    @property
+    def residual(self) -> _FloatArray:
+        """Network residual at each waypoint, shape (N,)."""
+    @property
+    def stationarity(self) -> _FloatArray:
+        """KKT stationarity at each waypoint, shape (N,)."""
+    @property
+    def max_violation(self) -> _FloatArray:
+        """Largest constraint violation at each waypoint, shape (N,), m."""
+    @property
+    def active_constraints(self) -> _IntArray:
+        """Number of active constraints at each waypoint, shape (N,)."""
+    @property
+    def steps(self) -> _IntArray:
+        """Accepted integrator steps per waypoint, shape (N,)."""
+    @property
+    def rejected_steps(self) -> _IntArray:
+        """Rejected integrator steps per waypoint, shape (N,)."""
+    @property
+    def rhs_evals(self) -> _IntArray:
+        """Right-hand-side evaluations per waypoint, shape (N,)."""
+    @property
+    def solve_time(self) -> _FloatArray:
+        """Wall time of each waypoint's solve, shape (N,), s."""
+    @property
+    def multipliers(self) -> _FloatArray:
+        """Constraint multipliers, shape (N, m)."""
+    @property
+    def clearances(self) -> _FloatArray:
+        """Signed clearance of every link-obstacle pair, shape (N, m), m."""
+    @property
+    def dt(self) -> Optional[float]:
+        """Time between waypoints given to ``track``, s, or None."""
+    @property
+    def times(self) -> Optional[_FloatArray]:
+        """Time at which each waypoint is reached, (k + 1) dt, shape (N,), s; None without dt."""
+    @property
+    def converged_count(self) -> int:
+        """How many waypoints converged."""
+    @property
+    def all_converged(self) -> bool:
+        """Whether every waypoint converged."""
+    def __len__(self) -> int: ...
+    def __reduce__(self) -> tuple[Any, ...]: ...
+
+@final
+class Solver:
+    """Plans joint values for flange targets with the projection recurrent network, keeping the
+    joint position limits, the speed limits (when tracking with a time step) and a clearance of
+    ``safety_margin`` between every link and every obstacle.
+
+    Immutable and thread-safe: ``solve``, ``track`` and ``solve_many`` release the GIL. Picklable.
+
+    Args:
+        robot: the arm.
+        obstacles: the obstacles (none by default).
+        safety_margin: clearance kept between links and obstacles, m, >= 0.
+        link_radius: if > 0, every link becomes a capsule of this radius (m); 0 keeps the
+            robot's own link radii.
+        integrator: ``"rosenbrock"`` (linearly implicit, the fast default) or ``"dopri5"``
+            (explicit Dormand-Prince 5(4), the paper's baseline).
+        gain: network gain lambda, 1/s of network time, > 0.
+        alpha: network scaling alpha, > 0 (the equilibria do not depend on it).
+        tol: stop when the network residual is <= tol (m^2 scale), > 0.
+        position_tol: ... and the flange is within position_tol of the target, m, > 0.
+        max_steps: cap on integrator steps per waypoint, >= 1.
+        max_rhs_evals: cap on right-hand-side evaluations per waypoint, >= 1.
+
+    Raises:
+        SettingsError: a setting is out of range or the integrator is unknown.
+        InputError: an obstacle is invalid.
+        ModelError: the link radius is negative or not finite.
+    """
+
+    def __new__(
+        cls,
+        robot: Robot,
+        obstacles: Optional[Iterable[Sphere]] = None,
+        safety_margin: float = 0.01,
+        link_radius: float = 0.0,
+        integrator: str = "rosenbrock",
+        gain: float = 1.0,
+        alpha: float = 1.0,
+        tol: float = 1e-12,
+        position_tol: float = 1e-9,
+        max_steps: int = 20000,
+        max_rhs_evals: int = 200000,
+    ) -> Solver: ...
+    def solve(self, target: npt.ArrayLike, q0: npt.ArrayLike) -> Solution:
+        """Solves for one flange target from ``q0``, with the joint limits as the box.
+
+        Args:
+            target: flange target, shape (3,), m, base frame.
+            q0: start configuration, shape (dof,), rad or m, inside the joint limits.
+
+        Returns:
+            The result; check ``status`` (an unreachable target is a status, not an error).
+
+        Raises:
+            InputError: a wrong shape, a non-finite value, or q0 outside the joint limits.
+        """
+    def track(self, waypoints: npt.ArrayLike, q0: npt.ArrayLike, dt: Optional[float] = None) -> Trajectory:
+        """Tracks a path: every waypoint is solved, warm-started from the previous solution (q0 for
+        the first).
+
+        With ``dt`` the box also holds the speed limits, |q_k - q_(k-1)| <= v_max dt, and waypoint
+        k is reached at time (k + 1) dt.
+
+        Args:
+            waypoints: flange waypoints, shape (N, 3), m, base frame.
+            q0: start configuration, shape (dof,), rad or m, inside the joint limits.
+            dt: time between waypoints, s, > 0; None: no speed limits.
+
+        Raises:
+            InputError: a wrong shape, a non-finite value, q0 outside the limits, or dt <= 0.
+        """
+    def solve_many(
+        self, targets: npt.ArrayLike, q0s: npt.ArrayLike, threads: Optional[int] = None
+    ) -> list[Solution]:
+        """Solves every target independently, in parallel; results come in input order and equal
+        those of solving one by one, whatever the thread count.
+
+        Args:
+            targets: flange targets, shape (N, 3), m, base frame.
+            q0s: one start for all, shape (dof,), or one per target, shape (N, dof).
+            threads: worker threads, >= 1; None: one per core.
+
+        Raises:
+            InputError: a wrong shape, a non-finite value, a start outside the limits, threads < 1.
+        """
+    def clearances(self, q: npt.ArrayLike) -> _FloatArray:
+        """Signed clearance of every link-obstacle pair at a configuration, e.g. to measure a path
+        planned without the obstacles.
+
+        Args:
+            q: joint values, shape (dof,) or a stack (N, dof), rad or m.
+
+        Returns:
+            Shape (m,) (or (N, m)), m; index ``link * n_obstacles + obstacle``.
+        """
+    @property
+    def robot(self) -> Robot:
+        """The robot solved for, with ``link_radius`` applied."""
+    @property
+    def obstacles(self) -> list[Sphere]:
+        """The obstacles."""
+    @property
+    def safety_margin(self) -> float:
+        """Clearance kept between every link and every obstacle, m."""
+    @property
+    def link_radius(self) -> float:
+        """The link radius given to the constructor, m (0: the robot's own radii)."""
+    @property
+    def integrator(self) -> _IntegratorName:
+        """The integrator's name."""
+    @property
+    def gain(self) -> float:
+        """Network gain lambda, 1/s of network time."""
+    @property
+    def alpha(self) -> float:
+        """Network scaling alpha."""
+    @property
+    def tol(self) -> float:
+        """Residual tolerance (m^2 scale)."""
+    @property
+    def position_tol(self) -> float:
+        """Position tolerance, m."""
+    @property
+    def max_steps(self) -> int:
+        """Cap on integrator steps per waypoint."""
+    @property
+    def max_rhs_evals(self) -> int:
+        """Cap on right-hand-side evaluations per waypoint."""
+    @property
+    def constraint_count(self) -> int:
+        """Number of constraints, m = link segments x obstacles."""
+    def __reduce__(self) -> tuple[Any, ...]: ...
+
+def _paper_scenario(name: str) -> dict[str, Any]:
+    """The data of a paper scenario (``"circle"`` or ``"rectangle"``) as a dict."""

@@ -1,0 +1,249 @@
+"""Bad input raises the named exception with a message that names the argument; nothing crashes."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import rnnik
+from conftest import CIRCLE_Q0, run_python
+
+NAN, INF = float("nan"), float("inf")
+
+
+def test_hierarchy() -> None:
+    for cls in (rnnik.InputError, rnnik.SettingsError, rnnik.ModelError):
+        assert issubclass(cls, rnnik.RnnikError) and issubclass(cls, ValueError)
+    assert issubclass(rnnik.UrdfError, rnnik.ModelError)
+    assert issubclass(rnnik.RnnikError, Exception) and not issubclass(rnnik.RnnikError, ValueError)
+    assert rnnik.RnnikError.__module__ == "rnnik"
+
+
+@pytest.fixture(scope="module")
+def solver() -> rnnik.Solver:
+    return rnnik.Solver(rnnik.Robot.pa10(), obstacles=[rnnik.Sphere((0.6, 0.0, 0.5), 0.1)])
+
+
+ROBOT_CASES = [
+    ("fk", np.zeros(6), r"`q` has length 6, expected 7"),
+    ("fk", np.zeros((2, 6)), r"`q` must have shape \(7,\) or \(N, 7\), got shape \(2, 6\)"),
+    ("fk", np.zeros((1, 2, 7)), r"`q` must have shape"),
+    ("fk", 0.0, r"`q` must have shape .* got shape \(\)"),
+    ("fk", [0, 0, NAN, 0, 0, 0, 0], r"`q` has a non-finite value NaN at index 2"),
+    ("fk", [0, 0, 0, 0, 0, 0, INF], r"`q` has a non-finite value inf at index 6"),
+    ("fk", ["a"] * 7, r"`q` must be an array of real numbers"),
+    ("fk", [1j] * 7, r"`q` must be an array of real numbers"),
+    ("fk", [[0] * 7, [0] * 6], r"`q` must be an array of real numbers"),
+    ("fk", None, r"`q`"),
+    ("fk_pose", np.zeros(8), r"`q` has length 8, expected 7"),
+    ("jacobian", np.full(7, NAN), r"`q` has a non-finite value"),
+    ("link_segments", np.zeros(3), r"`q` has length 3, expected 7"),
+]
+
+
+@pytest.mark.parametrize("method, value, message", ROBOT_CASES)
+def test_robot_bad_configurations(method: str, value, message: str) -> None:
+    robot = rnnik.Robot.pa10()
+    with pytest.raises(rnnik.InputError, match=message):
+        getattr(robot, method)(value)
+
+
+@pytest.mark.parametrize(
+    "kwargs, message",
+    [
+        (dict(center=(0, 0), radius=0.1), r"`center` has length 2, expected 3"),
+        (dict(center=(0, 0, NAN), radius=0.1), r"`center` has a non-finite value"),
+        (dict(center=(0, 0, 0), radius=-0.1), r"`radius` = -0.1 is invalid: must be finite and >= 0"),
+        (dict(center=(0, 0, 0), radius=NAN), r"`radius` = NaN is invalid"),
+        (dict(center=(0, 0, 0), radius=INF), r"`radius` = inf is invalid"),
+    ],
+)
+def test_sphere_bad_input(kwargs, message: str) -> None:
+    with pytest.raises(rnnik.InputError, match=message):
+        rnnik.Sphere(**kwargs)
+
+
+@pytest.mark.parametrize(
+    "kwargs, error, message",
+    [
+        (dict(safety_margin=-0.01), rnnik.SettingsError, r"`safety_margin` = -0.01 is invalid"),
+        (dict(safety_margin=NAN), rnnik.SettingsError, r"`safety_margin`"),
+        (dict(integrator="rk4"), rnnik.SettingsError, r"unknown integrator `rk4` \(known: dopri5, rosenbrock\)"),
+        (dict(gain=0.0), rnnik.SettingsError, r"`gain` = 0 is invalid"),
+        (dict(alpha=-1.0), rnnik.SettingsError, r"`alpha`"),
+        (dict(tol=0.0), rnnik.SettingsError, r"`tol`"),
+        (dict(position_tol=INF), rnnik.SettingsError, r"`position_tol`"),
+        (dict(max_steps=0), rnnik.SettingsError, r"`max_steps` = 0 is invalid: must be >= 1"),
+        (dict(max_steps=-5), rnnik.SettingsError, r"`max_steps` = -5 is invalid"),
+        (dict(max_rhs_evals=0), rnnik.SettingsError, r"`max_rhs_evals`"),
+        (dict(link_radius=-0.02), rnnik.ModelError, r"link radius of `upper_arm` must be finite and >= 0"),
+        (dict(link_radius=NAN), rnnik.ModelError, r"link radius"),
+        (dict(obstacles=[1.0]), rnnik.InputError, r"`obstacles` is invalid: item 0 has type float"),
+    ],
+)
+def test_solver_bad_settings(kwargs, error, message: str) -> None:
+    with pytest.raises(error, match=message):
+        rnnik.Solver(rnnik.Robot.pa10(), **kwargs)
+
+
+def test_solver_obstacles_must_be_iterable() -> None:
+    with pytest.raises(TypeError):
+        rnnik.Solver(rnnik.Robot.pa10(), obstacles=3)  # type: ignore[arg-type]
+    with pytest.raises(TypeError):
+        rnnik.Solver("pa10")  # type: ignore[arg-type]
+
+
+Q_OUT = CIRCLE_Q0.copy()
+Q_OUT[1] = 2.0  # joint2's limit is 91 deg = 1.588 rad
+
+
+@pytest.mark.parametrize(
+    "call, message",
+    [
+        (lambda s: s.solve([0.5, 0.0], CIRCLE_Q0), r"`target` has length 2, expected 3"),
+        (lambda s: s.solve([[0.5, 0.0, 0.5]], CIRCLE_Q0), r"`target` must have shape \(3,\)"),
+        (lambda s: s.solve([0.5, NAN, 0.5], CIRCLE_Q0), r"`target` has a non-finite value NaN at index 1"),
+        (lambda s: s.solve([0.5, 0.0, 0.5], CIRCLE_Q0[:6]), r"`q0` has length 6, expected 7"),
+        (lambda s: s.solve([0.5, 0.0, 0.5], np.full(7, INF)), r"`q0` has a non-finite value inf"),
+        (lambda s: s.solve([0.5, 0.0, 0.5], Q_OUT), r"`q0`\[1\] \(joint `joint2`\) = 2 lies outside its limits"),
+        (lambda s: s.track(np.zeros((4, 2)), CIRCLE_Q0), r"`waypoints` must have shape \(N, 3\), got shape \(4, 2\)"),
+        (lambda s: s.track([0.5, 0.0, 0.5], CIRCLE_Q0), r"`waypoints` must have shape \(N, 3\), got shape \(3,\)"),
+        (lambda s: s.track([[0.5, 0.0, INF]], CIRCLE_Q0), r"`waypoints` has a non-finite value inf at index 2"),
+        (lambda s: s.track([[0.5, 0.0, 0.5]], CIRCLE_Q0, dt=0.0), r"`dt` = 0 is invalid: must be finite and > 0"),
+        (lambda s: s.track([[0.5, 0.0, 0.5]], CIRCLE_Q0, dt=-0.1), r"`dt` = -0.1 is invalid"),
+        (lambda s: s.track([[0.5, 0.0, 0.5]], CIRCLE_Q0, dt=NAN), r"`dt` = NaN is invalid"),
+        (lambda s: s.track([[0.5, 0.0, 0.5]], CIRCLE_Q0, dt=INF), r"`dt` = inf is invalid"),
+        (lambda s: s.track([[0.5, 0.0, 0.5]], Q_OUT, dt=0.1), r"`q0`\[1\] \(joint `joint2`\)"),
+        (lambda s: s.solve_many(np.zeros((3, 2)), CIRCLE_Q0), r"`targets` must have shape \(N, 3\)"),
+        (lambda s: s.solve_many(np.zeros((3, 3)), np.zeros((2, 7))), r"`q0s` must have shape \(7,\) or \(3, 7\)"),
+        (lambda s: s.solve_many(np.zeros((3, 3)), np.zeros(6)), r"`q0s` has length 6, expected 7"),
+        (lambda s: s.solve_many(np.zeros((2, 3)), np.stack([CIRCLE_Q0, Q_OUT])), r"`q0s`\[1\] \(joint `joint2`\)"),
+        (lambda s: s.solve_many(np.zeros((2, 3)), CIRCLE_Q0, threads=0), r"`threads` = 0 is invalid"),
+        (lambda s: s.solve_many(np.zeros((2, 3)), CIRCLE_Q0, threads=-2), r"`threads` = -2 is invalid"),
+        (lambda s: s.clearances(np.zeros(5)), r"`q` has length 5, expected 7"),
+    ],
+)
+def test_solve_bad_input(solver: rnnik.Solver, call, message: str) -> None:
+    with pytest.raises(rnnik.InputError, match=message):
+        call(solver)
+
+
+MINIMAL_URDF = """
+<robot name="two">
+  <link name="base"/><link name="a"/><link name="b"/>
+  <joint name="j1" type="{kind}">
+    <parent link="base"/><child link="a"/><origin xyz="0 0 0.1"/><axis xyz="0 0 1"/>
+    {limit}
+  </joint>
+  <joint name="j2" type="revolute">
+    <parent link="a"/><child link="b"/><origin xyz="0 0 0.5"/><axis xyz="0 1 0"/>
+    <limit lower="-1" upper="1" velocity="1" effort="1"/>
+  </joint>
+</robot>
+"""
+LIMIT = '<limit lower="-1" upper="1" velocity="1" effort="1"/>'
+
+
+def test_minimal_urdf_loads() -> None:
+    robot = rnnik.Robot.from_urdf_string(MINIMAL_URDF.format(kind="revolute", limit=LIMIT), tip_link="b")
+    assert robot.dof == 2 and robot.name == "two" and robot.joint_names == ["j1", "j2"]
+    np.testing.assert_allclose(robot.fk([0, 0]), [0, 0, 0.6])
+    prismatic = rnnik.Robot.from_urdf_string(MINIMAL_URDF.format(kind="prismatic", limit=LIMIT), tip_link="b")
+    assert prismatic.joint_kinds == ["prismatic", "revolute"]
+    np.testing.assert_allclose(prismatic.fk([0.2, 0]), [0, 0, 0.8])
+
+
+@pytest.mark.parametrize(
+    "xml, kwargs, message",
+    [
+        ("<robot name='x'><link name='a'>", dict(tip_link="a"), r"malformed URDF"),
+        ("not xml at all", dict(tip_link="a"), r"malformed URDF"),
+        ("", dict(tip_link="a"), r"malformed URDF"),
+        (MINIMAL_URDF.format(kind="revolute", limit=LIMIT), dict(tip_link="hand"), r"unknown link `hand` \(the URDF has: base, a, b\)"),
+        (MINIMAL_URDF.format(kind="revolute", limit=LIMIT), dict(tip_link="b", base_link="nope"), r"unknown link `nope`"),
+        (MINIMAL_URDF.format(kind="revolute", limit=LIMIT), dict(tip_link="a", base_link="b"), r"tip link `a` is not below base link `b`"),
+        (MINIMAL_URDF.format(kind="floating", limit=""), dict(tip_link="b"), r"unsupported type `floating`"),
+        (MINIMAL_URDF.format(kind="revolute", limit=""), dict(tip_link="b"), r"joint `j1` of type `revolute` needs a <limit>"),
+        (MINIMAL_URDF.format(kind="revolute", limit='<limit lower="1" upper="-1" velocity="1" effort="1"/>'),
+         dict(tip_link="b"), r"joint `j1` has invalid limits"),
+        (MINIMAL_URDF.format(kind="fixed", limit="").replace('type="revolute"', 'type="fixed"'), dict(tip_link="b"),
+         r"has no movable joint"),
+    ],
+)
+def test_bad_urdf(xml: str, kwargs, message: str) -> None:
+    with pytest.raises(rnnik.UrdfError, match=message):
+        rnnik.Robot.from_urdf_string(xml, **kwargs)
+
+
+def test_missing_urdf_file(tmp_path) -> None:
+    with pytest.raises(rnnik.UrdfError, match=r"cannot read URDF file"):
+        rnnik.Robot.from_urdf(tmp_path / "missing.urdf", tip_link="flange")
+    bad = tmp_path / "bad.urdf"
+    bad.write_text("<robot")
+    with pytest.raises(rnnik.UrdfError, match=r"bad.urdf"):
+        rnnik.Robot.from_urdf(bad, tip_link="flange")
+
+
+def test_with_link_radius_bad() -> None:
+    for radius in (-1.0, NAN, INF):
+        with pytest.raises(rnnik.ModelError, match="link radius"):
+            rnnik.Robot.pa10().with_link_radius(radius)
+
+
+def test_crash_prone_inputs_in_a_subprocess() -> None:
+    """Inputs that could overflow a stack, divide by zero or poison the cache: each must come back
+    as an exception or a status, and the interpreter must live to print OK."""
+    result = run_python(
+        """
+        import pickle
+        import numpy as np
+        import rnnik
+
+        robot = rnnik.Robot.pa10()
+        q0 = np.radians([10.96, 22.43, 9.04, 87.85, 1.06, 60.47, 0.0])
+        solver = rnnik.Solver(robot, obstacles=[rnnik.Sphere((0.6, 0.0, 0.5), 0.1)])
+
+        def expect(error, f):
+            try:
+                f()
+            except error:
+                return
+            raise AssertionError(f"{f} did not raise {error}")
+
+        # A deeply nested document (the XML reader recurses per level).
+        expect(rnnik.UrdfError, lambda: rnnik.Robot.from_urdf_string("<robot>" + "<a>" * 200000, tip_link="a"))
+        expect(rnnik.UrdfError, lambda: rnnik.Robot.from_urdf_string("\\x00" * 1000, tip_link="a"))
+        # Extreme but finite targets and starts: a status, not a crash.
+        for target in ([1e300, 0.0, 0.0], [0.0, 0.0, 0.0], [0.6, 0.0, 0.5], [1e-300, -1e-300, 0.0]):
+            sol = solver.solve(target, q0)
+            assert sol.status in rnnik.STATUSES, sol
+        assert solver.solve([0.5, 0.0, 0.5], robot.lower).status in rnnik.STATUSES
+        assert solver.solve([0.5, 0.0, 0.5], robot.upper).status in rnnik.STATUSES
+        # Zero-radius sphere on the arm's axis, zero margin, a link inside the obstacle at the start.
+        on_axis = rnnik.Solver(robot, obstacles=[rnnik.Sphere((0.0, 0.0, 0.5), 0.0)], safety_margin=0.0)
+        assert on_axis.solve([0.5, 0.0, 0.5], np.zeros(7)).status in rnnik.STATUSES
+        inside = rnnik.Solver(robot, obstacles=[rnnik.Sphere((0.0, 0.0, 0.6), 0.2)])
+        sol = inside.solve([0.5, 0.0, 0.5], np.zeros(7))
+        assert sol.status in rnnik.STATUSES and np.isfinite(sol.q).all()
+        # Huge and odd dtypes.
+        expect(rnnik.InputError, lambda: robot.fk(np.zeros(10**6)))
+        expect(rnnik.InputError, lambda: robot.fk(np.array([object()] * 7)))
+        expect(rnnik.InputError, lambda: robot.fk(np.zeros(7, dtype="datetime64[s]")))
+        assert robot.fk(np.zeros(7, dtype=bool)).shape == (3,)
+        assert robot.fk(np.zeros(7, dtype=np.float32)).shape == (3,)
+        # Corrupt pickled states.
+        for blob in [("x", [], [0.0] * 16, []), ("x", [("j", "revolute", [0.0] * 3, [0, 0, 1], -1, 1, 1)], [0.0] * 16, []),
+                     ("x", [("j", "screw", [0.0] * 16, [0, 0, 1], -1, 1, 1)], [0.0] * 16, []),
+                     ("x", [("j", "revolute", [1.0] * 16, [0, 0, 0], -1, 1, 1)], [0.0] * 16, []),
+                     ("x", [("j", "revolute", [1.0] * 16, [0, 0, 1], -1, 1, 1)], [0.0] * 16, [("s", (5, [0, 0, 0]), (0, [0, 0, 0]), 0.0)])]:
+            expect((rnnik.ModelError, rnnik.InputError), lambda: rnnik.Robot._from_state(blob))
+        expect(TypeError, lambda: rnnik.Robot._from_state(None))
+        expect(Exception, lambda: rnnik.Solution._from_state(([], [], [1.0], [0, 0, 0], None)))
+        expect(Exception, lambda: rnnik.Trajectory._from_state((2, 7, 0, [0.0], [], [], [], None)))
+        # The solver still works after all that.
+        assert solver.solve([0.6, 0.2, 0.5], q0).converged
+        print("OK")
+        """
+    )
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.strip().endswith("OK"), result.stdout

@@ -1,0 +1,46 @@
+#!/usr/bin/env bash
+# The test command, from a clean clone: Rust formatting, lints, docs and tests, then the Python
+# package built as a wheel into .venv, its stubs checked against the module, its types checked,
+# and its tests run.
+set -euo pipefail
+cd "$(dirname "${BASH_SOURCE[0]}")/.."
+export MPLBACKEND=Agg
+start=$SECONDS
+elapsed() { echo "    ($(( SECONDS - $1 )) s)"; }
+
+t=$SECONDS; echo "==> cargo fmt --check"
+cargo fmt --all --check
+elapsed "$t"
+
+t=$SECONDS; echo "==> cargo clippy --workspace --all-targets -- -D warnings"
+cargo clippy --workspace --all-targets -- -D warnings
+elapsed "$t"
+
+t=$SECONDS; echo "==> cargo doc --workspace --no-deps (warnings are errors)"
+RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps
+elapsed "$t"
+
+t=$SECONDS; echo "==> cargo test --workspace --release"
+cargo test --workspace --release
+elapsed "$t"
+
+python_start=$SECONDS
+# shellcheck source=scripts/python-env.sh
+source scripts/python-env.sh
+t=$SECONDS
+python_env_setup
+elapsed "$t"
+
+t=$SECONDS; echo "==> mypy.stubtest rnnik._rnnik"
+python -m mypy.stubtest rnnik._rnnik --allowlist python/stubtest-allowlist.txt
+elapsed "$t"
+
+t=$SECONDS; echo "==> mypy (strict) python/rnnik"
+python -m mypy
+elapsed "$t"
+
+t=$SECONDS; echo "==> pytest python/tests"
+python -m pytest python/tests
+elapsed "$t"
+
+echo "==> python part: $(( SECONDS - python_start )) s, all: $(( SECONDS - start )) s"
