@@ -182,7 +182,7 @@ fn integrator_statistics_are_pinned() {
 }
 
 /// (accepted steps, rejected steps, RHS evaluations) for waypoint 0 of the paper's circle.
-const PINNED_ROSENBROCK: (usize, usize, usize) = (6, 0, 7);
+const PINNED_ROSENBROCK: (usize, usize, usize) = (2, 0, 3);
 const PINNED_DOPRI5: (usize, usize, usize) = (86, 2, 530);
 
 #[test]

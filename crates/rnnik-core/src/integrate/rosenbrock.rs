@@ -22,8 +22,12 @@ use crate::problem::Evaluation;
 /// Step growth after an accepted step, and cut after a rejected one.
 const GROW: Real = 3.0;
 const CUT: Real = 0.3;
-/// First step of a cold run, in units of `1 / (lambda alpha)`.
-const INITIAL_SCALED_STEP: Real = 10.0;
+/// First step of a cold run, in units of `1 / (lambda alpha)`: `INITIAL_STEP_SCALE / |e|^2`, clamped
+/// to [`MIN_INITIAL_SCALED_STEP`, `MAX_SCALED_STEP`]. Near the target (a warm start) that is a
+/// Gauss-Newton step at once; far from it a damped one, which keeps cold solves from overshooting
+/// into a joint limit.
+const INITIAL_STEP_SCALE: Real = 10.0;
+const MIN_INITIAL_SCALED_STEP: Real = 10.0;
 /// Once this many steps were rejected while the flange is farther than [`CURVATURE_ERROR`] (m) from
 /// the target, the Hessian model adds the curvature term `-e . d2p` to Gauss-Newton's `J^T J`.
 /// Gauss-Newton alone overshoots and crawls where the error cannot vanish (an unreachable target,
@@ -31,6 +35,9 @@ const INITIAL_SCALED_STEP: Real = 10.0;
 /// motion, which is what path tracking wants, so the term is left out there.
 const CURVATURE_AFTER_REJECTIONS: usize = 3;
 const CURVATURE_ERROR: Real = 1e-3;
+/// A run whose best residual has not improved for this many steps (accepted or rejected) is
+/// cycling between the residual and merit tests: stop it as stalled rather than at the step cap.
+const STALL_STEPS: usize = 200;
 /// Largest `c = h lambda alpha`: beyond this the elimination loses accuracy to conditioning.
 const MAX_SCALED_STEP: Real = 1e7;
 
@@ -277,10 +284,23 @@ impl Integrator for Rosenbrock {
         }
         let mut residual = network.residual(dz);
         let mut merit = network.merit(eval);
-        let mut scaled = self.last_scaled_step.unwrap_or(INITIAL_SCALED_STEP);
+        let mut scaled = self.last_scaled_step.unwrap_or_else(|| {
+            let e2 = eval.error.norm_squared();
+            if e2 > 0.0 {
+                (INITIAL_STEP_SCALE / e2).clamp(MIN_INITIAL_SCALED_STEP, MAX_SCALED_STEP)
+            } else {
+                MAX_SCALED_STEP
+            }
+        });
         // Which Hessian model `self.hessian` holds for the current state, if any.
         let mut hessian_model: Option<bool> = None;
+        let mut best_residual = residual;
+        let mut since_best = 0;
         loop {
+            if since_best >= STALL_STEPS {
+                return StopReason::Stalled { step: scaled / scale };
+            }
+            since_best += 1;
             let h = scaled / scale;
             if h.is_nan() || h < settings.min_step {
                 network.problem.evaluate(eval, &z.as_slice()[..n], &network.target, true);
@@ -323,6 +343,10 @@ impl Integrator for Rosenbrock {
                 hessian_model = None;
                 residual = trial_residual;
                 merit = trial_merit;
+                if residual < best_residual {
+                    best_residual = residual;
+                    since_best = 0;
+                }
                 self.last_scaled_step = Some(scaled);
                 scaled = (scaled * GROW).min(MAX_SCALED_STEP);
                 if let Some(stop) = check_stop(network, eval, dz, settings, stats) {
