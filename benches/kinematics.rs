@@ -45,10 +45,17 @@ fn distance(c: &mut Criterion) {
     let problem = Problem::new(robot.clone(), vec![Sphere::new([0.6, 0.0, 0.5], 0.1).into()], 0.01)
         .unwrap_or_else(|e| panic!("{e}"));
     let mut eval = problem.evaluation();
+    // Two configurations in turn, so every call evaluates afresh (the same one twice is cached).
     let q = q_test();
+    let mut q_other = q.clone();
+    q_other[2] += 1e-3;
     let target = Point3::new(0.6, 0.2, 0.5);
+    let mut flip = false;
     group.bench_function("problem_evaluate_1_sphere", |b| {
-        b.iter(|| problem.evaluate(&mut eval, black_box(&q), &target, true))
+        b.iter(|| {
+            flip = !flip;
+            problem.evaluate(&mut eval, black_box(if flip { &q } else { &q_other }), &target, true)
+        })
     });
     group.finish();
 }

@@ -13,7 +13,7 @@ pub fn forward_kinematics(robot: &Robot, data: &mut KinematicsData, q: &[Real]) 
     debug_assert_eq!(q.len(), robot.dof());
     let mut current = IsometryMatrix3::identity();
     for (i, (joint, &qi)) in robot.joints.iter().zip(q).enumerate() {
-        let frame = if i == 0 { joint.origin } else { current * joint.origin };
+        let frame = if i == 0 { joint.origin } else { compose(&current, &joint.origin) };
         data.joint_origins[i] = Point3::from(frame.translation.vector);
         let axis = joint.axis.into_inner();
         current = if joint.kind == JointKind::Revolute && axis == Vector3::z() {
@@ -31,6 +31,23 @@ pub fn forward_kinematics(robot: &Robot, data: &mut KinematicsData, q: &[Real]) 
         data.moving_frames[i] = current;
     }
     data.tip = current * robot.tip;
+}
+
+/// `a * b`, with a shortcut when `b`'s rotation is about x alone (every DH row's `Rx(alpha)`, many
+/// URDF origins): two columns mix instead of a full 3 x 3 product.
+#[inline]
+fn compose(a: &IsometryMatrix3<Real>, b: &IsometryMatrix3<Real>) -> IsometryMatrix3<Real> {
+    let rb = b.rotation.matrix();
+    let about_x = rb[(0, 0)] == 1.0 && rb[(1, 0)] == 0.0 && rb[(2, 0)] == 0.0 && rb[(0, 1)] == 0.0 && rb[(0, 2)] == 0.0;
+    if !about_x {
+        return a * b;
+    }
+    let (c, s) = (rb[(1, 1)], rb[(2, 1)]);
+    let ra = a.rotation.matrix();
+    let (x, y, z) = (ra.column(0), ra.column(1), ra.column(2));
+    let rotation = Matrix3::from_columns(&[x.into_owned(), y * c + z * s, z * c - y * s]);
+    let translation = a.translation.vector + ra * b.translation.vector;
+    IsometryMatrix3::from_parts(translation.into(), Rotation3::from_matrix_unchecked(rotation))
 }
 
 /// Position of a link point (base frame, m) after [`forward_kinematics`].

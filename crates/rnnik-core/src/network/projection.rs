@@ -82,30 +82,35 @@ impl Network<'_> {
         let (gain, alpha) = (self.gain, self.alpha);
         let zs = z.as_slice();
         let (x, y) = zs.split_at(n);
-        let dzs = dz.as_mut_slice();
-        // w = grad f + G^T y, one joint at a time: column j of `constraint_gradients` is grad g_j.
+        let (dx, dy) = dz.as_mut_slice().split_at_mut(n);
+        // w = grad f + G^T y: start from grad f, add the columns of G^T (grad g_j) with y_j > 0.
+        dx.copy_from_slice(eval.gradient.as_slice());
         let grads = eval.constraint_gradients.as_slice();
-        for i in 0..n {
-            let mut w = eval.gradient[i];
-            for (j, &yj) in y.iter().enumerate() {
-                if yj != 0.0 {
-                    w += grads[j * n + i] * yj;
+        for (j, &yj) in y.iter().enumerate() {
+            if yj != 0.0 {
+                for (w, &g) in dx.iter_mut().zip(&grads[j * n..(j + 1) * n]) {
+                    *w += g * yj;
                 }
             }
-            let trial = x[i] - alpha * w;
-            let (lo, hi) = (self.bounds.lower[i], self.bounds.upper[i]);
-            let projected = trial.clamp(lo, hi);
-            if let Some(lin) = linearization.as_deref_mut() {
-                lin.free[i] = trial > lo && trial < hi;
-            }
-            dzs[i] = gain * (projected - x[i]);
         }
-        for j in 0..m {
-            let shifted = y[j] + alpha * eval.constraints[j];
-            if let Some(lin) = linearization.as_deref_mut() {
-                lin.engaged[j] = shifted > 0.0;
+        let (lower, upper) = (self.bounds.lower.as_slice(), self.bounds.upper.as_slice());
+        let mut free = linearization.as_deref_mut().map(|lin| &mut lin.free[..]);
+        for i in 0..n {
+            let trial = x[i] - alpha * dx[i];
+            let (lo, hi) = (lower[i], upper[i]);
+            if let Some(free) = free.as_deref_mut() {
+                free[i] = trial > lo && trial < hi;
             }
-            dzs[n + j] = gain * (shifted.max(0.0) - y[j]);
+            dx[i] = gain * (trial.clamp(lo, hi) - x[i]);
+        }
+        let constraints = eval.constraints.as_slice();
+        let mut engaged = linearization.map(|lin| &mut lin.engaged[..]);
+        for j in 0..m {
+            let shifted = y[j] + alpha * constraints[j];
+            if let Some(engaged) = engaged.as_deref_mut() {
+                engaged[j] = shifted > 0.0;
+            }
+            dy[j] = gain * (shifted.max(0.0) - y[j]);
         }
     }
 

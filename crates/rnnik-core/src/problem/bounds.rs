@@ -46,8 +46,8 @@ impl Bounds {
     #[inline]
     pub fn clip(&self, x: &mut [Real]) -> bool {
         let mut moved = false;
-        for (i, xi) in x.iter_mut().enumerate() {
-            let clipped = xi.clamp(self.lower[i], self.upper[i]);
+        for ((xi, &lo), &hi) in x.iter_mut().zip(self.lower.as_slice()).zip(self.upper.as_slice()) {
+            let clipped = xi.clamp(lo, hi);
             moved |= clipped != *xi;
             *xi = clipped;
         }
