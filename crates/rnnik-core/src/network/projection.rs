@@ -156,8 +156,8 @@ impl Network<'_> {
             for r in 0..n {
                 let value = if lin.free[r] {
                     let h = jp.column(r).dot(&jp.column(c));
-                    let identity = if r == c { 1.0 } else { 0.0 };
-                    gain * (identity - alpha * h) - gain * identity
+                    // lambda (D (I - alpha H) - I) on a free row: the identities cancel.
+                    -gain * alpha * h
                 } else if r == c {
                     -gain
                 } else {
