@@ -8,7 +8,13 @@
 //! The structure of `A` makes the solve small: rows of joints held by the box and of disengaged
 //! constraints decouple, and the engaged constraints can be eliminated, leaving one symmetric
 //! positive definite `dof x dof` system, `(I + c H + c^2 G_E^T G_E) dx = r` with `c = h lambda alpha`,
-//! whatever the number of obstacles.
+//! whatever the number of obstacles. With nothing held or engaged and the Gauss-Newton Hessian it
+//! shrinks further, by Woodbury, to a 3 x 3 solve.
+//!
+//! Step control: a step is accepted when it lowers the network residual *or* the merit `f +
+//! sum max(0, g)` (residual decrease alone stalls at joint limits, DESIGN §4); the step grows 3x
+//! after an acceptance and is cut 0.3x after a rejection. The step size an accepted run ends with
+//! carries over to the next waypoint of a track; a cold solve starts from the error's size.
 
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 

@@ -145,12 +145,7 @@ impl Solver {
         for (k, target) in waypoints.iter().enumerate() {
             // The box for this waypoint comes from the previous solution, which `z` still holds.
             match dt {
-                Some(dt) => {
-                    let previous = &workspace.z.as_slice()[..n];
-                    // Split borrow: the bounds and the state are different fields.
-                    let (bounds, previous) = (&mut workspace.bounds, previous);
-                    bounds.set_speed_box(self.problem.robot(), previous, dt);
-                }
+                Some(dt) => workspace.bounds.set_speed_box(self.robot(), &workspace.z.as_slice()[..n], dt),
                 None => workspace.bounds.set_joint_limits(self.robot()),
             }
             self.run(workspace, target, &mut solution);
