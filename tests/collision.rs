@@ -118,14 +118,14 @@ fn constraint_gradients_match_central_differences() {
             qm[i] -= h;
             problem.evaluate(&mut plus, &qp, &target, false);
             problem.evaluate(&mut minus, &qm, &target, false);
-            let df = (plus.cost - minus.cost) / (2.0 * h);
-            worst = worst.max((df - eval.gradient[i]).abs());
-            assert!((df - eval.gradient[i]).abs() < 1e-7, "cost gradient {i}: {df} vs {}", eval.gradient[i]);
+            let df = (plus.cost() - minus.cost()) / (2.0 * h);
+            worst = worst.max((df - eval.gradient()[i]).abs());
+            assert!((df - eval.gradient()[i]).abs() < 1e-7, "cost gradient {i}: {df} vs {}", eval.gradient()[i]);
             for j in 0..problem.constraint_count() {
                 // The gradient is exact where the closest point moves smoothly; skip the rare
                 // configurations where it jumps between an end and the interior within +-h.
-                let dg = (plus.constraints[j] - minus.constraints[j]) / (2.0 * h);
-                let analytic = eval.constraint_gradients[(i, j)];
+                let dg = (plus.constraints()[j] - minus.constraints()[j]) / (2.0 * h);
+                let analytic = eval.constraint_gradients()[(i, j)];
                 worst = worst.max((dg - analytic).abs());
                 assert!((dg - analytic).abs() < 1e-7, "constraint {j}, joint {i}: {dg} vs {analytic}");
             }
