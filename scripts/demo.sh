@@ -3,7 +3,7 @@
 # the PA-10, four figures per scenario and metrics.json written to out/ (or to $1).
 #
 #   scripts/demo.sh            # -> out/
-#   scripts/demo.sh /tmp/figs  # -> /tmp/figs
+#   scripts/demo.sh figures    # -> figures/
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 export MPLBACKEND=Agg

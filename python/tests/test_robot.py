@@ -134,22 +134,13 @@ def test_urdf_from_file_and_base_link(tmp_path, pa10: rnnik.Robot) -> None:
     assert arm.dof == 4
 
 
-@pytest.mark.parametrize("name", ["ur5_like.urdf", "snake12.urdf", "pa10_gripper.urdf"])
-def test_other_shipped_urdfs_load_and_differentiate(name: str) -> None:
+@pytest.mark.parametrize(
+    ("name", "tip", "dof"), [("ur5_like.urdf", "tool0", 6), ("snake12.urdf", "tip", 12), ("pa10_gripper.urdf", "flange", 7)]
+)
+def test_other_shipped_urdfs_load_and_differentiate(name: str, tip: str, dof: int) -> None:
     path = REPO_ROOT / "crates" / "rnnik-core" / "data" / name
-    if not path.exists():
-        pytest.skip(f"{path} is not in this checkout")
-    text = path.read_text()
-    tips = [t for t in ("tool0", "flange", "tip", "link12", "ee_link") if f'name="{t}"' in text]
-    last_error = None
-    for tip in tips:
-        try:
-            robot = rnnik.Robot.from_urdf(path, tip_link=tip)
-            break
-        except rnnik.UrdfError as error:
-            last_error = error
-    else:
-        pytest.skip(f"no known tip link in {name}: {last_error}")
+    robot = rnnik.Robot.from_urdf(path, tip_link=tip)
+    assert robot.dof == dof
     q = random_configurations(robot, 3, seed=10)
     h = 1e-6
     for qk in q:

@@ -81,8 +81,9 @@ def test_rosenbrock_is_faster_than_dopri5() -> None:
 
 def _cargo() -> str:
     cargo = shutil.which("cargo")
-    if cargo is None or not (REPO_ROOT / "Cargo.toml").exists():
-        pytest.skip("needs cargo and the repository checkout")
+    # The test command runs from the repository with cargo on the PATH; anything else is a broken setup.
+    assert cargo is not None, "cargo is not on the PATH"
+    assert (REPO_ROOT / "Cargo.toml").exists(), f"{REPO_ROOT} is not the repository checkout"
     return cargo
 
 
