@@ -172,11 +172,15 @@ class Robot:
         Returns:
             Shape (k, 2, 3) (or (N, k, 2, 3)): each segment's start and end point, m, base frame.
         """
-    def with_link_radius(self, radius: float) -> Robot:
-        """A copy of this robot whose link segments are capsules of radius ``radius`` (m, >= 0).
+    def with_link_radius(self, radius: float, link: Optional[str] = None) -> Robot:
+        """A copy of this robot whose link segments (all, or the one named ``link``) are capsules.
+
+        Args:
+            radius: capsule radius, m, finite and >= 0.
+            link: the segment to change, one of ``link_names``; None changes every one.
 
         Raises:
-            ModelError: the radius is negative or not finite.
+            ModelError: the radius is negative or not finite, or the robot has no such link.
         """
     def __eq__(self, other: object, /) -> bool: ...
     def __reduce__(self) -> tuple[Any, ...]: ...

@@ -152,6 +152,19 @@ def test_other_shipped_urdfs_load_and_differentiate(name: str, tip: str, dof: in
             np.testing.assert_allclose(jac[:3, i], numeric, atol=1e-7)
 
 
+def test_with_link_radius_of_one_link(pa10: rnnik.Robot) -> None:
+    forearm = pa10.with_link_radius(0.02, link="forearm")
+    np.testing.assert_array_equal(forearm.link_radii, [0.0, 0.02, 0.0])
+    with pytest.raises(rnnik.ModelError, match="tail"):
+        pa10.with_link_radius(0.02, link="tail")
+    # The radius moves that link's clearance by exactly the radius.
+    sphere = [rnnik.Sphere(center=(0.6, 0.0, 0.5), radius=0.1)]
+    q = np.radians([10.96, 22.43, 9.04, 87.85, 1.06, 60.47, 0.0])
+    bare = rnnik.Solver(pa10, obstacles=sphere).clearances(q)
+    thick = rnnik.Solver(forearm, obstacles=sphere).clearances(q)
+    np.testing.assert_allclose(bare - thick, [0.0, 0.02, 0.0], atol=1e-15)
+
+
 def test_with_link_radius_makes_a_copy(pa10: rnnik.Robot) -> None:
     fat = pa10.with_link_radius(0.05)
     np.testing.assert_array_equal(fat.link_radii, [0.05] * 3)

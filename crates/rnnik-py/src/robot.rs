@@ -343,20 +343,26 @@ impl PyRobot {
         })
     }
 
-    /// A copy of this robot whose link segments are capsules of radius `radius`.
+    /// A copy of this robot whose link segments (all, or the one named `link`) are capsules of
+    /// radius `radius`.
     ///
     /// Args:
     ///     radius (float): capsule radius, m, finite and >= 0.
+    ///     link (str | None): the segment to change (one of `link_names`); None changes every one.
     ///
     /// Returns:
     ///     Robot: the copy.
     ///
     /// Raises:
-    ///     ModelError: the radius is negative or not finite.
-    #[pyo3(signature = (radius))]
-    fn with_link_radius(&self, radius: f64) -> PyResult<Self> {
+    ///     ModelError: the radius is negative or not finite, or the robot has no such link.
+    #[pyo3(signature = (radius, link = None))]
+    fn with_link_radius(&self, radius: f64, link: Option<&str>) -> PyResult<Self> {
         let mut robot = self.inner.clone();
-        robot.set_link_radius(radius).map_err(BindingError::from)?;
+        match link {
+            None => robot.set_link_radius(radius),
+            Some(name) => robot.set_segment_radius(name, radius),
+        }
+        .map_err(BindingError::from)?;
         Ok(Self { inner: robot })
     }
 
