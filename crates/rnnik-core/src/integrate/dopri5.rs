@@ -3,7 +3,7 @@
 use nalgebra::DVector;
 
 use super::statistics::{Statistics, StopReason};
-use super::{Integrator, IntegratorSettings, check_stop};
+use super::{Integrator, IntegratorSettings, check_caps, check_stop};
 use crate::Real;
 use crate::network::Network;
 use crate::problem::Evaluation;
@@ -168,10 +168,10 @@ impl Integrator for Dopri5 {
                 h *= FACTOR_MIN;
                 stats.rejected += 1;
                 rejected_last = true;
-                if stats.steps + stats.rejected >= settings.max_steps {
+                if let Some(stop) = check_caps(settings, stats) {
                     network.rhs(eval, z, dz);
                     stats.rhs_evals += 1;
-                    return StopReason::StepCap;
+                    return stop;
                 }
                 continue;
             }
@@ -198,23 +198,13 @@ impl Integrator for Dopri5 {
                 stats.rejected += 1;
                 h *= factor.min(1.0);
                 rejected_last = true;
-                if let Some(stop) = check_cap(settings, stats) {
+                if let Some(stop) = check_caps(settings, stats) {
                     network.rhs(eval, z, dz);
                     stats.rhs_evals += 1;
                     return stop;
                 }
             }
         }
-    }
-}
-
-fn check_cap(settings: &IntegratorSettings, stats: &Statistics) -> Option<StopReason> {
-    if stats.steps + stats.rejected >= settings.max_steps {
-        Some(StopReason::StepCap)
-    } else if stats.rhs_evals >= settings.max_rhs_evals {
-        Some(StopReason::EvaluationCap)
-    } else {
-        None
     }
 }
 

@@ -59,11 +59,17 @@ pub(crate) fn check_stop(
             StopReason::Equilibrium
         });
     }
+    check_caps(settings, stats)
+}
+
+/// The caps on steps (accepted plus rejected) and right-hand-side evaluations: `None` to go on.
+#[inline]
+pub(crate) fn check_caps(settings: &IntegratorSettings, stats: &Statistics) -> Option<StopReason> {
     if stats.steps + stats.rejected >= settings.max_steps {
-        return Some(StopReason::StepCap);
+        Some(StopReason::StepCap)
+    } else if stats.rhs_evals >= settings.max_rhs_evals {
+        Some(StopReason::EvaluationCap)
+    } else {
+        None
     }
-    if stats.rhs_evals >= settings.max_rhs_evals {
-        return Some(StopReason::EvaluationCap);
-    }
-    None
 }

@@ -19,7 +19,7 @@
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 
 use super::statistics::{Statistics, StopReason};
-use super::{Integrator, IntegratorSettings, check_stop};
+use super::{Integrator, IntegratorSettings, check_caps, check_stop};
 use crate::Real;
 use crate::kinematics::add_point_hessian_along;
 use crate::network::{Linearization, Network};
@@ -364,13 +364,9 @@ impl Integrator for Rosenbrock {
                 // `eval` describes the rejected trial; restore it to `z` before the next solve.
                 network.problem.evaluate(eval, &z.as_slice()[..n], &network.target, true);
                 stats.rhs_evals += 1;
-                if stats.steps + stats.rejected >= settings.max_steps {
+                if let Some(stop) = check_caps(settings, stats) {
                     network.rhs_from(eval, z, dz, None);
-                    return StopReason::StepCap;
-                }
-                if stats.rhs_evals >= settings.max_rhs_evals {
-                    network.rhs_from(eval, z, dz, None);
-                    return StopReason::EvaluationCap;
+                    return stop;
                 }
             }
         }
