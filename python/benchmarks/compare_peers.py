@@ -596,7 +596,7 @@ class RnnikSide:
 # --------------------------------------------------------------------------------------------------
 @dataclass
 class Result:
-    library: str
+    solver: str
     workload: str
     version: str = ""
     n: int = 0
@@ -615,7 +615,7 @@ class Result:
     def summary(self) -> dict[str, Any]:
         t = np.array(self.times_s) * 1e6
         out: dict[str, Any] = {
-            "library": self.library,
+            "library": self.solver,
             "workload": self.workload,
             "version": self.version,
             "n": self.n,
@@ -1028,7 +1028,7 @@ def main(argv: list[str] | None = None) -> int:
     # ---- ratios to rnnik (per-call perf_counter rows: cold -> rnnik.solve, track -> rnnik.solve(warm))
     ref: dict[str, float] = {}
     for r in results:
-        if r.library in ("rnnik.solve", "rnnik.solve(warm)") and r.times_s:
+        if r.solver in ("rnnik.solve", "rnnik.solve(warm)") and r.times_s:
             ref[r.workload] = float(np.median(r.times_s))
     for r in results:
         base = ref.get(r.workload) or ref.get({"cold_pose": "cold", "track_pose": "track"}.get(r.workload, ""))
