@@ -50,10 +50,14 @@ fn read(array: &Bound<'_, PyArrayDyn<f64>>, name: &'static str) -> PyResult<Floa
         .try_readonly()
         .map_err(|e| BindingError::Argument(ArgumentError::NotReal { name, reason: e.to_string() }))?;
     let shape = readonly.shape().to_vec();
+    // Every caller reads the values in logical (C, row-major) order. `as_slice` also succeeds on
+    // a Fortran-ordered array (it is contiguous too) and would hand over its memory column-major,
+    // so the fast path is taken only for C-contiguous arrays; every other layout (Fortran order,
+    // negative or zero strides, slices) is read through the strided view, which iterates in
+    // logical order.
     let values = match readonly.as_slice() {
-        Ok(slice) => slice.to_vec(),
-        // Not contiguous: the view iterates in logical (C) order.
-        Err(_) => readonly.as_array().iter().copied().collect(),
+        Ok(slice) if array.is_c_contiguous() => slice.to_vec(),
+        _ => readonly.as_array().iter().copied().collect(),
     };
     if let Some(index) = values.iter().position(|v| !v.is_finite()) {
         return Err(BindingError::from(InputError::NonFinite { name, index, value: values[index] }).into());

@@ -1,0 +1,134 @@
+"""Every array-taking entry point reads its input by its strides: C order, Fortran order, negative
+strides, broadcast (zero-stride) and sliced views of the same values give identical results.
+
+A Fortran-ordered (N, 3) array once read column-major silently: FK 0.93 m off and a circle
+reported converged while the flange was 0.86 m away. These tests fail on that reading.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterator
+from typing import Any
+
+import numpy as np
+import pytest
+
+import rnnik
+
+
+def layouts(a: np.ndarray) -> Iterator[tuple[str, np.ndarray]]:
+    """The same logical values as `a` in several memory layouts (each checked to really differ)."""
+    a = np.ascontiguousarray(a, dtype=np.float64)
+    yield "c_order", a
+    if a.ndim >= 2:
+        f = np.asfortranarray(a)
+        assert f.flags.f_contiguous and not f.flags.c_contiguous
+        yield "f_order", f
+        # `.T` of a C-ordered transpose: what `np.array([x, y, z]).T` gives.
+        yield "transposed", np.ascontiguousarray(a.T).T
+    # Negative strides along the first axis: reversed storage, read back in reverse.
+    reversed_storage = np.ascontiguousarray(a[::-1])[::-1]
+    assert reversed_storage.strides[0] < 0
+    yield "negative_stride", reversed_storage
+    # Every other element of a larger buffer.
+    padded = np.zeros((2 * a.shape[0],) + a.shape[1:])
+    padded[::2] = a
+    yield "sliced", padded[::2]
+    if a.shape[0] >= 1 and np.all(a == a[0]):
+        yield "broadcast", np.broadcast_to(a[0], a.shape)
+
+
+def random_configurations(robot: rnnik.Robot, count: int, seed: int = 1) -> np.ndarray:
+    rng = np.random.default_rng(seed)
+    lo, hi = robot.lower, robot.upper
+    return np.asarray(lo + (hi - lo) * rng.uniform(0.05, 0.95, size=(count, robot.dof)))
+
+
+def assert_same_for_layouts(a: np.ndarray, f: Callable[[np.ndarray], Any]) -> None:
+    expected = f(np.ascontiguousarray(a))
+    for name, view in layouts(a):
+        np.testing.assert_array_equal(f(view), expected, err_msg=f"layout {name}")
+
+
+@pytest.fixture(scope="module")
+def robot() -> rnnik.Robot:
+    return rnnik.Robot.pa10()
+
+
+@pytest.fixture(scope="module")
+def solver(robot: rnnik.Robot) -> rnnik.Solver:
+    return rnnik.Solver(robot, obstacles=[rnnik.Sphere(center=(0.6, 0.0, 0.5), radius=0.1)])
+
+
+@pytest.mark.parametrize("method", ["fk", "fk_pose", "jacobian", "link_segments"])
+def test_robot_stacks_read_by_strides(robot: rnnik.Robot, method: str) -> None:
+    qs = random_configurations(robot, 5)
+    assert_same_for_layouts(qs, getattr(robot, method))
+    # And the stacked result equals the one-by-one result, row by row.
+    stacked = getattr(robot, method)(np.asfortranarray(qs))
+    for k in range(len(qs)):
+        np.testing.assert_array_equal(stacked[k], getattr(robot, method)(qs[k]))
+
+
+def test_fortran_fk_matches_rows(robot: rnnik.Robot) -> None:
+    # The finding: a (dof, N) array transposed is F-ordered; its rows are the configurations.
+    qs = random_configurations(robot, 3)
+    transposed = np.array([qs[:, j] for j in range(robot.dof)]).T
+    assert transposed.flags.f_contiguous
+    np.testing.assert_array_equal(robot.fk(transposed), np.array([robot.fk(q) for q in qs]))
+
+
+def test_solver_clearances_read_by_strides(solver: rnnik.Solver) -> None:
+    qs = random_configurations(solver.robot, 4)
+    assert_same_for_layouts(qs, solver.clearances)
+
+
+def test_track_reads_waypoints_by_strides(solver: rnnik.Solver) -> None:
+    sc = rnnik.scenarios.paper_circle()
+    wp = np.asarray(sc.waypoints)[:20]
+
+    def track(waypoints: np.ndarray) -> np.ndarray:
+        traj = solver.track(waypoints, sc.q0, dt=sc.dt)
+        assert traj.converged.all()
+        return np.asarray(traj.q)
+
+    assert_same_for_layouts(wp, track)
+    # The circle built column-wise with `.T` is tracked to the circle, not 0.86 m off it.
+    ys, zs = wp[:, 1].copy(), wp[:, 2].copy()
+    xs = np.full_like(ys, 0.6)
+    traj = solver.track(np.array([xs, ys, zs]).T, sc.q0, dt=sc.dt)
+    assert traj.converged.all()
+    flange = solver.robot.fk(traj.q)
+    assert np.max(np.linalg.norm(flange - wp, axis=1)) < 1e-9
+
+
+def test_solve_many_reads_targets_and_starts_by_strides(solver: rnnik.Solver) -> None:
+    robot = solver.robot
+    qs = random_configurations(robot, 6, seed=7)
+    targets = robot.fk(qs)
+    q0s = random_configurations(robot, 6, seed=8)
+
+    def by_targets(t: np.ndarray) -> np.ndarray:
+        return np.array([s.q for s in solver.solve_many(t, q0s[0], threads=1)])
+
+    def by_starts(q: np.ndarray) -> np.ndarray:
+        return np.array([s.q for s in solver.solve_many(targets, q, threads=1)])
+
+    assert_same_for_layouts(targets, by_targets)
+    assert_same_for_layouts(q0s, by_starts)
+    # A shared start broadcast to every row equals the shared start itself.
+    shared = np.broadcast_to(q0s[0], q0s.shape)
+    np.testing.assert_array_equal(by_starts(shared), by_targets(targets))
+
+
+def test_vectors_read_by_strides(solver: rnnik.Solver) -> None:
+    sc = rnnik.scenarios.paper_circle()
+    target = np.asarray(sc.waypoints[0], dtype=np.float64)
+    q0 = np.asarray(sc.q0, dtype=np.float64)
+    expected = solver.solve(target, q0).q
+    for name, t in layouts(target[None, :]):
+        np.testing.assert_array_equal(solver.solve(t[0], q0).q, expected, err_msg=name)
+    reversed_q0 = np.ascontiguousarray(q0[::-1])[::-1]
+    np.testing.assert_array_equal(solver.solve(target, reversed_q0).q, expected)
+    np.testing.assert_array_equal(solver.solve(target[::1], q0[::1]).q, expected)
+    np.testing.assert_array_equal(solver.solve(np.ascontiguousarray(target[::-1])[::-1], q0).q, expected)
