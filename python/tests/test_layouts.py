@@ -126,8 +126,11 @@ def test_vectors_read_by_strides(solver: rnnik.Solver) -> None:
     target = np.asarray(sc.waypoints[0], dtype=np.float64)
     q0 = np.asarray(sc.q0, dtype=np.float64)
     expected = solver.solve(target, q0).q
-    for name, t in layouts(target[None, :]):
-        np.testing.assert_array_equal(solver.solve(t[0], q0).q, expected, err_msg=name)
+    sliced = np.zeros(6)
+    sliced[::2] = target
+    column = np.asfortranarray(np.tile(target, (4, 1)))[:, 0:3][1]
+    for name, t in [("sliced", sliced[::2]), ("f_order_row", column), ("broadcast", np.broadcast_to(target, (2, 3))[1])]:
+        np.testing.assert_array_equal(solver.solve(t, q0).q, expected, err_msg=name)
     reversed_q0 = np.ascontiguousarray(q0[::-1])[::-1]
     np.testing.assert_array_equal(solver.solve(target, reversed_q0).q, expected)
     np.testing.assert_array_equal(solver.solve(target[::1], q0[::1]).q, expected)

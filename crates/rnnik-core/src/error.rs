@@ -161,6 +161,14 @@ pub enum InputError {
         /// Why.
         reason: String,
     },
+    /// Bytes or a file in rnnik's own format could not be read back.
+    #[error("cannot read {what} from rnnik's format: {reason}")]
+    Format {
+        /// What was being read (`trajectory`, `robot`, ...).
+        what: &'static str,
+        /// Why.
+        reason: String,
+    },
 }
 
 /// A settings struct holds a value it must not.

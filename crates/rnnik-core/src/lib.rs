@@ -2,6 +2,7 @@
 
 pub mod collision;
 pub mod error;
+pub mod format;
 pub mod integrate;
 pub mod kinematics;
 pub mod model;

@@ -1,0 +1,84 @@
+//! rnnik's own binary format for its values (robots, obstacles, solutions, trajectories):
+//! serde with postcard, behind a header that names the format, its version and the kind of value.
+//!
+//! Python pickles and `Trajectory.save` files are these bytes, so every language binding reads
+//! and writes the same thing and the binding crates never spell out a value's fields. Floats are
+//! stored bit for bit (NaN and infinities included), so a round trip is exact.
+
+use serde::Serialize;
+use serde::de::DeserializeOwned;
+
+use crate::error::InputError;
+
+/// The first bytes of every encoding.
+const MAGIC: &[u8; 5] = b"rnnik";
+/// Bumped whenever an encoded struct changes; older bytes are refused with a clear message.
+pub const VERSION: u16 = 1;
+
+/// Encodes `value`, tagged as `kind` (e.g. `"trajectory"`).
+pub fn to_bytes<T: Serialize>(kind: &'static str, value: &T) -> Vec<u8> {
+    let mut out = Vec::with_capacity(64);
+    out.extend_from_slice(MAGIC);
+    out.extend_from_slice(&VERSION.to_le_bytes());
+    out.push(u8::try_from(kind.len()).unwrap_or(u8::MAX));
+    out.extend_from_slice(kind.as_bytes());
+    // Serialising plain data into a Vec cannot fail; should it ever, the bytes end here and
+    // `from_bytes` reports the truncation.
+    if let Ok(body) = postcard::to_allocvec(value) {
+        out.extend_from_slice(&body);
+    }
+    out
+}
+
+/// Decodes a value encoded by [`to_bytes`] with the same `kind`.
+///
+/// # Errors
+/// [`InputError::Format`] when the bytes are not rnnik's format, come from another version, hold
+/// another kind of value, or are truncated or corrupt.
+pub fn from_bytes<T: DeserializeOwned>(kind: &'static str, bytes: &[u8]) -> Result<T, InputError> {
+    let fail = |reason: String| InputError::Format { what: kind, reason };
+    let rest = bytes.strip_prefix(MAGIC.as_slice()).ok_or_else(|| fail("not rnnik data (bad header)".into()))?;
+    if rest.len() < 3 {
+        return Err(fail("truncated header".into()));
+    }
+    let version = u16::from_le_bytes([rest[0], rest[1]]);
+    if version != VERSION {
+        return Err(fail(format!("format version {version}, this build reads version {VERSION}")));
+    }
+    let len = usize::from(rest[2]);
+    let rest = &rest[3..];
+    if rest.len() < len {
+        return Err(fail("truncated header".into()));
+    }
+    let (tag, body) = rest.split_at(len);
+    if tag != kind.as_bytes() {
+        return Err(fail(format!("the data holds a {}, not a {kind}", String::from_utf8_lossy(tag))));
+    }
+    let (value, unused) = postcard::take_from_bytes(body).map_err(|e| fail(e.to_string()))?;
+    if !unused.is_empty() {
+        return Err(fail(format!("{} unexpected bytes after the value", unused.len())));
+    }
+    Ok(value)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn round_trip_is_exact_and_checked() {
+        let value = (vec![1.5_f64, f64::INFINITY, -0.0, f64::MIN_POSITIVE], String::from("x"));
+        let bytes = to_bytes("thing", &value);
+        let back: (Vec<f64>, String) = from_bytes("thing", &bytes).unwrap_or_default();
+        assert_eq!(
+            back.0.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+            value.0.iter().map(|v| v.to_bits()).collect::<Vec<_>>()
+        );
+        assert_eq!(back.1, "x");
+        let other = from_bytes::<(Vec<f64>, String)>("robot", &bytes);
+        assert!(matches!(other, Err(InputError::Format { what: "robot", .. })), "{other:?}");
+        let truncated = from_bytes::<(Vec<f64>, String)>("thing", &bytes[..bytes.len() - 3]);
+        assert!(truncated.is_err());
+        assert!(from_bytes::<u8>("thing", b"nonsense").is_err());
+    }
+}
