@@ -161,6 +161,16 @@ pub enum InputError {
         /// Why.
         reason: String,
     },
+    /// A rotation or rigid transform (a target pose, an obstacle's pose) is not one.
+    #[error("`{name}`{}: {problem}", .index.map(|i| format!("[{i}]")).unwrap_or_default())]
+    InvalidRotation {
+        /// The argument's name.
+        name: &'static str,
+        /// Which item of a list or batch, if any.
+        index: Option<usize>,
+        /// What is wrong with it.
+        problem: crate::math::RotationProblem,
+    },
     /// Bytes or a file in rnnik's own format could not be read back.
     #[error("cannot read {what} from rnnik's format: {reason}")]
     Format {

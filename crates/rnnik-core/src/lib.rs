@@ -5,14 +5,14 @@ pub mod error;
 pub mod format;
 pub mod integrate;
 pub mod kinematics;
+pub mod math;
 pub mod model;
 pub mod network;
 pub mod problem;
 pub mod scenarios;
 pub mod tracking;
 
-/// The scalar type used throughout (metres, radians, seconds).
-pub type Real = f64;
+pub use math::Real;
 
 pub use collision::{Obstacle, Sphere};
 pub use error::{Error, InputError, ModelError, Result, SettingsError};
