@@ -6,7 +6,7 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use rnnik::collision::segment_sphere;
 use rnnik::kinematics::{KinematicsData, forward_kinematics, jacobian, point_position};
 use rnnik::nalgebra::Point3;
-use rnnik::problem::Problem;
+use rnnik::problem::{Goal, Problem};
 use rnnik::{Robot, Sphere};
 
 fn q_test() -> Vec<f64> {
@@ -54,7 +54,7 @@ fn distance(c: &mut Criterion) {
     group.bench_function("problem_evaluate_1_sphere", |b| {
         b.iter(|| {
             flip = !flip;
-            problem.evaluate(&mut eval, black_box(if flip { &q } else { &q_other }), &target, true)
+            problem.evaluate(&mut eval, black_box(if flip { &q } else { &q_other }), &Goal::from(target), true)
         })
     });
     group.finish();

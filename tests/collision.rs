@@ -110,14 +110,14 @@ fn constraint_gradients_match_central_differences() {
     let mut worst: Real = 0.0;
     for _ in 0..1_000 {
         let q = rng.configuration(&robot);
-        problem.evaluate(&mut eval, &q, &target, true);
+        problem.evaluate(&mut eval, &q, &target.into(), true);
         for i in 0..robot.dof() {
             let mut qp = q.clone();
             let mut qm = q.clone();
             qp[i] += h;
             qm[i] -= h;
-            problem.evaluate(&mut plus, &qp, &target, false);
-            problem.evaluate(&mut minus, &qm, &target, false);
+            problem.evaluate(&mut plus, &qp, &target.into(), false);
+            problem.evaluate(&mut minus, &qm, &target.into(), false);
             let df = (plus.cost() - minus.cost()) / (2.0 * h);
             worst = worst.max((df - eval.gradient()[i]).abs());
             assert!((df - eval.gradient()[i]).abs() < 1e-7, "cost gradient {i}: {df} vs {}", eval.gradient()[i]);

@@ -124,7 +124,7 @@ fn an_unreachable_target_gets_an_honest_status_quickly() {
         let solution = solver.solve(&Point3::new(2.0, 0.5, 1.0), &deg([0.0, 30.0, 0.0, 60.0, 0.0, 45.0, 0.0])).unwrap();
         assert_eq!(solution.status, Status::TargetNotReached, "{kind:?}: {solution:?}");
         // Fully stretched towards the target: |flange - shoulder| = 0.45 + 0.48 + 0.07.
-        let reach = (solution.position - Point3::new(0.0, 0.0, 0.317)).norm();
+        let reach = (solution.position() - Point3::new(0.0, 0.0, 0.317)).norm();
         assert!((reach - 1.0).abs() < 1e-6, "{kind:?}: reach {reach}");
         let cap = match kind {
             IntegratorKind::Rosenbrock => 100,

@@ -171,6 +171,24 @@ pub enum InputError {
         /// What is wrong with it.
         problem: crate::math::RotationProblem,
     },
+    /// A name (of a status, a stop reason, ...) that is not one of the known ones.
+    #[error("unknown {name} `{value}` (known: {known})")]
+    UnknownName {
+        /// What kind of name.
+        name: &'static str,
+        /// The name given.
+        value: String,
+        /// The known names.
+        known: &'static str,
+    },
+    /// A file could not be read or written.
+    #[error("cannot access `{}`: {reason}", .path.display())]
+    Io {
+        /// The file.
+        path: std::path::PathBuf,
+        /// What the operating system reported.
+        reason: String,
+    },
     /// Bytes or a file in rnnik's own format could not be read back.
     #[error("cannot read {what} from rnnik's format: {reason}")]
     Format {

@@ -66,10 +66,6 @@ impl Dopri5 {
         integrator
     }
 
-    /// Forgets the step size carried over from the previous run.
-    pub fn reset(&mut self) {
-        self.last_step = None;
-    }
 }
 
 /// `out = z + h * sum(w_i k_i)`.
@@ -96,6 +92,10 @@ fn error_norm(v: &DVector<Real>, a: &DVector<Real>, b: &DVector<Real>, settings:
 impl Integrator for Dopri5 {
     fn name(&self) -> &'static str {
         "dopri5"
+    }
+
+    fn reset(&mut self) {
+        self.last_step = None;
     }
 
     fn resize(&mut self, dof: usize, constraints: usize) {

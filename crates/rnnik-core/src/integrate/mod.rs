@@ -20,16 +20,26 @@ use crate::problem::Evaluation;
 
 /// An adaptive integrator of the network's ODE that runs until a stop criterion holds.
 ///
+/// It sees the problem only through the network: the right-hand side, its residual and merit, and
+/// the linearisation an [`Evaluation`] holds (task Jacobian, gradient, constraint values and
+/// gradients, the box); it never reads kinematics. A new integrator is a new file here, a variant
+/// of [`IntegratorKind`] and a line in [`IntegratorKind::build`]; the solver and its workspace do
+/// not change.
+///
 /// Contract: on entry `z` lies in Omega x R+^m; on return `z` is the final state (still inside),
 /// `eval` holds the problem evaluated at it and `dz` the right-hand side there, so the caller
 /// reads the diagnostics without evaluating again. Buffers are sized for one state dimension
 /// ([`Integrator::resize`]) and reused; a run does not allocate.
-pub trait Integrator: Send {
+pub trait Integrator: Send + std::fmt::Debug {
     /// The name used to select it (`"dopri5"`, `"rosenbrock"`).
     fn name(&self) -> &'static str;
 
     /// Sizes the buffers for a state of dimension `n + m`.
     fn resize(&mut self, dof: usize, constraints: usize);
+
+    /// Forgets what carries over from one run to the next (a step size): a cold solve then
+    /// depends on its inputs alone.
+    fn reset(&mut self);
 
     /// Integrates from `z` until converged, at an equilibrium, or at a cap.
     fn integrate(
@@ -53,7 +63,9 @@ pub(crate) fn check_stop(
     stats: &Statistics,
 ) -> Option<StopReason> {
     if network.residual(dz) <= settings.tol {
-        return Some(if eval.position_error() <= settings.position_tol {
+        let reached =
+            eval.position_error() <= settings.position_tol && eval.orientation_error() <= settings.orientation_tol;
+        return Some(if reached {
             StopReason::Converged
         } else {
             StopReason::Equilibrium

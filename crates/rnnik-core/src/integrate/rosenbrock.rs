@@ -1,7 +1,7 @@
 //! Linearly implicit Euler (the one-stage Rosenbrock method) with merit-based step control.
 //!
 //! A step solves `(I - h A) delta = h F(z)` with `A` the right-hand side's Jacobian (Gauss-Newton
-//! Hessian, the projection's active sets; DESIGN §4). As `h` grows the step becomes a projected
+//! Hessian, the projection's active sets). As `h` grows the step becomes a projected
 //! Newton step on the KKT conditions, so the network settles in a handful of steps instead of
 //! thousands, with the same equilibria.
 //!
@@ -9,19 +9,19 @@
 //! constraints decouple, and the engaged constraints can be eliminated, leaving one symmetric
 //! positive definite `dof x dof` system, `(I + c H + c^2 G_E^T G_E) dx = r` with `c = h lambda alpha`,
 //! whatever the number of obstacles. With nothing held or engaged and the Gauss-Newton Hessian it
-//! shrinks further, by Woodbury, to a 3 x 3 solve.
+//! shrinks further, by Woodbury, to a solve of the task's size (3 x 3 for a position target,
+//! 6 x 6 for a pose).
 //!
 //! Step control: a step is accepted when it lowers the network residual *or* the merit `f +
-//! sum max(0, g)` (residual decrease alone stalls at joint limits, DESIGN §4); the step grows 3x
+//! sum max(0, g)` (residual decrease alone stalls at joint limits); the step grows 3x
 //! after an acceptance and is cut 0.3x after a rejection. The step size an accepted run ends with
 //! carries over to the next waypoint of a track; a cold solve starts from the error's size.
 
-use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
+use nalgebra::{DMatrix, DVector, SMatrix, SVector};
 
 use super::statistics::{Statistics, StopReason};
 use super::{Integrator, IntegratorSettings, check_caps, check_stop};
 use crate::Real;
-use crate::kinematics::add_point_hessian_along;
 use crate::network::{Linearization, Network};
 use crate::problem::Evaluation;
 
@@ -90,47 +90,43 @@ impl Rosenbrock {
         }
     }
 
-    /// Forgets the step size carried over from the previous run.
-    pub fn reset(&mut self) {
-        self.last_scaled_step = None;
-    }
-
-    /// Fills `self.hessian` with `J^T J`, plus `-e . d2p` when `curvature`.
+    /// Fills `self.hessian` with `J^T J` of the stacked tasks, plus the position task's curvature
+    /// when `curvature`.
     fn build_hessian(&mut self, network: &Network<'_>, eval: &Evaluation, curvature: bool) {
-        let jp = eval.position_jacobian.as_slice(); // column i = dp/dq_i, 3 values
+        let rows = eval.rows();
+        let jac = eval.task_jacobian.as_slice(); // column i: 6 values, the first `rows` used
         let n = network.dof();
         let hs = self.hessian.as_mut_slice();
         for col in 0..n {
-            let a = &jp[3 * col..3 * col + 3];
+            let a = &jac[6 * col..6 * col + rows];
             for row in col..n {
-                let b = &jp[3 * row..3 * row + 3];
-                let value = a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+                let b = &jac[6 * row..6 * row + rows];
+                let value: Real = a.iter().zip(b).map(|(x, y)| x * y).sum();
                 hs[col * n + row] = value;
                 hs[row * n + col] = value;
             }
         }
         if curvature {
-            let robot = network.problem.robot();
-            add_point_hessian_along(robot, &eval.kinematics, &eval.position, n, &eval.error, -1.0, &mut self.hessian);
+            network.problem.add_curvature(eval, &mut self.hessian);
         }
     }
 
-    /// The step when every joint is free, no constraint is engaged and the Hessian is `J^T J`:
-    /// `dx = (I + c J^T J)^-1 h F_x = h F_x - c J^T (I + c J J^T)^-1 J h F_x` (Woodbury), a 3 x 3
-    /// solve instead of a `dof x dof` one. Disengaged multipliers decay as in the general case.
-    fn solve_step_reduced(
+    /// The step when every joint is free, no constraint is engaged and the Hessian is `J^T J`
+    /// with `J` of `K` rows (3 for a position, 6 for a pose): `dx = (I + c J^T J)^-1 h F_x =
+    /// h F_x - c J^T (I + c J J^T)^-1 J h F_x` (Woodbury), a `K x K` solve instead of a `dof x
+    /// dof` one. Disengaged multipliers decay as in the general case.
+    fn solve_step_reduced<const K: usize>(
         eval: &Evaluation,
         dzs: &[Real],
         ds: &mut [Real],
         n: usize,
-        h: Real,
-        c: Real,
-        damped: Real,
+        (h, c, damped): (Real, Real, Real),
     ) -> bool {
-        let jp = &eval.position_jacobian;
-        let mut jjt = Matrix3::identity();
-        let mut t = Vector3::zeros();
-        for (column, &f) in jp.column_iter().zip(&dzs[..n]) {
+        let jac = &eval.task_jacobian;
+        let mut jjt = SMatrix::<Real, K, K>::identity();
+        let mut t = SVector::<Real, K>::zeros();
+        for (i, &f) in dzs[..n].iter().enumerate() {
+            let column = jac.fixed_view::<K, 1>(0, i);
             jjt += column * column.transpose() * c;
             t += column * (h * f);
         }
@@ -138,8 +134,8 @@ impl Rosenbrock {
             return false;
         };
         let s = cholesky.solve(&t);
-        for ((d, &f), column) in ds[..n].iter_mut().zip(&dzs[..n]).zip(jp.column_iter()) {
-            *d = h * f - c * column.dot(&s);
+        for (i, (d, &f)) in ds[..n].iter_mut().zip(&dzs[..n]).enumerate() {
+            *d = h * f - c * jac.fixed_view::<K, 1>(0, i).dot(&s);
         }
         for j in n..ds.len() {
             ds[j] = damped * dzs[j];
@@ -186,8 +182,11 @@ impl Rosenbrock {
         }
         let all_free = free.iter().all(|&f| f);
         if all_free && engaged.is_empty() && !curvature {
-            // Nothing held, nothing engaged, Gauss-Newton Hessian: a 3 x 3 solve does.
-            return Self::solve_step_reduced(eval, dzs, ds, n, h, c, damped);
+            // Nothing held, nothing engaged, Gauss-Newton Hessian: a solve of the task's size does.
+            return match eval.rows() {
+                3 => Self::solve_step_reduced::<3>(eval, dzs, ds, n, (h, c, damped)),
+                _ => Self::solve_step_reduced::<6>(eval, dzs, ds, n, (h, c, damped)),
+            };
         }
         // Normal matrix over the free joints, I + c H + c^2 G_E^T G_E (identity rows and columns
         // for held joints), and its right-hand side
@@ -265,6 +264,10 @@ impl Integrator for Rosenbrock {
         "rosenbrock"
     }
 
+    fn reset(&mut self) {
+        self.last_scaled_step = None;
+    }
+
     fn resize(&mut self, dof: usize, constraints: usize) {
         if self.delta.len() != dof + constraints || self.rhs.len() != dof {
             *self = Self::new(dof, constraints);
@@ -282,7 +285,7 @@ impl Integrator for Rosenbrock {
     ) -> StopReason {
         let scale = network.gain * network.alpha;
         let n = network.dof();
-        network.problem.evaluate(eval, &z.as_slice()[..n], &network.target, true);
+        network.problem.evaluate(eval, &z.as_slice()[..n], &network.goal, true);
         network.rhs_from(eval, z, dz, Some(&mut self.lin));
         stats.rhs_evals += 1;
         if let Some(stop) = check_stop(network, eval, dz, settings, stats) {
@@ -291,7 +294,7 @@ impl Integrator for Rosenbrock {
         let mut residual = network.residual(dz);
         let mut merit = network.merit(eval);
         let mut scaled = self.last_scaled_step.unwrap_or_else(|| {
-            let e2 = eval.error.norm_squared();
+            let e2 = 2.0 * eval.cost();
             if e2 > 0.0 {
                 (INITIAL_STEP_SCALE / e2).clamp(MIN_INITIAL_SCALED_STEP, MAX_SCALED_STEP)
             } else {
@@ -309,7 +312,7 @@ impl Integrator for Rosenbrock {
             since_best += 1;
             let h = scaled / scale;
             if h.is_nan() || h < settings.min_step {
-                network.problem.evaluate(eval, &z.as_slice()[..n], &network.target, true);
+                network.problem.evaluate(eval, &z.as_slice()[..n], &network.goal, true);
                 network.rhs_from(eval, z, dz, None);
                 stats.rhs_evals += 1;
                 return StopReason::Stalled { step: h };
@@ -334,7 +337,7 @@ impl Integrator for Rosenbrock {
                 self.trial += &self.delta;
                 network.project(&mut self.trial);
                 // Evaluate at the trial point: `eval` now describes it, not `z`.
-                network.problem.evaluate(eval, &self.trial.as_slice()[..n], &network.target, true);
+                network.problem.evaluate(eval, &self.trial.as_slice()[..n], &network.goal, true);
                 network.rhs_from(eval, &self.trial, &mut self.trial_dz, Some(&mut self.trial_lin));
                 stats.rhs_evals += 1;
             }
@@ -362,7 +365,7 @@ impl Integrator for Rosenbrock {
                 stats.rejected += 1;
                 scaled *= CUT;
                 // `eval` describes the rejected trial; restore it to `z` before the next solve.
-                network.problem.evaluate(eval, &z.as_slice()[..n], &network.target, true);
+                network.problem.evaluate(eval, &z.as_slice()[..n], &network.goal, true);
                 stats.rhs_evals += 1;
                 if let Some(stop) = check_caps(settings, stats) {
                     network.rhs_from(eval, z, dz, None);

@@ -4,7 +4,8 @@ use crate::Real;
 use crate::error::SettingsError;
 
 /// Which integrator runs the network.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum IntegratorKind {
     /// Explicit Dormand-Prince 5(4) with error control: the faithful baseline.
     Dopri5,
@@ -19,6 +20,14 @@ impl IntegratorKind {
 
     /// The names accepted by [`IntegratorKind::from_name`].
     pub const NAMES: &'static str = "dopri5, rosenbrock";
+
+    /// A fresh integrator of this kind for `dof` joints and `constraints` constraints.
+    pub fn build(&self, dof: usize, constraints: usize) -> Box<dyn super::Integrator> {
+        match self {
+            IntegratorKind::Dopri5 => Box::new(super::Dopri5::new(dof, constraints)),
+            IntegratorKind::Rosenbrock => Box::new(super::Rosenbrock::new(dof, constraints)),
+        }
+    }
 
     /// Parses `"dopri5"` or `"rosenbrock"`.
     pub fn from_name(name: &str) -> Result<Self, SettingsError> {
@@ -39,14 +48,16 @@ impl IntegratorKind {
 }
 
 /// Stop criteria and step control shared by every integrator.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct IntegratorSettings {
     /// The integrator.
     pub kind: IntegratorKind,
-    /// Stop when the network residual is at most this (m^2 scale, DESIGN §3).
+    /// Stop when the network residual is at most this (m^2 scale: it bounds `|J^T r|`, not the error itself).
     pub tol: Real,
-    /// ... and the flange is within this of the target (m).
+    /// ... and the tool is within this of the target position (m) ...
     pub position_tol: Real,
+    /// ... and, for a pose target, within this of the target orientation (rad).
+    pub orientation_tol: Real,
     /// Cap on steps, accepted plus rejected.
     pub max_steps: usize,
     /// Cap on right-hand-side evaluations.
@@ -67,6 +78,7 @@ impl Default for IntegratorSettings {
             kind: IntegratorKind::default(),
             tol: 1e-12,
             position_tol: 1e-9,
+            orientation_tol: 1e-9,
             max_steps: 20_000,
             max_rhs_evals: 200_000,
             rtol: 1e-12,
@@ -89,6 +101,7 @@ impl IntegratorSettings {
     pub fn validate(&self) -> Result<(), SettingsError> {
         positive("tol", self.tol)?;
         positive("position_tol", self.position_tol)?;
+        positive("orientation_tol", self.orientation_tol)?;
         positive("rtol", self.rtol)?;
         positive("atol", self.atol)?;
         positive("min_step", self.min_step)?;

@@ -3,7 +3,7 @@
 use crate::Real;
 
 /// Counters of one integration (pinned in tests, so step-control regressions show).
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct Statistics {
     /// Accepted steps.
     pub steps: usize,
@@ -26,7 +26,7 @@ impl Statistics {
 }
 
 /// Why an integration stopped.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 #[non_exhaustive]
 pub enum StopReason {
     /// Residual <= `tol` and position error <= `position_tol`.
@@ -55,5 +55,34 @@ impl StopReason {
             StopReason::EvaluationCap => "evaluation_cap",
             StopReason::Stalled { .. } => "stalled",
         }
+    }
+}
+
+impl std::fmt::Display for StopReason {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+impl std::str::FromStr for StopReason {
+    type Err = crate::error::InputError;
+
+    /// Parses a name of [`StopReason::as_str`]; `stalled` gives a step size of NaN (a name does
+    /// not carry it).
+    fn from_str(name: &str) -> Result<Self, Self::Err> {
+        Ok(match name {
+            "converged" => StopReason::Converged,
+            "equilibrium" => StopReason::Equilibrium,
+            "step_cap" => StopReason::StepCap,
+            "evaluation_cap" => StopReason::EvaluationCap,
+            "stalled" => StopReason::Stalled { step: Real::NAN },
+            _ => {
+                return Err(crate::error::InputError::UnknownName {
+                    name: "stop_reason",
+                    value: name.to_string(),
+                    known: "converged, equilibrium, step_cap, evaluation_cap, stalled",
+                });
+            }
+        })
     }
 }

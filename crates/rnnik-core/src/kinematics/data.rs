@@ -10,16 +10,19 @@ use crate::model::Robot;
 /// refills it without allocating.
 #[derive(Debug, Clone)]
 pub struct KinematicsData {
-    /// Origin of each joint's frame, base frame (m): `o_{i-1}` of the DH notation.
+    /// Origin of each joint's frame, world frame (m): `o_{i-1}` of the DH notation.
     pub joint_origins: Vec<Point3<Real>>,
-    /// Each joint's unit axis, base frame: `z_{i-1}` of the DH notation.
+    /// Each joint's unit axis, world frame: `z_{i-1}` of the DH notation.
     pub joint_axes: Vec<Vector3<Real>>,
-    /// Each joint's frame after its motion, base frame.
+    /// Each joint's frame after its motion, world frame.
     pub moving_frames: Vec<IsometryMatrix3<Real>>,
-    /// The tip (flange) pose, base frame.
+    /// The tip pose (the tool frame, the flange without a tool), world frame.
     pub tip: IsometryMatrix3<Real>,
+    /// Where the base stands in the world (the robot's placement, copied here so that link
+    /// points fixed to the base need nothing but this workspace).
+    pub base: IsometryMatrix3<Real>,
     /// The geometric Jacobian of the tip (6 x dof): rows 0..3 linear (m per unit joint value),
-    /// rows 3..6 angular (rad per unit joint value), base frame. Filled by
+    /// rows 3..6 angular (rad per unit joint value), world frame. Filled by
     /// [`jacobian`](super::jacobian).
     pub jacobian: Matrix6xX<Real>,
 }
@@ -33,6 +36,7 @@ impl KinematicsData {
             joint_axes: vec![Vector3::z(); n],
             moving_frames: vec![IsometryMatrix3::identity(); n],
             tip: IsometryMatrix3::identity(),
+            base: robot.base,
             jacobian: Matrix6xX::zeros(n),
         }
     }

@@ -6,14 +6,20 @@ use super::data::KinematicsData;
 use crate::Real;
 use crate::model::{JointKind, LinkPoint, Robot};
 
-/// Computes every joint frame and the tip pose for configuration `q` (length `dof`, rad or m)
-/// into `data`. Does not allocate. `q` must have `robot.dof()` entries (checked in debug builds;
+/// Computes every joint frame and the tip (tool) pose for configuration `q` (length `dof`, rad or
+/// m) into `data`, in the world frame (the base frame unless the robot was placed with
+/// [`Robot::with_base`]). Does not allocate. `q` must have `robot.dof()` entries (checked in debug builds;
 /// the solvers check user input before calling this).
 pub fn forward_kinematics(robot: &Robot, data: &mut KinematicsData, q: &[Real]) {
     debug_assert_eq!(q.len(), robot.dof());
+    data.base = robot.base;
     let mut current = IsometryMatrix3::identity();
     for (i, (joint, &qi)) in robot.joints.iter().zip(q).enumerate() {
-        let frame = if i == 0 { joint.origin } else { compose(&current, &joint.origin) };
+        let frame = match i {
+            0 if robot.placed => compose(&robot.base, &joint.origin),
+            0 => joint.origin,
+            _ => compose(&current, &joint.origin),
+        };
         data.joint_origins[i] = Point3::from(frame.translation.vector);
         let axis = joint.axis.into_inner();
         current = if joint.kind == JointKind::Revolute && axis == Vector3::z() {
@@ -30,7 +36,7 @@ pub fn forward_kinematics(robot: &Robot, data: &mut KinematicsData, q: &[Real]) 
         };
         data.moving_frames[i] = current;
     }
-    data.tip = current * robot.tip;
+    data.tip = current * robot.tcp;
 }
 
 /// `a * b`, with a shortcut when `b`'s rotation is about x alone (every DH row's `Rx(alpha)`, many
@@ -50,12 +56,12 @@ fn compose(a: &IsometryMatrix3<Real>, b: &IsometryMatrix3<Real>) -> IsometryMatr
     IsometryMatrix3::from_parts(translation.into(), Rotation3::from_matrix_unchecked(rotation))
 }
 
-/// Position of a link point (base frame, m) after [`forward_kinematics`].
+/// Position of a link point (world frame, m) after [`forward_kinematics`].
 #[inline]
 pub fn point_position(data: &KinematicsData, point: &LinkPoint) -> Point3<Real> {
     let local = Point3::from(point.offset);
     match point.carried_by {
-        0 => local,
+        0 => data.base * local,
         k => data.moving_frames[k - 1] * local,
     }
 }

@@ -1,4 +1,4 @@
-//! Geometric and point Jacobians in the base frame.
+//! Geometric and point Jacobians in the world frame.
 
 use nalgebra::{Matrix3xX, Point3, Vector3};
 
@@ -18,7 +18,7 @@ fn linear_column(robot: &Robot, data: &KinematicsData, i: usize, p: &Point3<Real
 }
 
 /// Fills `data.jacobian` with the tip's geometric Jacobian (6 x dof, linear rows then angular,
-/// base frame) from the frames of the last [`forward_kinematics`](super::forward_kinematics).
+/// world frame) from the frames of the last [`forward_kinematics`](super::forward_kinematics).
 pub fn jacobian(robot: &Robot, data: &mut KinematicsData) {
     let p = Point3::from(data.tip.translation.vector);
     for i in 0..robot.dof() {
@@ -33,7 +33,7 @@ pub fn jacobian(robot: &Robot, data: &mut KinematicsData) {
     }
 }
 
-/// Position Jacobian (3 x dof, base frame) of a point `p` carried by the first `carried_by`
+/// Position Jacobian (3 x dof, world frame) of a point `p` carried by the first `carried_by`
 /// joints: columns after `carried_by` are zero. `out` must have `dof` columns.
 pub fn point_jacobian(
     robot: &Robot,

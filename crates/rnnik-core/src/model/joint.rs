@@ -6,7 +6,8 @@ use crate::Real;
 use crate::error::ModelError;
 
 /// How a joint moves.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum JointKind {
     /// Rotation about the axis (rad).
     Revolute,
@@ -19,7 +20,7 @@ pub enum JointKind {
 /// Its frame is `origin` composed onto the moving frame of the joint before it (the base frame for
 /// the first joint), fixed joints in between folded in. The joint then moves by its value along or
 /// about `axis`, expressed in its own frame.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Joint {
     /// Name (from the URDF, or `joint1`.. for the built-in table).
     pub name: String,

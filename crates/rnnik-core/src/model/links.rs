@@ -13,7 +13,7 @@ use crate::Real;
 pub const MERGE_DISTANCE: Real = 1e-9;
 
 /// A point carried by the first `carried_by` joints of the chain.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct LinkPoint {
     /// How many joints move this point (0: fixed in the base frame).
     pub carried_by: usize,
@@ -22,7 +22,7 @@ pub struct LinkPoint {
 }
 
 /// A link as a segment (a capsule when `radius > 0`) between two link points.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct LinkSegment {
     /// Name, e.g. `upper_arm` or `joint2->joint4`.
     pub name: String,

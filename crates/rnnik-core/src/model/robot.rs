@@ -12,12 +12,63 @@ use crate::error::{InputError, ModelError};
 ///
 /// Build one with [`Robot::pa10`] or [`Robot::from_urdf_str`]; it never changes while solving, and
 /// is shared freely between threads (each thread solves with its own workspace).
-#[derive(Debug, Clone, PartialEq)]
+///
+/// Two fixed transforms place it: [`Robot::with_base`] puts the base in the world (targets and
+/// obstacles are then in the world frame) and [`Robot::with_tool`] appends a tool (TCP) frame after
+/// the flange (targets and the tip pose then refer to the tool). Both are the identity by default.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(try_from = "RobotParts", into = "RobotParts")]
 pub struct Robot {
     pub(crate) name: String,
     pub(crate) joints: Vec<Joint>,
     pub(crate) tip: IsometryMatrix3<Real>,
     pub(crate) segments: Vec<LinkSegment>,
+    /// World from base.
+    pub(crate) base: IsometryMatrix3<Real>,
+    /// Whether `base` is the identity (forward kinematics skips it).
+    pub(crate) placed: bool,
+    /// Flange to tool.
+    pub(crate) tool: IsometryMatrix3<Real>,
+    /// Last joint's moving frame to the tool: `tip * tool`, kept for forward kinematics.
+    pub(crate) tcp: IsometryMatrix3<Real>,
+}
+
+/// The serialised form of a [`Robot`]: its parts, validated again when read back.
+#[derive(serde::Serialize, serde::Deserialize)]
+struct RobotParts {
+    name: String,
+    joints: Vec<Joint>,
+    tip: IsometryMatrix3<Real>,
+    segments: Vec<LinkSegment>,
+    base: IsometryMatrix3<Real>,
+    tool: IsometryMatrix3<Real>,
+}
+
+impl From<Robot> for RobotParts {
+    fn from(r: Robot) -> Self {
+        Self { name: r.name, joints: r.joints, tip: r.tip, segments: r.segments, base: r.base, tool: r.tool }
+    }
+}
+
+impl TryFrom<RobotParts> for Robot {
+    type Error = ModelError;
+
+    fn try_from(p: RobotParts) -> Result<Self, ModelError> {
+        Robot::from_parts(p.name, p.joints, p.tip, p.segments)?.with_base(p.base)?.with_tool(p.tool)
+    }
+}
+
+fn check_transform(what: &str, t: &IsometryMatrix3<Real>) -> Result<(), ModelError> {
+    let finite = t.translation.vector.iter().chain(t.rotation.matrix().iter()).all(|v| v.is_finite());
+    let deviation = (t.rotation.matrix().transpose() * t.rotation.matrix() - nalgebra::Matrix3::identity()).abs().max();
+    if !finite || deviation > crate::math::ROTATION_TOL || t.rotation.matrix().determinant() < 0.0 {
+        return Err(ModelError::InvalidGeometry {
+            joint: what.to_string(),
+            field: "origin",
+            reason: "it must be a finite rigid transform (a proper rotation and a translation)".into(),
+        });
+    }
+    Ok(())
 }
 
 impl Robot {
@@ -53,7 +104,8 @@ impl Robot {
             &fallback
         };
         let segments = derive_segments(&joints, &tip, names);
-        Ok(Self { name, joints, tip, segments })
+        let identity = IsometryMatrix3::identity();
+        Ok(Self { name, joints, tip, segments, base: identity, placed: false, tool: identity, tcp: tip })
     }
 
     /// Rebuilds a robot from the parts a [`Robot`] reports (joints, tip, segments), e.g. after
@@ -101,6 +153,42 @@ impl Robot {
     /// Transform from the last joint's moving frame to the tip (flange) frame.
     pub fn tip(&self) -> &IsometryMatrix3<Real> {
         &self.tip
+    }
+
+    /// The tool (TCP) transform after the flange (identity unless set with [`Robot::with_tool`]).
+    pub fn tool(&self) -> &IsometryMatrix3<Real> {
+        &self.tool
+    }
+
+    /// Where the base stands in the world (identity unless set with [`Robot::with_base`]).
+    pub fn base(&self) -> &IsometryMatrix3<Real> {
+        &self.base
+    }
+
+    /// This robot with the tool frame `flange_to_tool` after the flange: forward kinematics, the
+    /// Jacobian's reference point and every target then refer to the tool frame. Replaces any
+    /// earlier tool. The link segments do not change (the tool is not checked for clearance).
+    ///
+    /// # Errors
+    /// [`ModelError::InvalidGeometry`] when the transform is not finite or not rigid.
+    pub fn with_tool(mut self, flange_to_tool: IsometryMatrix3<Real>) -> Result<Self, ModelError> {
+        check_transform("tool", &flange_to_tool)?;
+        self.tool = flange_to_tool;
+        self.tcp = self.tip * flange_to_tool;
+        Ok(self)
+    }
+
+    /// This robot with its base placed at `world_to_base` in the world: every position and pose
+    /// it reports, and every target and obstacle it is given, is then in the world frame.
+    /// Replaces any earlier placement.
+    ///
+    /// # Errors
+    /// [`ModelError::InvalidGeometry`] when the transform is not finite or not rigid.
+    pub fn with_base(mut self, world_to_base: IsometryMatrix3<Real>) -> Result<Self, ModelError> {
+        check_transform("base", &world_to_base)?;
+        self.base = world_to_base;
+        self.placed = world_to_base != IsometryMatrix3::identity();
+        Ok(self)
     }
 
     /// Joint names, base to tip.

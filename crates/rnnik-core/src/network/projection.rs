@@ -4,14 +4,14 @@
 //! dx/dt = lambda [ P_Omega(x - alpha (grad f(x) + grad g(x) y)) - x ]
 //! dy/dt = lambda [ (y + alpha g(x))^+ - y ]
 //! ```
-//! Its equilibria are exactly the KKT points of the waypoint problem (DESIGN §3).
+//! Its equilibria are exactly the KKT points of the waypoint problem (see `docs/method.md`).
 
-use nalgebra::{DMatrix, DVector, Point3};
+use nalgebra::{DMatrix, DVector};
 
 use crate::Real;
-use crate::problem::{Bounds, Evaluation, Problem};
+use crate::problem::{Bounds, Evaluation, Goal, Problem};
 
-/// One waypoint's network: the problem, the box, the target, the gain `lambda` and the scaling
+/// One waypoint's network: the problem, the box, the goal, the gain `lambda` and the scaling
 /// `alpha`. Cheap to build: it borrows everything.
 #[derive(Debug, Clone, Copy)]
 pub struct Network<'a> {
@@ -19,8 +19,8 @@ pub struct Network<'a> {
     pub problem: &'a Problem,
     /// The box Omega.
     pub bounds: &'a Bounds,
-    /// The flange target (base frame, m).
-    pub target: Point3<Real>,
+    /// The target (world frame).
+    pub goal: Goal,
     /// Gain `lambda` (1/s).
     pub gain: Real,
     /// Scaling `alpha` (> 0).
@@ -28,7 +28,7 @@ pub struct Network<'a> {
 }
 
 /// Which parts of the projections are "on" at a state, and the pieces of the right-hand side's
-/// Jacobian (DESIGN §4): `D` marks free box components, `E` marks `(y + alpha g) > 0`.
+/// Jacobian: `D` marks free box components, `E` marks `(y + alpha g) > 0`.
 #[derive(Debug, Clone)]
 pub struct Linearization {
     /// `D_i = 1` when `x_i - alpha w_i` lies strictly inside the box.
@@ -64,7 +64,7 @@ impl Network<'_> {
     /// right-hand side needs) and writes the right-hand side into `dz`. Does not allocate.
     pub fn rhs(&self, eval: &mut Evaluation, z: &DVector<Real>, dz: &mut DVector<Real>) {
         let n = self.dof();
-        self.problem.evaluate(eval, &z.as_slice()[..n], &self.target, true);
+        self.problem.evaluate(eval, &z.as_slice()[..n], &self.goal, true);
         self.rhs_from(eval, z, dz, None);
     }
 
@@ -144,13 +144,13 @@ impl Network<'_> {
     }
 
     /// Fills `jac` ((n + m) x (n + m)) with the right-hand side's Jacobian at the evaluation,
-    /// Gauss-Newton Hessian `H = J_p^T J_p`:
+    /// Gauss-Newton Hessian `H = J^T J` of the stacked tasks:
     /// `[lambda (D (I - alpha H) - I), -lambda alpha D G^T; lambda alpha E G, lambda (E - I)]`.
     pub fn jacobian(&self, eval: &Evaluation, lin: &Linearization, jac: &mut DMatrix<Real>) {
         let n = self.dof();
         let m = self.constraint_count();
         let (gain, alpha) = (self.gain, self.alpha);
-        let jp = &eval.position_jacobian;
+        let jp = eval.task_jacobian();
         let g = &eval.constraint_gradients;
         for c in 0..n {
             for r in 0..n {

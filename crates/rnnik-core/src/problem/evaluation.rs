@@ -1,30 +1,40 @@
 //! The problem's workspace: cost, constraints and derivatives at the last evaluated configuration.
 
-use nalgebra::{DMatrix, DVector, Matrix3xX, Point3, Vector3};
+use nalgebra::{DMatrix, DVector, Matrix6xX, Point3, Rotation3, Vector6};
 
 use crate::Real;
 use crate::kinematics::KinematicsData;
 
 /// Everything [`Problem::evaluate`](super::Problem::evaluate) computes at one configuration,
 /// allocated once. Read-only from outside the crate: it remembers the configuration it describes,
-/// so a new target at the same configuration reuses the kinematics. Constraint `j = segment * n_obstacles + obstacle`.
+/// so a new target at the same configuration reuses the kinematics. Constraint `j` is the
+/// problem's pair `j` ([`Problem::pairs`](super::Problem::pairs)).
 #[derive(Debug, Clone)]
 pub struct Evaluation {
-    /// Joint frames of the configuration.
+    /// Joint frames and the tool's geometric Jacobian of the configuration.
     pub(crate) kinematics: KinematicsData,
-    /// Flange position (base frame, m).
+    /// Tool position (world frame, m).
     pub(crate) position: Point3<Real>,
-    /// Target minus flange position (m).
-    pub(crate) error: Vector3<Real>,
-    /// Cost `f = |error|^2 / 2` (m^2).
+    /// Tool rotation (world frame).
+    pub(crate) rotation: Rotation3<Real>,
+    /// Rows of the stacked task residual: 3 (a position target) or 6 (a pose target).
+    pub(crate) rows: usize,
+    /// The stacked task residual (first `rows` entries; m): position, then orientation.
+    pub(crate) residual: Vector6<Real>,
+    /// The stacked task Jacobian (first `rows` rows), `r(q + dq) = r - J dq + ...`.
+    pub(crate) task_jacobian: Matrix6xX<Real>,
+    /// Distance from the tool to the target position (m).
+    pub(crate) position_error: Real,
+    /// Angle between the tool's and the target's orientation (rad; of the constrained axis when
+    /// one axis is free); 0 for a position target.
+    pub(crate) orientation_error: Real,
+    /// Cost `f = |r|^2 / 2` (m^2).
     pub(crate) cost: Real,
-    /// `grad f = -J_p^T error` (length `dof`).
+    /// `grad f = -J^T r` (length `dof`).
     pub(crate) gradient: DVector<Real>,
-    /// Position Jacobian of the flange (3 x dof), filled when derivatives are asked for.
-    pub(crate) position_jacobian: Matrix3xX<Real>,
     /// `g_j = safety_margin - clearance_j` (m); `g <= 0` is feasible.
     pub(crate) constraints: DVector<Real>,
-    /// Signed clearance of each link-obstacle pair (m).
+    /// Signed clearance of each pair (m).
     pub(crate) clearances: DVector<Real>,
     /// The configuration this evaluation describes, and whether it holds derivatives: a new
     /// target at the same configuration (the next waypoint of a track) reuses the kinematics.
@@ -33,6 +43,8 @@ pub struct Evaluation {
     /// Column `j` is `grad g_j` (dof x m): the transposed constraint Jacobian, filled when
     /// derivatives are asked for.
     pub(crate) constraint_gradients: DMatrix<Real>,
+    /// End points of every link segment at the configuration (world frame, m).
+    pub(crate) segment_points: Vec<(Point3<Real>, Point3<Real>)>,
 }
 
 /// What an [`Evaluation`] currently holds.
@@ -40,27 +52,32 @@ pub struct Evaluation {
 pub(crate) enum EvaluationState {
     /// Nothing yet.
     Empty,
-    /// Values at `evaluated_at`, without the Jacobians.
+    /// Values and the task Jacobian at `evaluated_at`, without the constraint gradients.
     Values,
-    /// Values and Jacobians at `evaluated_at`.
+    /// Values and every Jacobian at `evaluated_at`.
     Derivatives,
 }
 
 impl Evaluation {
-    /// A workspace for `dof` joints and `constraints` link-obstacle pairs.
-    pub(crate) fn new(kinematics: KinematicsData, dof: usize, constraints: usize) -> Self {
+    /// A workspace for `dof` joints, `segments` link segments and `constraints` pairs.
+    pub(crate) fn new(kinematics: KinematicsData, dof: usize, segments: usize, constraints: usize) -> Self {
         Self {
             kinematics,
             position: Point3::origin(),
-            error: Vector3::zeros(),
+            rotation: Rotation3::identity(),
+            rows: 3,
+            residual: Vector6::zeros(),
+            task_jacobian: Matrix6xX::zeros(dof),
+            position_error: Real::INFINITY,
+            orientation_error: 0.0,
             cost: 0.0,
             gradient: DVector::zeros(dof),
-            position_jacobian: Matrix3xX::zeros(dof),
             constraints: DVector::zeros(constraints),
             clearances: DVector::zeros(constraints),
             constraint_gradients: DMatrix::zeros(dof, constraints),
             evaluated_at: DVector::zeros(dof),
             state: EvaluationState::Empty,
+            segment_points: vec![(Point3::origin(), Point3::origin()); segments],
         }
     }
 
@@ -69,17 +86,33 @@ impl Evaluation {
         &self.kinematics
     }
 
-    /// Flange position (base frame, m).
+    /// Tool position (world frame, m).
     pub fn position(&self) -> &Point3<Real> {
         &self.position
     }
 
-    /// Target minus flange position (m).
-    pub fn error(&self) -> &Vector3<Real> {
-        &self.error
+    /// Tool rotation (world frame).
+    pub fn rotation(&self) -> &Rotation3<Real> {
+        &self.rotation
     }
 
-    /// Cost `f = |error|^2 / 2` (m^2).
+    /// Rows of the task residual: 3 (position target) or 6 (pose target).
+    pub fn rows(&self) -> usize {
+        self.rows
+    }
+
+    /// The task residual (length [`Evaluation::rows`], m): target minus tool position, then the
+    /// weighted orientation residual.
+    pub fn residual(&self) -> nalgebra::VectorView<'_, Real, nalgebra::Dyn, nalgebra::U1, nalgebra::U6> {
+        self.residual.rows(0, self.rows)
+    }
+
+    /// The task Jacobian ([`Evaluation::rows`] x dof), with `r(q + dq) = r - J dq + ...`.
+    pub fn task_jacobian(&self) -> nalgebra::MatrixView<'_, Real, nalgebra::Dyn, nalgebra::Dyn, nalgebra::U1, nalgebra::U6> {
+        self.task_jacobian.rows(0, self.rows)
+    }
+
+    /// Cost `f = |r|^2 / 2` (m^2).
     pub fn cost(&self) -> Real {
         self.cost
     }
@@ -89,17 +122,12 @@ impl Evaluation {
         &self.gradient
     }
 
-    /// Position Jacobian of the flange (3 x dof), when derivatives were asked for.
-    pub fn position_jacobian(&self) -> &Matrix3xX<Real> {
-        &self.position_jacobian
-    }
-
     /// `g_j = safety_margin - clearance_j` (m), length `m`.
     pub fn constraints(&self) -> &DVector<Real> {
         &self.constraints
     }
 
-    /// Signed clearance of each link-obstacle pair (m), length `m`.
+    /// Signed clearance of each pair (m), length `m`.
     pub fn clearances(&self) -> &DVector<Real> {
         &self.clearances
     }
@@ -109,12 +137,18 @@ impl Evaluation {
         &self.constraint_gradients
     }
 
-    /// Flange position error (m).
+    /// Distance from the tool to the target position (m).
     pub fn position_error(&self) -> Real {
-        self.error.norm()
+        self.position_error
     }
 
-    /// Smallest signed clearance of any link to any obstacle (m); `inf` without obstacles.
+    /// Orientation error (rad): the angle between tool and target orientation (of the
+    /// constrained axis when one is free); 0 for a position target.
+    pub fn orientation_error(&self) -> Real {
+        self.orientation_error
+    }
+
+    /// Smallest signed clearance of any pair (m); `inf` without pairs.
     pub fn min_clearance(&self) -> Real {
         self.clearances.iter().copied().fold(Real::INFINITY, Real::min)
     }

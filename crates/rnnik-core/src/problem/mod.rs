@@ -1,9 +1,16 @@
-//! The path-planning problem of one waypoint: cost, constraints, their derivatives and the box.
+//! The path-planning problem of one waypoint: its tasks, the box, the clearance pairs, and their
+//! evaluation.
 
 mod bounds;
 mod evaluation;
+mod pairs;
 mod planning;
+mod target;
+pub mod tasks;
 
 pub use bounds::Bounds;
 pub use evaluation::Evaluation;
+pub use pairs::Pair;
 pub use planning::Problem;
+pub use target::{Goal, Target};
+pub use tasks::OrientationWeights;

@@ -1,5 +1,7 @@
 //! Solving one waypoint and tracking a path of them: the public solver.
 
+mod diagnostics;
+mod restarts;
 mod settings;
 mod solution;
 mod solver;
@@ -7,9 +9,10 @@ mod status;
 mod trajectory;
 mod workspace;
 
-pub use settings::SolverSettings;
+pub use diagnostics::Diagnostics;
+pub use settings::{MAX_RESTARTS, SolverSettings};
 pub use solution::Solution;
 pub use solver::Solver;
 pub use status::Status;
-pub use trajectory::{Trajectory, WaypointReport};
+pub use trajectory::Trajectory;
 pub use workspace::Workspace;

@@ -3,9 +3,13 @@
 use crate::Real;
 use crate::error::SettingsError;
 use crate::integrate::IntegratorSettings;
+use crate::problem::OrientationWeights;
+
+/// The most restarts a cold solve may make.
+pub const MAX_RESTARTS: usize = 10_000;
 
 /// Everything that tunes a [`Solver`](super::Solver). Plain data with a `Default`.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SolverSettings {
     /// Network gain `lambda` (1/s of network time).
     pub gain: Real,
@@ -17,6 +21,14 @@ pub struct SolverSettings {
     pub constraint_tol: Real,
     /// A constraint with `g >= -active_tol` counts as active (m) in the diagnostics.
     pub active_tol: Real,
+    /// How pose targets weigh orientation (m/rad per tool axis; one zero frees that axis).
+    pub orientation_weights: OrientationWeights,
+    /// Restarts of a cold solve ([`Solver::solve`](super::Solver::solve), [`Solver::solve_many`](super::Solver::solve_many);
+    /// never a track) that ends unconverged: restart `k` starts from point `k` of a scrambled
+    /// Halton sequence over the joint limits, the same for every target.
+    pub restarts: usize,
+    /// Scrambles the restart sequence (any value; the same seed gives the same starts).
+    pub seed: u64,
     /// Integrator choice, stop criteria and caps.
     pub integrator: IntegratorSettings,
 }
@@ -29,6 +41,9 @@ impl Default for SolverSettings {
             safety_margin: 0.01,
             constraint_tol: 1e-9,
             active_tol: 1e-6,
+            orientation_weights: OrientationWeights::default(),
+            restarts: 0,
+            seed: 0,
             integrator: IntegratorSettings::default(),
         }
     }
@@ -63,6 +78,14 @@ impl SolverSettings {
             if !ok {
                 return Err(SettingsError::Invalid { field, value, requirement });
             }
+        }
+        self.orientation_weights.validate()?;
+        if self.restarts > MAX_RESTARTS {
+            return Err(SettingsError::Invalid {
+                field: "restarts",
+                value: self.restarts as Real,
+                requirement: "must be at most 10000",
+            });
         }
         self.integrator.validate()
     }

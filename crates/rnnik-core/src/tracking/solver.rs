@@ -2,25 +2,30 @@
 
 use std::time::Instant;
 
-use nalgebra::{DVector, Point3};
+use nalgebra::DVector;
 
+use super::restarts::restart_start;
 use super::settings::SolverSettings;
+use super::diagnostics::Diagnostics;
 use super::solution::Solution;
 use super::status::Status;
-use super::trajectory::{Trajectory, WaypointReport};
+use super::trajectory::Trajectory;
 use super::workspace::Workspace;
 use crate::Real;
 use crate::collision::Obstacle;
-use crate::error::{InputError, Result, check_finite};
-use crate::integrate::{Integrator, IntegratorKind, Statistics};
+use crate::error::{InputError, Result};
+use crate::integrate::Statistics;
 use crate::model::Robot;
 use crate::network::Network;
-use crate::problem::{Bounds, Evaluation, Problem};
+use crate::problem::{Bounds, Evaluation, Goal, Pair, Problem, Target};
 
-/// Plans joint values for flange targets with the projection network: joint position limits,
-/// speed limits (when tracking with a time step) and link-obstacle clearance are kept.
+/// Plans joint values for tool targets (positions or poses) with the projection network: joint
+/// position limits, speed limits (when tracking with a time step) and link-obstacle clearance are
+/// kept.
 ///
-/// A `Solver` is immutable and `Sync`; each thread solves with its own [`Workspace`].
+/// A `Solver` is immutable and `Sync`; each thread solves with its own [`Workspace`]. Targets are
+/// anything that converts into a [`Target`]: a `Point3` (position only), an `Isometry3` or
+/// `IsometryMatrix3` (a full pose), or a `Target`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Solver {
     problem: Problem,
@@ -29,10 +34,19 @@ pub struct Solver {
 
 impl Solver {
     /// A solver for `robot` among `obstacles` with `settings` (validated here).
+    ///
+    /// # Errors
+    /// [`crate::SettingsError`] for a bad setting, [`InputError`] for a bad obstacle.
     pub fn new(robot: Robot, obstacles: Vec<Obstacle>, settings: SolverSettings) -> Result<Self> {
         settings.validate()?;
-        let problem = Problem::new(robot, obstacles, settings.safety_margin)?;
+        let problem = Problem::new(robot, obstacles, settings.safety_margin)?
+            .with_orientation_weights(settings.orientation_weights);
         Ok(Self { problem, settings })
+    }
+
+    /// The clearance constraints, in the order of every per-pair vector of a result.
+    pub fn pairs(&self) -> &[Pair] {
+        self.problem.pairs()
     }
 
     /// The problem solved (robot, obstacles, safety margin).
@@ -52,7 +66,7 @@ impl Solver {
 
     /// A fresh workspace for this solver (allocate once per thread, reuse for every solve).
     pub fn workspace(&self) -> Workspace {
-        Workspace::new(&self.problem)
+        Workspace::new(&self.problem, self.settings.integrator.kind)
     }
 
     /// An empty solution of the right size, for [`Solver::solve_with`].
@@ -60,10 +74,13 @@ impl Solver {
         Solution::new(self.problem.dof(), self.problem.constraint_count())
     }
 
-    /// Solves for one flange `target` (base frame, m) from `q0` (rad or m, inside the joint
-    /// limits) with the joint limits as the box. Allocates a workspace; in a loop use
-    /// [`Solver::solve_with`].
-    pub fn solve(&self, target: &Point3<Real>, q0: &[Real]) -> Result<Solution> {
+    /// Solves for one `target` (world frame) from `q0` (rad or m, inside the joint limits) with
+    /// the joint limits as the box, restarting as [`SolverSettings::restarts`] says when an attempt
+    /// ends unconverged. Allocates a workspace; in a loop use [`Solver::solve_with`].
+    ///
+    /// # Errors
+    /// [`InputError`] for a non-finite target or a bad start.
+    pub fn solve(&self, target: impl Into<Target>, q0: &[Real]) -> Result<Solution> {
         let mut workspace = self.workspace();
         let mut solution = self.empty_solution();
         self.solve_with(&mut workspace, target, q0, &mut solution)?;
@@ -71,31 +88,72 @@ impl Solver {
     }
 
     /// [`Solver::solve`] into a reused workspace and solution, without allocating.
+    ///
+    /// # Errors
+    /// As [`Solver::solve`].
     pub fn solve_with(
         &self,
         workspace: &mut Workspace,
-        target: &Point3<Real>,
+        target: impl Into<Target>,
         q0: &[Real],
         out: &mut Solution,
     ) -> Result<()> {
-        self.check_target("target", target)?;
+        let target = target.into();
+        target.check("target", 0)?;
         self.robot().check_configuration("q0", q0)?;
+        self.solve_checked(workspace, &target, q0, out);
+        Ok(())
+    }
+
+    /// A cold solve with its restarts, the inputs already checked.
+    fn solve_checked(&self, workspace: &mut Workspace, target: &Target, q0: &[Real], out: &mut Solution) {
+        let started = Instant::now();
         self.prepare(workspace, out);
-        // A cold solve depends on its inputs alone: no step size carried over from an earlier one.
-        workspace.dopri5.reset();
-        workspace.rosenbrock.reset();
+        let goal = Goal::from(target);
+        self.attempt(workspace, &goal, q0, out);
+        let mut stats = out.diagnostics.stats;
+        let mut attempts = 1;
+        if !out.converged() && self.settings.restarts > 0 {
+            let mut attempt = std::mem::replace(&mut workspace.attempt, Solution::new(0, 0));
+            let mut start = std::mem::take(&mut workspace.start);
+            for k in 1..=self.settings.restarts {
+                restart_start(self.robot(), self.settings.seed, k, &mut start);
+                self.attempt(workspace, &goal, &start, &mut attempt);
+                stats.accumulate(&attempt.diagnostics.stats);
+                attempts += 1;
+                if attempt.converged() || better(&attempt, out, self.settings.constraint_tol) {
+                    std::mem::swap(&mut attempt, out);
+                }
+                if out.converged() {
+                    break;
+                }
+            }
+            workspace.attempt = attempt;
+            workspace.start = start;
+        }
+        out.diagnostics.stats = stats;
+        out.diagnostics.attempts = attempts;
+        out.diagnostics.solve_time = started.elapsed().as_secs_f64();
+    }
+
+    /// One attempt from `q0`, a cold start: no step size carried over from an earlier run.
+    fn attempt(&self, workspace: &mut Workspace, goal: &Goal, q0: &[Real], out: &mut Solution) {
+        workspace.integrator.reset();
         workspace.bounds.set_joint_limits(self.robot());
         let n = self.problem.dof();
         workspace.z.as_mut_slice()[..n].copy_from_slice(q0);
         workspace.z.as_mut_slice()[n..].fill(0.0);
-        self.run(workspace, target, out);
-        Ok(())
+        self.run(workspace, goal, out);
     }
 
-    /// Tracks `waypoints` (base frame, m) from `q0`: every waypoint is solved, the first included,
-    /// each warm-started from the previous solution (`q0` for the first). With `dt` (s between
-    /// waypoints) the box also holds the speed limits: `|q_k - q_{k-1}| <= v_max dt`.
-    pub fn track(&self, waypoints: &[Point3<Real>], q0: &[Real], dt: Option<Real>) -> Result<Trajectory> {
+    /// Tracks `waypoints` (world frame) from `q0`: every waypoint is solved, the first included,
+    /// each warm-started from the previous solution (`q0` for the first), never restarted (a jump
+    /// would break the speed limits). With `dt` (s between waypoints) the box also holds the speed
+    /// limits: `|q_k - q_{k-1}| <= v_max dt`.
+    ///
+    /// # Errors
+    /// [`InputError`] for a non-finite waypoint, a bad start or `dt <= 0`.
+    pub fn track<T: Copy + Into<Target>>(&self, waypoints: &[T], q0: &[Real], dt: Option<Real>) -> Result<Trajectory> {
         let mut workspace = self.workspace();
         let mut trajectory =
             Trajectory::with_capacity(waypoints.len(), self.problem.dof(), self.problem.constraint_count());
@@ -105,20 +163,20 @@ impl Solver {
 
     /// [`Solver::track`] into a reused workspace and trajectory; allocates only when `out` is too
     /// small for the path, never per waypoint.
-    pub fn track_with(
+    ///
+    /// # Errors
+    /// As [`Solver::track`].
+    pub fn track_with<T: Copy + Into<Target>>(
         &self,
         workspace: &mut Workspace,
-        waypoints: &[Point3<Real>],
+        waypoints: &[T],
         q0: &[Real],
         dt: Option<Real>,
         out: &mut Trajectory,
     ) -> Result<()> {
         for (index, waypoint) in waypoints.iter().enumerate() {
-            if let Some(bad) = waypoint.iter().position(|v| !v.is_finite()) {
-                return Err(
-                    InputError::NonFinite { name: "waypoints", index: 3 * index + bad, value: waypoint[bad] }.into()
-                );
-            }
+            let target: Target = (*waypoint).into();
+            target.check("waypoints", index)?;
         }
         self.robot().check_configuration("q0", q0)?;
         if let Some(dt) = dt
@@ -138,32 +196,43 @@ impl Solver {
         // The per-waypoint solution lives in the workspace, so tracking allocates nothing per call.
         let mut solution = std::mem::replace(&mut workspace.solution, Solution::new(0, 0));
         self.prepare(workspace, &mut solution);
-        workspace.dopri5.reset();
-        workspace.rosenbrock.reset();
+        workspace.integrator.reset();
         workspace.z.as_mut_slice()[..n].copy_from_slice(q0);
         workspace.z.as_mut_slice()[n..].fill(0.0);
-        for (k, target) in waypoints.iter().enumerate() {
+        for (k, waypoint) in waypoints.iter().enumerate() {
+            let started = Instant::now();
             // The box for this waypoint comes from the previous solution, which `z` still holds.
             match dt {
                 Some(dt) => workspace.bounds.set_speed_box(self.robot(), &workspace.z.as_slice()[..n], dt),
                 None => workspace.bounds.set_joint_limits(self.robot()),
             }
-            self.run(workspace, target, &mut solution);
+            let target: Target = (*waypoint).into();
+            self.run(workspace, &Goal::from(&target), &mut solution);
+            solution.diagnostics.attempts = 1;
+            solution.diagnostics.solve_time = started.elapsed().as_secs_f64();
             out.q.row_mut(k).tr_copy_from(&solution.q);
             out.multipliers.row_mut(k).tr_copy_from(&solution.multipliers);
             out.clearances.row_mut(k).tr_copy_from(&solution.clearances);
-            out.waypoints.push(WaypointReport::of(&solution));
+            out.waypoints.push(solution.diagnostics);
         }
         workspace.solution = solution;
         Ok(())
     }
 
-    /// Solves every target (base frame, m) independently, in parallel across `threads` worker
-    /// threads (`None`: rayon's global pool, one per core). `q0s` is either one configuration
-    /// (`dof` values, the seed of every solve) or one per target (`targets.len() * dof` values,
-    /// row-major). Results come in input order and are bit-identical to solving one by one,
-    /// whatever the thread count.
-    pub fn solve_many(&self, targets: &[Point3<Real>], q0s: &[Real], threads: Option<usize>) -> Result<Vec<Solution>> {
+    /// Solves every target (world frame) independently, as [`Solver::solve`] does (restarts
+    /// included), in parallel across `threads` worker threads (`None`: rayon's global pool, one
+    /// per core). `q0s` is either one configuration (`dof` values, the seed of every solve) or one
+    /// per target (`targets.len() * dof` values, row-major). Results come in input order and are
+    /// bit-identical to solving one by one, whatever the thread count or batch split.
+    ///
+    /// # Errors
+    /// [`InputError`] for a bad target or start (before anything is solved), or `threads == 0`.
+    pub fn solve_many<T: Copy + Into<Target> + Sync>(
+        &self,
+        targets: &[T],
+        q0s: &[Real],
+        threads: Option<usize>,
+    ) -> Result<Vec<Solution>> {
         use rayon::prelude::*;
         let n = self.problem.dof();
         let shared_seed = q0s.len() == n;
@@ -172,7 +241,8 @@ impl Solver {
         }
         let seed = |k: usize| if shared_seed { q0s } else { &q0s[k * n..(k + 1) * n] };
         for (k, target) in targets.iter().enumerate() {
-            self.check_target("targets", target)?;
+            let target: Target = (*target).into();
+            target.check("targets", k)?;
             self.robot().check_configuration("q0s", seed(k))?;
         }
         let work = || {
@@ -182,7 +252,8 @@ impl Solver {
                 .map_init(
                     || (self.workspace(), self.empty_solution()),
                     |(workspace, solution), (k, target)| {
-                        self.solve_with(workspace, target, seed(k), solution).map(|()| solution.clone())
+                        self.solve_checked(workspace, &(*target).into(), seed(k), solution);
+                        Ok(solution.clone())
                     },
                 )
                 .collect::<Result<Vec<_>>>()
@@ -202,8 +273,8 @@ impl Solver {
                         let (mut workspace, mut solution) = (self.workspace(), self.empty_solution());
                         (0..targets.len())
                             .map(|k| {
-                                self.solve_with(&mut workspace, &targets[k], seed(k), &mut solution)
-                                    .map(|()| solution.clone())
+                                self.solve_checked(&mut workspace, &targets[k].into(), seed(k), &mut solution);
+                                Ok(solution.clone())
                             })
                             .collect()
                     }
@@ -212,13 +283,9 @@ impl Solver {
         }
     }
 
-    fn check_target(&self, name: &'static str, target: &Point3<Real>) -> Result<(), InputError> {
-        check_finite(name, target.coords.as_slice(), 3)
-    }
-
     /// Makes `workspace` and `out` fit this solver (allocates only when they do not).
     fn prepare(&self, workspace: &mut Workspace, out: &mut Solution) {
-        if !workspace.fits(&self.problem) {
+        if !workspace.fits(&self.problem, self.settings.integrator.kind) {
             *workspace = self.workspace();
         }
         if out.q.len() != self.problem.dof() || out.multipliers.len() != self.problem.constraint_count() {
@@ -226,44 +293,35 @@ impl Solver {
         }
     }
 
-    /// Runs the network from the state in the workspace and fills `out` with the diagnostics.
-    fn run(&self, workspace: &mut Workspace, target: &Point3<Real>, out: &mut Solution) {
-        let started = Instant::now();
-        let Workspace { eval, bounds, z, dz, dopri5, rosenbrock, .. } = workspace;
-        let network = Network {
-            problem: &self.problem,
-            bounds,
-            target: *target,
-            gain: self.settings.gain,
-            alpha: self.settings.alpha,
-        };
+    /// Runs the network from the state in the workspace and fills `out` with the diagnostics
+    /// (all but `attempts` and `solve_time`, which the caller owns).
+    fn run(&self, workspace: &mut Workspace, goal: &Goal, out: &mut Solution) {
+        let Workspace { eval, bounds, z, dz, integrator, .. } = workspace;
+        let network = Network { problem: &self.problem, bounds, goal: *goal, gain: self.settings.gain, alpha: self.settings.alpha };
         // The start may lie outside this waypoint's box only through rounding; the network needs it inside.
         network.project(z);
-        let integrator: &mut dyn Integrator = match self.settings.integrator.kind {
-            IntegratorKind::Dopri5 => dopri5,
-            IntegratorKind::Rosenbrock => rosenbrock,
-        };
         let mut stats = Statistics::default();
         let stop = integrator.integrate(&network, eval, z, dz, &self.settings.integrator, &mut stats);
         let n = self.problem.dof();
         out.q.copy_from_slice(&z.as_slice()[..n]);
         out.multipliers.copy_from_slice(&z.as_slice()[n..]);
         out.clearances.copy_from(&eval.clearances);
-        out.stop = stop;
-        out.stats = stats;
-        out.position = eval.position;
-        out.position_error = eval.position_error();
-        out.min_clearance = eval.min_clearance();
-        out.residual = network.residual(dz);
-        out.max_violation = eval.max_violation();
-        self.kkt_measures(eval, bounds, z, out);
-        out.status = Status::classify(stop, out.max_violation, self.settings.constraint_tol);
-        out.solve_time = started.elapsed().as_secs_f64();
+        out.pose = eval.kinematics.tip;
+        let d = &mut out.diagnostics;
+        d.stop = stop;
+        d.stats = stats;
+        d.position_error = eval.position_error();
+        d.orientation_error = eval.orientation_error();
+        d.min_clearance = eval.min_clearance();
+        d.residual = network.residual(dz);
+        d.max_violation = eval.max_violation();
+        self.kkt_measures(eval, bounds, z, d);
+        d.status = Status::classify(stop, d.max_violation, self.settings.constraint_tol);
     }
 
     /// Stationarity, complementarity and the active count at the final state, from the
     /// evaluation there (alpha = 1, independent of the network's scaling).
-    fn kkt_measures(&self, eval: &Evaluation, bounds: &Bounds, z: &DVector<Real>, out: &mut Solution) {
+    fn kkt_measures(&self, eval: &Evaluation, bounds: &Bounds, z: &DVector<Real>, out: &mut Diagnostics) {
         let n = self.problem.dof();
         let (x, y) = z.as_slice().split_at(n);
         let grads = eval.constraint_gradients.as_slice();
@@ -279,5 +337,16 @@ impl Solver {
         out.stationarity = Real::sqrt(stationarity);
         out.complementarity = y.iter().zip(eval.constraints.iter()).map(|(yj, gj)| yj * gj.abs()).fold(0.0, Real::max);
         out.active_constraints = eval.constraints.iter().filter(|&&g| g >= -self.settings.active_tol).count();
+    }
+}
+
+/// Whether `a` is a better unconverged result than `b`: feasible before infeasible, then the
+/// smaller error (position error in m plus orientation error in rad).
+fn better(a: &Solution, b: &Solution, constraint_tol: Real) -> bool {
+    let feasible = |s: &Solution| s.max_violation <= constraint_tol;
+    match (feasible(a), feasible(b)) {
+        (true, false) => true,
+        (false, true) => false,
+        _ => a.position_error + a.orientation_error < b.position_error + b.orientation_error,
     }
 }

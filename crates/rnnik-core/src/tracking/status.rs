@@ -2,8 +2,9 @@
 
 use crate::integrate::StopReason;
 
-/// What became of a waypoint (DESIGN §6). Only `Converged` counts as success.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// What became of a waypoint. Only `Converged` counts as success.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum Status {
     /// Residual <= tol, position error <= position_tol, every constraint held.
     Converged,
@@ -56,5 +57,18 @@ impl Status {
 impl std::fmt::Display for Status {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.write_str(self.as_str())
+    }
+}
+
+impl std::str::FromStr for Status {
+    type Err = crate::error::InputError;
+
+    /// Parses a name of [`Status::as_str`].
+    fn from_str(name: &str) -> Result<Self, Self::Err> {
+        Status::ALL.into_iter().find(|s| s.as_str() == name).ok_or_else(|| crate::error::InputError::UnknownName {
+            name: "status",
+            value: name.to_string(),
+            known: "converged, target_not_reached, step_cap, stalled, infeasible",
+        })
     }
 }

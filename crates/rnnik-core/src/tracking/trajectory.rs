@@ -2,59 +2,13 @@
 
 use nalgebra::DMatrix;
 
-use super::solution::Solution;
+use super::diagnostics::Diagnostics;
 use super::status::Status;
 use crate::Real;
-use crate::integrate::{Statistics, StopReason};
-
-/// The diagnostics of one waypoint of a [`Trajectory`] (the fields of [`Solution`] that are not vectors).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct WaypointReport {
-    /// The outcome.
-    pub status: Status,
-    /// Why the integrator stopped.
-    pub stop: StopReason,
-    /// Flange distance to the waypoint (m).
-    pub position_error: Real,
-    /// Smallest signed link-obstacle clearance (m), `inf` without obstacles.
-    pub min_clearance: Real,
-    /// Network residual at the end.
-    pub residual: Real,
-    /// KKT stationarity (see [`Solution::stationarity`]).
-    pub stationarity: Real,
-    /// Largest constraint violation (m).
-    pub max_violation: Real,
-    /// Complementarity `max_j y_j |g_j|`.
-    pub complementarity: Real,
-    /// Active constraints.
-    pub active_constraints: usize,
-    /// Integrator counters.
-    pub stats: Statistics,
-    /// Wall time (s).
-    pub solve_time: Real,
-}
-
-impl WaypointReport {
-    /// The scalar diagnostics of `solution`.
-    pub fn of(solution: &Solution) -> Self {
-        Self {
-            status: solution.status,
-            stop: solution.stop,
-            position_error: solution.position_error,
-            min_clearance: solution.min_clearance,
-            residual: solution.residual,
-            stationarity: solution.stationarity,
-            max_violation: solution.max_violation,
-            complementarity: solution.complementarity,
-            active_constraints: solution.active_constraints,
-            stats: solution.stats,
-            solve_time: solution.solve_time,
-        }
-    }
-}
+use crate::error::InputError;
 
 /// A tracked path: row `k` of `q` is the solution at waypoint `k`, reached at time `(k + 1) dt`.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Trajectory {
     /// Joint values, `N x dof` (rad or m).
     pub q: DMatrix<Real>,
@@ -63,7 +17,7 @@ pub struct Trajectory {
     /// Signed clearances of every link-obstacle pair, `N x m` (m).
     pub clearances: DMatrix<Real>,
     /// Diagnostics per waypoint.
-    pub waypoints: Vec<WaypointReport>,
+    pub waypoints: Vec<Diagnostics>,
 }
 
 impl Trajectory {
@@ -97,9 +51,14 @@ impl Trajectory {
         self.converged_count() == self.len()
     }
 
-    /// Largest flange error over the path (m).
+    /// Largest tool position error over the path (m).
     pub fn max_position_error(&self) -> Real {
         self.waypoints.iter().map(|w| w.position_error).fold(0.0, Real::max)
+    }
+
+    /// Largest orientation error over the path (rad; 0 for position targets).
+    pub fn max_orientation_error(&self) -> Real {
+        self.waypoints.iter().map(|w| w.orientation_error).fold(0.0, Real::max)
     }
 
     /// Smallest clearance over the path (m), `inf` without obstacles.
@@ -110,5 +69,38 @@ impl Trajectory {
     /// The statuses, in order.
     pub fn statuses(&self) -> impl Iterator<Item = Status> + '_ {
         self.waypoints.iter().map(|w| w.status)
+    }
+
+    /// Encodes the trajectory in rnnik's format ([`crate::format`]).
+    pub fn to_bytes(&self) -> Vec<u8> {
+        crate::format::to_bytes("trajectory", self)
+    }
+
+    /// Decodes a trajectory encoded by [`Trajectory::to_bytes`].
+    ///
+    /// # Errors
+    /// [`InputError::Format`] when the bytes are not an encoded trajectory.
+    pub fn from_bytes(bytes: &[u8]) -> Result<Self, InputError> {
+        crate::format::from_bytes("trajectory", bytes)
+    }
+
+    /// Writes the trajectory to `path` in rnnik's format.
+    ///
+    /// # Errors
+    /// [`InputError::Io`] when the file cannot be written.
+    pub fn save(&self, path: &std::path::Path) -> Result<(), InputError> {
+        std::fs::write(path, self.to_bytes())
+            .map_err(|e| InputError::Io { path: path.to_path_buf(), reason: e.to_string() })
+    }
+
+    /// Reads a trajectory written by [`Trajectory::save`].
+    ///
+    /// # Errors
+    /// [`InputError::Io`] when the file cannot be read, [`InputError::Format`] when it does not
+    /// hold a trajectory.
+    pub fn load(path: &std::path::Path) -> Result<Self, InputError> {
+        let bytes =
+            std::fs::read(path).map_err(|e| InputError::Io { path: path.to_path_buf(), reason: e.to_string() })?;
+        Self::from_bytes(&bytes)
     }
 }

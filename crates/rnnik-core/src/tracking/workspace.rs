@@ -4,45 +4,51 @@ use nalgebra::DVector;
 
 use super::solution::Solution;
 use crate::Real;
-use crate::integrate::{Dopri5, Rosenbrock};
+use crate::integrate::{Integrator, IntegratorKind};
 use crate::problem::{Bounds, Evaluation, Problem};
 
 /// Scratch memory for [`Solver`](super::Solver): the problem evaluation, the box, the network
-/// state and the integrator's buffers. Make one per thread with
+/// state and the integrator with its buffers. Make one per thread with
 /// [`Solver::workspace`](super::Solver::workspace) and reuse it for every solve.
-#[derive(Debug, Clone)]
+#[derive(Debug)]
 pub struct Workspace {
     pub(crate) eval: Evaluation,
     pub(crate) bounds: Bounds,
     pub(crate) z: DVector<Real>,
     pub(crate) dz: DVector<Real>,
-    pub(crate) dopri5: Dopri5,
-    pub(crate) rosenbrock: Rosenbrock,
+    pub(crate) integrator: Box<dyn Integrator>,
+    pub(crate) kind: IntegratorKind,
     /// Scratch solution for the waypoints of a track.
     pub(crate) solution: Solution,
+    /// Scratch solution for the attempts of a restarted solve.
+    pub(crate) attempt: Solution,
+    /// A restart's start configuration.
+    pub(crate) start: Vec<Real>,
     pub(crate) dof: usize,
     pub(crate) constraints: usize,
 }
 
 impl Workspace {
-    /// A workspace for `problem`.
-    pub(crate) fn new(problem: &Problem) -> Self {
+    /// A workspace for `problem` solved with the integrator `kind`.
+    pub(crate) fn new(problem: &Problem, kind: IntegratorKind) -> Self {
         let (dof, constraints) = (problem.dof(), problem.constraint_count());
         Self {
             eval: problem.evaluation(),
             bounds: Bounds::joint_limits(problem.robot()),
             z: DVector::zeros(dof + constraints),
             dz: DVector::zeros(dof + constraints),
-            dopri5: Dopri5::new(dof, constraints),
-            rosenbrock: Rosenbrock::new(dof, constraints),
+            integrator: kind.build(dof, constraints),
+            kind,
             solution: Solution::new(dof, constraints),
+            attempt: Solution::new(dof, constraints),
+            start: vec![0.0; dof],
             dof,
             constraints,
         }
     }
 
-    /// Whether the workspace was made for a problem of this size.
-    pub(crate) fn fits(&self, problem: &Problem) -> bool {
-        self.dof == problem.dof() && self.constraints == problem.constraint_count()
+    /// Whether the workspace was made for a problem of this size and this integrator.
+    pub(crate) fn fits(&self, problem: &Problem, kind: IntegratorKind) -> bool {
+        self.dof == problem.dof() && self.constraints == problem.constraint_count() && self.kind == kind
     }
 }

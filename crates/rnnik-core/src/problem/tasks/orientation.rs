@@ -1,0 +1,150 @@
+//! The orientation task: the tool frame's rotation `R(q)` onto the target's `R_d`.
+//!
+//! With `M = R^T R_d` (the target seen from the tool):
+//! - all three weights > 0 (m/rad, per tool axis x, y, z): `r = W log(M)`, the rotation vector of
+//!   `M` in the tool frame, weighted; Jacobian (in the sense of [`super`]) `W Jl^-1(log M) R^T J_w`
+//!   with `J_w` the angular rows of the geometric Jacobian and `Jl^-1` the inverse left Jacobian of
+//!   SO(3) (equivalently `W Jr^-1(log M) R_d^T J_w`). The orientation error is the angle `|log M|`.
+//! - one weight 0: that tool axis `a` is free (a drill, a nozzle, a suction cup). A zero weight on a
+//!   component of `log M` does not free the axis (the other components of `log M` still change when
+//!   the tool turns about `a`), so the residual is the chordal axis error `r = w (M a - a)`, `w` the
+//!   mean of the other two weights, zero exactly when the tool axis and the target axis align;
+//!   Jacobian `-w [M a]x R^T J_w`. The orientation error is the angle between `R a` and `R_d a`.
+
+use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector3};
+
+use crate::Real;
+use crate::error::SettingsError;
+
+/// How a pose target's orientation is weighed: per tool axis (x, y, z), in m/rad, so that the
+/// orientation residual adds to the position residual (m). At most one weight may be zero: that
+/// axis is then free.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct OrientationWeights {
+    weights: [Real; 3],
+}
+
+impl Default for OrientationWeights {
+    fn default() -> Self {
+        Self { weights: [1.0; 3] }
+    }
+}
+
+impl OrientationWeights {
+    /// Weights for the tool's x, y and z axes (m/rad), finite and >= 0, at most one of them 0.
+    ///
+    /// # Errors
+    /// [`SettingsError::Invalid`] naming `orientation_weights` when a weight is negative or not
+    /// finite, or when two or three are zero (use a position target instead).
+    pub fn new(weights: [Real; 3]) -> Result<Self, SettingsError> {
+        let this = Self { weights };
+        this.validate()?;
+        Ok(this)
+    }
+
+    /// The weights (m/rad), tool axes x, y, z.
+    pub fn weights(&self) -> [Real; 3] {
+        self.weights
+    }
+
+    /// The free tool axis (0, 1 or 2), if one weight is zero.
+    pub fn free_axis(&self) -> Option<usize> {
+        self.weights.iter().position(|&w| w == 0.0)
+    }
+
+    /// Checks the weights (see [`OrientationWeights::new`]).
+    ///
+    /// # Errors
+    /// As [`OrientationWeights::new`].
+    pub fn validate(&self) -> Result<(), SettingsError> {
+        for &w in &self.weights {
+            if !(w.is_finite() && w >= 0.0) {
+                return Err(SettingsError::Invalid {
+                    field: "orientation_weights",
+                    value: w,
+                    requirement: "every weight must be finite and >= 0 (m/rad)",
+                });
+            }
+        }
+        let zeros = self.weights.iter().filter(|&&w| w == 0.0).count();
+        if zeros > 1 {
+            return Err(SettingsError::Invalid {
+                field: "orientation_weights",
+                value: 0.0,
+                requirement: "at most one weight may be 0 (one free tool axis); use a position target to free more",
+            });
+        }
+        Ok(())
+    }
+}
+
+/// Below this angle (rad) the closed forms switch to their series, which are exact to rounding there.
+const SMALL_ANGLE: Real = 1e-6;
+
+/// The rotation vector `log(m)` (axis times angle, angle in [0, pi]), computed through the
+/// quaternion with `atan2`, so it is exact at small angles and well defined up to pi.
+pub fn log_so3(m: &Rotation3<Real>) -> Vector3<Real> {
+    let q = UnitQuaternion::from_rotation_matrix(m);
+    let (mut w, mut v) = (q.w, q.imag());
+    if w < 0.0 {
+        w = -w;
+        v = -v;
+    }
+    let s = v.norm();
+    // angle / s, with angle = 2 atan2(s, w); its series where s is tiny.
+    let scale = if s > SMALL_ANGLE { 2.0 * s.atan2(w) / s } else { 2.0 / w * (1.0 - s * s / (3.0 * w * w)) };
+    v * scale
+}
+
+/// `[v]x`, the cross-product matrix.
+#[inline]
+fn skew(v: &Vector3<Real>) -> Matrix3<Real> {
+    Matrix3::new(0.0, -v.z, v.y, v.z, 0.0, -v.x, -v.y, v.x, 0.0)
+}
+
+/// The inverse left Jacobian of SO(3) at the rotation vector `phi`:
+/// `I - [phi]x / 2 + (1 / theta^2 - cot(theta / 2) / (2 theta)) [phi]x^2`, identity at 0, with the
+/// coefficient's series `1/12 + theta^2 / 720` at small angles. It maps a small rotation `d` applied
+/// on the left, `exp(d) exp(phi)`, to the change of `log`: `Jl^-1(phi) d`.
+pub fn inverse_left_jacobian(phi: &Vector3<Real>) -> Matrix3<Real> {
+    let theta = phi.norm();
+    let k = skew(phi);
+    let c = if theta > SMALL_ANGLE {
+        1.0 / (theta * theta) - 1.0 / ((0.5 * theta).tan() * 2.0 * theta)
+    } else {
+        1.0 / 12.0 + theta * theta / 720.0
+    };
+    Matrix3::identity() - k * 0.5 + k * k * c
+}
+
+/// The orientation task at the tool rotation `rotation` for the target `goal`: returns the
+/// residual `r` (m), the matrix `A` with task Jacobian `A J_w` (`J_w` the angular rows of the
+/// geometric Jacobian, world frame) and the orientation error (rad).
+#[inline]
+pub(crate) fn orientation_task(
+    weights: &OrientationWeights,
+    rotation: &Rotation3<Real>,
+    goal: &Rotation3<Real>,
+) -> (Vector3<Real>, Matrix3<Real>, Real) {
+    let m = rotation.inverse() * goal;
+    let rt = rotation.matrix().transpose();
+    match weights.free_axis() {
+        None => {
+            let e = log_so3(&m);
+            let w = Vector3::from(weights.weights);
+            let residual = e.component_mul(&w);
+            let a = Matrix3::from_diagonal(&w) * inverse_left_jacobian(&e) * rt;
+            (residual, a, e.norm())
+        }
+        Some(k) => {
+            let [w0, w1, w2] = weights.weights;
+            let w = (w0 + w1 + w2) / 2.0; // the mean of the two non-zero weights
+            let axis = Vector3::ith(k, 1.0);
+            let c = m.matrix().column(k).into_owned();
+            let residual = (c - axis) * w;
+            let a = skew(&c) * rt * (-w);
+            let angle = axis.cross(&c).norm().atan2(axis.dot(&c));
+            (residual, a, angle)
+        }
+    }
+}

@@ -1,0 +1,85 @@
+//! Where the restarts of a cold solve start: a Halton sequence over the joint limits, shifted by
+//! the seed (a Cranley-Patterson rotation), so the starts cover the joint space evenly, are the
+//! same for every target and thread, and never depend on the clock.
+
+use crate::Real;
+use crate::model::Robot;
+
+/// The first primes: the Halton bases of the first joints (later joints reuse them, shifted).
+const PRIMES: [u64; 16] = [2, 3, 5, 7, 11, 13, 17, 19, 23, 29, 31, 37, 41, 43, 47, 53];
+
+/// The radical inverse of `index` in `base`: its digits mirrored behind the point, in [0, 1).
+fn radical_inverse(mut index: u64, base: u64) -> Real {
+    let (mut value, mut scale) = (0.0, 1.0);
+    let inverse = 1.0 / base as Real;
+    while index > 0 {
+        scale *= inverse;
+        value += (index % base) as Real * scale;
+        index /= base;
+    }
+    value
+}
+
+/// SplitMix64: a well-mixed 64-bit value from `state` (Steele, Lea & Flood 2014).
+fn splitmix64(state: u64) -> u64 {
+    let mut z = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+/// A uniform value in [0, 1) from `state`.
+fn unit(state: u64) -> Real {
+    (splitmix64(state) >> 11) as Real / (1u64 << 53) as Real
+}
+
+/// Writes restart start `k` (k >= 1) for `robot` and `seed` into `out` (length `dof`): point `k`
+/// of the shifted Halton sequence mapped into each joint's limits (a continuous joint's into
+/// [-pi, pi]; a side without a limit is taken 2 pi from the other).
+pub(crate) fn restart_start(robot: &Robot, seed: u64, k: usize, out: &mut [Real]) {
+    for (j, (joint, slot)) in robot.joints().iter().zip(out.iter_mut()).enumerate() {
+        let base = PRIMES[j % PRIMES.len()];
+        // Joints past the primes reuse a base; their own shift keeps them apart.
+        let shift = unit(seed ^ splitmix64(j as u64 + 1));
+        let u = (radical_inverse(k as u64, base) + shift).fract();
+        let pi = std::f64::consts::PI;
+        let (lo, hi) = match (joint.lower.is_finite(), joint.upper.is_finite()) {
+            (true, true) => (joint.lower, joint.upper),
+            (false, false) => (-pi, pi),
+            (true, false) => (joint.lower, joint.lower + 2.0 * pi),
+            (false, true) => (joint.upper - 2.0 * pi, joint.upper),
+        };
+        *slot = (lo + u * (hi - lo)).clamp(joint.lower, joint.upper);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn starts_cover_the_limits_and_follow_the_seed() {
+        let robot = Robot::pa10();
+        let mut a = vec![0.0; 7];
+        let mut b = vec![0.0; 7];
+        let mut c = vec![0.0; 7];
+        restart_start(&robot, 7, 3, &mut a);
+        restart_start(&robot, 7, 3, &mut b);
+        restart_start(&robot, 8, 3, &mut c);
+        assert_eq!(a, b);
+        assert_ne!(a, c);
+        assert!((radical_inverse(5, 2) - 0.625).abs() < 1e-15);
+        assert!((radical_inverse(7, 3) - (1.0 / 3.0 + 2.0 / 9.0)).abs() < 1e-15);
+        // 64 starts fill every joint's range: each quarter of each range is visited.
+        let mut visited = [[false; 4]; 7];
+        for k in 1..=64 {
+            restart_start(&robot, 0, k, &mut a);
+            for (j, joint) in robot.joints().iter().enumerate() {
+                assert!(a[j] >= joint.lower && a[j] <= joint.upper);
+                let quarter = ((a[j] - joint.lower) / (joint.upper - joint.lower) * 4.0).floor() as usize;
+                visited[j][quarter.min(3)] = true;
+            }
+        }
+        assert!(visited.iter().all(|v| v.iter().all(|&x| x)), "{visited:?}");
+    }
+}
