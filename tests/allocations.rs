@@ -63,7 +63,7 @@ fn solve_and_track_do_not_allocate_on_a_reused_workspace() {
             let mut trajectory =
                 Trajectory::with_capacity(scenario.waypoints.len(), 7, solver.problem().constraint_count());
             // Size everything once.
-            solver.solve_with(&mut workspace, &scenario.waypoints[0], &scenario.q0, &mut solution).unwrap();
+            solver.solve_with(&mut workspace, scenario.waypoints[0], &scenario.q0, &mut solution).unwrap();
             solver
                 .track_with(&mut workspace, &scenario.waypoints, &scenario.q0, Some(scenario.dt), &mut trajectory)
                 .unwrap();
@@ -72,7 +72,7 @@ fn solve_and_track_do_not_allocate_on_a_reused_workspace() {
                 for target in scenario.waypoints.iter().step_by(10) {
                     solver.solve_with(&mut workspace, target, &scenario.q0, &mut solution).unwrap();
                 }
-                solver.solve_with(&mut workspace, &Point3::new(3.0, 0.0, 0.0), &scenario.q0, &mut solution).unwrap();
+                solver.solve_with(&mut workspace, Point3::new(3.0, 0.0, 0.0), &scenario.q0, &mut solution).unwrap();
             });
             assert_eq!(solves, 0, "{kind:?}/{}: solve_with allocated {solves} times", scenario.name);
             let tracks = allocations_during(|| {
@@ -83,5 +83,38 @@ fn solve_and_track_do_not_allocate_on_a_reused_workspace() {
             assert_eq!(tracks, 0, "{kind:?}/{}: track_with allocated {tracks} times for 100 waypoints", scenario.name);
             assert!(trajectory.all_converged());
         }
+    }
+}
+
+#[test]
+fn pose_tracking_and_restarted_solves_do_not_allocate() {
+    let scenario = rnnik::scenarios::paper_circle_pose();
+    // The first 20 poses: DOPRI5 ends them at its step cap (its residual floor on pose paths),
+    // which exercises the capped path too.
+    let targets = scenario.targets()[..20].to_vec();
+    for kind in [IntegratorKind::Rosenbrock, IntegratorKind::Dopri5] {
+        let settings = SolverSettings {
+            restarts: 4,
+            integrator: IntegratorSettings { kind, ..Default::default() },
+            ..Default::default()
+        };
+        let solver = Solver::new(scenario.robot.clone(), scenario.obstacles.clone(), settings).unwrap();
+        let mut workspace = solver.workspace();
+        let mut solution = solver.empty_solution();
+        let mut trajectory = Trajectory::with_capacity(targets.len(), 7, solver.problem().constraint_count());
+        solver.track_with(&mut workspace, &targets, &scenario.q0, Some(scenario.dt), &mut trajectory).unwrap();
+        // An unreachable pose uses every restart.
+        let far = rnnik::Target::Pose(rnnik::nalgebra::Isometry3::translation(3.0, 0.0, 0.0));
+        solver.solve_with(&mut workspace, far, &scenario.q0, &mut solution).unwrap();
+        let tracks = allocations_during(|| {
+            solver.track_with(&mut workspace, &targets, &scenario.q0, Some(scenario.dt), &mut trajectory).unwrap();
+        });
+        assert_eq!(tracks, 0, "{kind:?}: pose track_with allocated {tracks} times");
+        assert!(kind == IntegratorKind::Dopri5 || trajectory.all_converged());
+        let solves = allocations_during(|| {
+            solver.solve_with(&mut workspace, far, &scenario.q0, &mut solution).unwrap();
+            solver.solve_with(&mut workspace, targets[10], &scenario.q0, &mut solution).unwrap();
+        });
+        assert_eq!(solves, 0, "{kind:?}: restarted solve_with allocated {solves} times");
     }
 }

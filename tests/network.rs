@@ -83,7 +83,7 @@ fn rhs_vanishes_at_a_solved_equilibrium_and_not_elsewhere() {
     let solver = Solver::new(problem.robot().clone(), problem.obstacles().to_vec(), SolverSettings::default()).unwrap();
     let target = Point3::new(0.6, 0.15, 0.45);
     let q0: Vec<f64> = [10.96, 22.43, 9.04, 87.85, 1.06, 60.47, 0.0].iter().map(|v: &f64| v.to_radians()).collect();
-    let solution = solver.solve(&target, &q0).unwrap();
+    let solution = solver.solve(target, &q0).unwrap();
     assert!(solution.converged());
     let bounds = Bounds::joint_limits(problem.robot());
     let mut eval = problem.evaluation();

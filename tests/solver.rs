@@ -87,7 +87,7 @@ fn a_target_reachable_only_at_a_joint_limit_is_reached_there() {
     let target = flange(&robot, &deg([10.0, 30.0, 0.0, 60.0, 0.0, 45.0, 0.0]));
     for kind in [IntegratorKind::Rosenbrock, IntegratorKind::Dopri5] {
         let solver = Solver::new(robot.clone(), Vec::new(), settings(kind)).unwrap();
-        let solution = solver.solve(&target, &[0.0; 7]).unwrap();
+        let solution = solver.solve(target, &[0.0; 7]).unwrap();
         assert_eq!(solution.status, Status::Converged, "{kind:?}: {solution:?}");
         assert!(solution.position_error <= 1e-9);
         assert!((solution.q[0] - limit).abs() <= 1e-9, "{kind:?}: joint 1 at {} not at its limit", solution.q[0]);
@@ -102,7 +102,7 @@ fn a_target_beyond_a_joint_limit_is_not_reached_and_the_limit_holds() {
     let target = flange(&robot, &deg([20.0, 30.0, 0.0, 60.0, 0.0, 45.0, 0.0]));
     for kind in [IntegratorKind::Rosenbrock, IntegratorKind::Dopri5] {
         let solver = Solver::new(robot.clone(), Vec::new(), settings(kind)).unwrap();
-        let solution = solver.solve(&target, &[0.0; 7]).unwrap();
+        let solution = solver.solve(target, &[0.0; 7]).unwrap();
         assert_eq!(solution.status, Status::TargetNotReached, "{kind:?}: {solution:?}");
         assert!(!solution.converged());
         assert_eq!(solution.q[0], limit, "{kind:?}: joint 1 should rest exactly on its limit");
@@ -111,7 +111,7 @@ fn a_target_beyond_a_joint_limit_is_not_reached_and_the_limit_holds() {
     }
     // With the limit removed the same solve goes past it: the box is what held it.
     let wide = planar_pa10(177.0);
-    let solution = Solver::new(wide, Vec::new(), SolverSettings::default()).unwrap().solve(&target, &[0.0; 7]).unwrap();
+    let solution = Solver::new(wide, Vec::new(), SolverSettings::default()).unwrap().solve(target, &[0.0; 7]).unwrap();
     assert_eq!(solution.status, Status::Converged);
     assert!(solution.q[0] > limit + 0.1, "joint 1 at {}", solution.q[0]);
 }
@@ -121,7 +121,7 @@ fn an_unreachable_target_gets_an_honest_status_quickly() {
     let robot = Robot::pa10();
     for kind in [IntegratorKind::Rosenbrock, IntegratorKind::Dopri5] {
         let solver = Solver::new(robot.clone(), Vec::new(), settings(kind)).unwrap();
-        let solution = solver.solve(&Point3::new(2.0, 0.5, 1.0), &deg([0.0, 30.0, 0.0, 60.0, 0.0, 45.0, 0.0])).unwrap();
+        let solution = solver.solve(Point3::new(2.0, 0.5, 1.0), &deg([0.0, 30.0, 0.0, 60.0, 0.0, 45.0, 0.0])).unwrap();
         assert_eq!(solution.status, Status::TargetNotReached, "{kind:?}: {solution:?}");
         // Fully stretched towards the target: |flange - shoulder| = 0.45 + 0.48 + 0.07.
         let reach = (solution.position() - Point3::new(0.0, 0.0, 0.317)).norm();
@@ -145,7 +145,7 @@ fn a_start_inside_the_obstacle_is_allowed_and_reported() {
     let sphere = Sphere::new([elbow.x + 0.02, elbow.y, elbow.z], 0.08);
     let target = flange(&robot, &q0);
     let solver = Solver::new(robot, vec![sphere.into()], SolverSettings::default()).unwrap();
-    let solution = solver.solve(&target, &q0).unwrap();
+    let solution = solver.solve(target, &q0).unwrap();
     // Either it left the sphere and met everything, or it says which constraint it could not meet.
     match solution.status {
         Status::Converged => assert!(solution.min_clearance >= 0.01 - 1e-9),
@@ -161,7 +161,7 @@ fn a_step_cap_is_reported_as_such() {
     let mut capped = settings(IntegratorKind::Dopri5);
     capped.integrator.max_steps = 5;
     let solver = Solver::new(scenario.robot.clone(), scenario.obstacles.clone(), capped).unwrap();
-    let solution = solver.solve(&scenario.waypoints[0], &scenario.q0).unwrap();
+    let solution = solver.solve(scenario.waypoints[0], &scenario.q0).unwrap();
     assert_eq!(solution.status, Status::StepCap);
     assert_eq!(solution.stats.steps + solution.stats.rejected, 5);
 }
@@ -172,7 +172,7 @@ fn integrator_statistics_are_pinned() {
     let scenario = paper_circle();
     let solve = |kind| {
         let solver = Solver::new(scenario.robot.clone(), scenario.obstacles.clone(), settings(kind)).unwrap();
-        solver.solve(&scenario.waypoints[0], &scenario.q0).unwrap().stats
+        solver.solve(scenario.waypoints[0], &scenario.q0).unwrap().stats
     };
     let rosenbrock = solve(IntegratorKind::Rosenbrock);
     let dopri5 = solve(IntegratorKind::Dopri5);
@@ -194,16 +194,16 @@ fn bad_input_is_an_error_that_names_it() {
     let target = Point3::new(0.5, 0.0, 0.6);
     let message = |e: Error| e.to_string();
 
-    let e = solver.solve(&Point3::new(f64::NAN, 0.0, 0.0), &q0).unwrap_err();
+    let e = solver.solve(Point3::new(f64::NAN, 0.0, 0.0), &q0).unwrap_err();
     assert!(matches!(e, Error::Input(InputError::NonFinite { name: "target", index: 0, .. })), "{e:?}");
-    let e = solver.solve(&Point3::new(0.0, f64::INFINITY, 0.0), &q0).unwrap_err();
+    let e = solver.solve(Point3::new(0.0, f64::INFINITY, 0.0), &q0).unwrap_err();
     assert!(message(e).contains("target"));
-    let e = solver.solve(&target, &[0.0; 6]).unwrap_err();
+    let e = solver.solve(target, &[0.0; 6]).unwrap_err();
     assert!(matches!(e, Error::Input(InputError::SizeMismatch { name: "q0", got: 6, expected: 7 })), "{e:?}");
-    let e = solver.solve(&target, &[0.0, 2.0, 0.0, 0.0, 0.0, 0.0, 0.0]).unwrap_err();
+    let e = solver.solve(target, &[0.0, 2.0, 0.0, 0.0, 0.0, 0.0, 0.0]).unwrap_err();
     assert!(matches!(e, Error::Input(InputError::OutsideLimits { index: 1, .. })), "{e:?}");
     assert!(message(e).contains("joint2"));
-    let e = solver.solve(&target, &[0.0, f64::NAN, 0.0, 0.0, 0.0, 0.0, 0.0]).unwrap_err();
+    let e = solver.solve(target, &[0.0, f64::NAN, 0.0, 0.0, 0.0, 0.0, 0.0]).unwrap_err();
     assert!(matches!(e, Error::Input(InputError::NonFinite { name: "q0", index: 1, .. })), "{e:?}");
 
     let waypoints = [target, Point3::new(0.5, f64::NAN, 0.6)];
@@ -262,7 +262,7 @@ fn solve_many_matches_one_by_one_whatever_the_thread_count() {
     let batch = solver.solve_many(&targets, &seeds, Some(2)).unwrap();
     for (k, solution) in batch.iter().enumerate() {
         let seed = if k % 2 == 0 { scenario.q0.clone() } else { vec![0.0; 7] };
-        assert_eq!(solution.q, solver.solve(&targets[k], &seed).unwrap().q);
+        assert_eq!(solution.q, solver.solve(targets[k], &seed).unwrap().q);
     }
 }
 
@@ -274,7 +274,7 @@ fn the_same_inputs_give_bit_identical_tracks() {
     let mut workspace = solver.workspace();
     let mut b = rnnik::Trajectory::with_capacity(0, 7, 3);
     // A workspace that has already solved something else must not change the result.
-    solver.solve_with(&mut workspace, &Point3::new(0.3, 0.3, 0.3), &[0.0; 7], &mut solver.empty_solution()).unwrap();
+    solver.solve_with(&mut workspace, Point3::new(0.3, 0.3, 0.3), &[0.0; 7], &mut solver.empty_solution()).unwrap();
     solver.track_with(&mut workspace, &scenario.waypoints, &scenario.q0, Some(scenario.dt), &mut b).unwrap();
     assert_eq!(a.q, b.q);
     assert_eq!(a.multipliers, b.multipliers);
@@ -294,7 +294,7 @@ fn cold_solves_from_one_seed_reach_random_reachable_targets() {
     let mut evals = Vec::new();
     for _ in 0..1_000 {
         let target = flange(&robot, &rng.configuration(&robot));
-        solver.solve_with(&mut workspace, &target, &seed, &mut solution).unwrap();
+        solver.solve_with(&mut workspace, target, &seed, &mut solution).unwrap();
         let inside = robot.joints().iter().zip(solution.q.iter()).all(|(j, &q)| q >= j.lower && q <= j.upper);
         if solution.converged() && solution.position_error < 1e-6 && inside {
             reached += 1;

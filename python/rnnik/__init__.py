@@ -1,9 +1,10 @@
 """rnnik: joint path planning for redundant robot arms with a projection recurrent neural network.
 
-Give it a Cartesian path for the flange and it finds joint values waypoint by waypoint that track
-the path, keep the joint position and speed limits, and keep every link at least a safety margin
-away from obstacles. Units: metres, radians, seconds; positions in the robot's base frame; arrays
-are numpy float64.
+Give it a Cartesian path for the tool (positions, or full poses made with ``rnnik.pose``) and it
+finds joint values waypoint by waypoint that track the path, keep the joint position and speed
+limits, and keep every link at least a safety margin away from obstacles. Units: metres, radians,
+seconds; positions in the world frame (the robot's base frame unless it was placed with
+``Robot.with_base``); arrays are numpy float64.
 
 Example:
     >>> import rnnik
@@ -15,7 +16,7 @@ Example:
     True
 
 Modules:
-    scenarios: the paper's two scenarios (``paper_circle``, ``paper_rectangle``).
+    scenarios: the scenarios (``paper_circle``, ``paper_rectangle``, ``paper_circle_pose``).
     metrics: the scenario metrics (the same keys as the Rust example's JSON).
     plot: matplotlib figures of a tracked path (imported on demand: it needs matplotlib).
     cli: ``python -m rnnik demo`` (also the ``rnnik`` command).
@@ -39,6 +40,7 @@ from rnnik._rnnik import (
     Trajectory,
     UrdfError,
     __version__,
+    pose,
 )
 
 __all__ = [
@@ -56,5 +58,6 @@ __all__ = [
     "Trajectory",
     "UrdfError",
     "__version__",
+    "pose",
     "scenarios",
 ]

@@ -1,6 +1,7 @@
 """rnnik's native core: robots, obstacles, the solver and its results.
 
-Units: metres, radians, seconds; positions in the robot's base frame. Every array argument
+Units: metres, radians, seconds; positions in the world frame (the robot's base frame unless it
+was placed with ``Robot.with_base``). Every array argument
 accepts a numpy array or a (nested) list of real numbers; every array returned is numpy float64
 unless said otherwise.
 """
@@ -34,6 +35,7 @@ __all__ = [
     "UrdfError",
     "__version__",
     "_paper_scenario",
+    "pose",
 ]
 
 PA10_URDF: str
@@ -182,8 +184,36 @@ class Robot:
         Raises:
             ModelError: the radius is negative or not finite, or the robot has no such link.
         """
+    def with_tool(self, transform: npt.ArrayLike) -> Robot:
+        """A copy of this robot with a tool (TCP) frame after the flange; ``fk``, ``fk_pose``,
+        ``jacobian`` and every target then refer to the tool frame.
+
+        Args:
+            transform: shape (4, 4), the tool frame in the flange frame (a rigid transform, m).
+
+        Raises:
+            InputError: not a (4, 4) rigid transform.
+        """
+    def with_base(self, transform: npt.ArrayLike) -> Robot:
+        """A copy of this robot with its base placed in the world; positions, poses, targets and
+        obstacles are then in the world frame.
+
+        Args:
+            transform: shape (4, 4), the base frame in the world frame (a rigid transform, m).
+
+        Raises:
+            InputError: not a (4, 4) rigid transform.
+        """
+    @property
+    def tool(self) -> _FloatArray:
+        """The tool frame in the flange frame, shape (4, 4)."""
+    @property
+    def base(self) -> _FloatArray:
+        """The base frame in the world frame, shape (4, 4)."""
     def __eq__(self, other: object, /) -> bool: ...
     def __reduce__(self) -> tuple[Any, ...]: ...
+    @classmethod
+    def _from_bytes(cls, data: bytes) -> Robot: ...
 
 @final
 class Sphere:
@@ -230,10 +260,20 @@ class Solution:
         """Why the integrator stopped."""
     @property
     def position(self) -> _FloatArray:
-        """Flange position reached, shape (3,), m, base frame."""
+        """Tool position reached, shape (3,), m, world frame."""
+    @property
+    def pose(self) -> _FloatArray:
+        """Tool pose reached, shape (4, 4), world frame."""
     @property
     def position_error(self) -> float:
-        """Distance from the flange to the target, m."""
+        """Distance from the tool to the target position, m."""
+    @property
+    def orientation_error(self) -> float:
+        """Angle between tool and target orientation, rad (of the constrained axis when one is
+        free); 0 for a position target."""
+    @property
+    def attempts(self) -> int:
+        """Attempts made: 1, plus the restarts used."""
     @property
     def min_clearance(self) -> float:
         """Smallest signed link-obstacle clearance, m (``inf`` without obstacles); the
@@ -255,10 +295,10 @@ class Solution:
         """Number of active constraints (clearance within 1e-6 m of the margin or below it)."""
     @property
     def multipliers(self) -> _FloatArray:
-        """Constraint multipliers y >= 0, shape (m,), index ``link * n_obstacles + obstacle``."""
+        """Constraint multipliers y >= 0, shape (m,), in ``Solver.pairs`` order."""
     @property
     def clearances(self) -> _FloatArray:
-        """Signed clearance of each link-obstacle pair, shape (m,), m."""
+        """Signed clearance of each pair, shape (m,), m, in ``Solver.pairs`` order."""
     @property
     def steps(self) -> int:
         """Accepted integrator steps."""
@@ -275,6 +315,8 @@ class Solution:
     def solve_time(self) -> float:
         """Wall time of the solve, s (the only field that varies between identical runs)."""
     def __reduce__(self) -> tuple[Any, ...]: ...
+    @classmethod
+    def _from_bytes(cls, data: bytes) -> Solution: ...
 
 @final
 class Trajectory:
@@ -297,7 +339,10 @@ class Trajectory:
         """Why the integrator stopped at each waypoint."""
     @property
     def position_error(self) -> _FloatArray:
-        """Flange distance to each waypoint, shape (N,), m."""
+        """Tool distance to each waypoint's position, shape (N,), m."""
+    @property
+    def orientation_error(self) -> _FloatArray:
+        """Orientation error at each waypoint, shape (N,), rad (0 for position targets)."""
     @property
     def min_clearance(self) -> _FloatArray:
         """Smallest signed link-obstacle clearance at each waypoint, shape (N,), m."""
@@ -343,8 +388,23 @@ class Trajectory:
     @property
     def all_converged(self) -> bool:
         """Whether every waypoint converged."""
+    def save(self, path: Union[str, os.PathLike[str]]) -> None:
+        """Writes the trajectory to a file in rnnik's own binary format (exact).
+
+        Raises:
+            InputError: the file cannot be written.
+        """
+    @classmethod
+    def load(cls, path: Union[str, os.PathLike[str]]) -> Trajectory:
+        """Reads a trajectory written by ``Trajectory.save``.
+
+        Raises:
+            InputError: the file cannot be read or does not hold a trajectory.
+        """
     def __len__(self) -> int: ...
     def __reduce__(self) -> tuple[Any, ...]: ...
+    @classmethod
+    def _from_bytes(cls, data: bytes) -> Trajectory: ...
 
 @final
 class Solver:
@@ -365,9 +425,15 @@ class Solver:
         gain: network gain lambda, 1/s of network time, > 0.
         alpha: network scaling alpha, > 0 (the equilibria do not depend on it).
         tol: stop when the network residual is <= tol (m^2 scale), > 0.
-        position_tol: ... and the flange is within position_tol of the target, m, > 0.
+        position_tol: ... and the tool is within position_tol of the target position, m, > 0.
         max_steps: cap on integrator steps per waypoint, >= 1.
         max_rhs_evals: cap on right-hand-side evaluations per waypoint, >= 1.
+        orientation_weights: for pose targets, the weights of the orientation error about the
+            tool's x, y, z axes, m/rad, >= 0 (None: 1, 1, 1); one weight 0 frees that axis.
+        orientation_tol: a pose converges only with an orientation error <= this, rad, > 0.
+        restarts: restarts of a cold solve (``solve``, ``solve_many``; never ``track``) that
+            ends unconverged, from a seeded low-discrepancy sequence over the joint limits.
+        seed: scrambles the restart sequence (>= 0).
 
     Raises:
         SettingsError: a setting is out of range or the integrator is unknown.
@@ -388,19 +454,24 @@ class Solver:
         position_tol: float = 1e-9,
         max_steps: int = 20000,
         max_rhs_evals: int = 200000,
+        orientation_weights: Optional[tuple[float, float, float]] = None,
+        orientation_tol: float = 1e-9,
+        restarts: int = 0,
+        seed: int = 0,
     ) -> Solver: ...
     def solve(self, target: npt.ArrayLike, q0: npt.ArrayLike) -> Solution:
         """Solves for one flange target from ``q0``, with the joint limits as the box.
 
         Args:
-            target: flange target, shape (3,), m, base frame.
+            target: shape (3,), a position (m, world frame), or (4, 4), a pose.
             q0: start configuration, shape (dof,), rad or m, inside the joint limits.
 
         Returns:
             The result; check ``status`` (an unreachable target is a status, not an error).
 
         Raises:
-            InputError: a wrong shape, a non-finite value, or q0 outside the joint limits.
+            InputError: a wrong shape, a non-finite value, a pose whose rotation is not one, or q0
+                outside the joint limits.
         """
     def track(self, waypoints: npt.ArrayLike, q0: npt.ArrayLike, dt: Optional[float] = None) -> Trajectory:
         """Tracks a path: every waypoint is solved, warm-started from the previous solution (q0 for
@@ -410,7 +481,7 @@ class Solver:
         k is reached at time (k + 1) dt.
 
         Args:
-            waypoints: flange waypoints, shape (N, 3), m, base frame.
+            waypoints: shape (N, 3), positions (m, world frame), or (N, 4, 4), poses.
             q0: start configuration, shape (dof,), rad or m, inside the joint limits.
             dt: time between waypoints, s, > 0; None: no speed limits.
 
@@ -424,7 +495,7 @@ class Solver:
         those of solving one by one, whatever the thread count.
 
         Args:
-            targets: flange targets, shape (N, 3), m, base frame.
+            targets: shape (N, 3), positions (m, world frame), or (N, 4, 4), poses.
             q0s: one start for all, shape (dof,), or one per target, shape (N, dof).
             threads: worker threads, >= 1; None: one per core.
 
@@ -439,7 +510,7 @@ class Solver:
             q: joint values, shape (dof,) or a stack (N, dof), rad or m.
 
         Returns:
-            Shape (m,) (or (N, m)), m; index ``link * n_obstacles + obstacle``.
+            Shape (m,) (or (N, m)), m, in ``Solver.pairs`` order.
         """
     @property
     def robot(self) -> Robot:
@@ -476,8 +547,43 @@ class Solver:
         """Cap on right-hand-side evaluations per waypoint."""
     @property
     def constraint_count(self) -> int:
-        """Number of constraints, m = link segments x obstacles."""
+        """Number of constraints, one per pair."""
+    @property
+    def pairs(self) -> list[tuple[str, str]]:
+        """The clearance constraints as ``(link, other)`` names, in the order of every per-pair
+        array: each link segment against each obstacle (``obstacle<i>``), link by link."""
+    @property
+    def orientation_weights(self) -> tuple[float, float, float]:
+        """Orientation weights about the tool's x, y, z axes, m/rad."""
+    @property
+    def orientation_tol(self) -> float:
+        """Orientation tolerance, rad."""
+    @property
+    def restarts(self) -> int:
+        """Restarts of a cold solve."""
+    @property
+    def seed(self) -> int:
+        """Seed of the restart sequence."""
     def __reduce__(self) -> tuple[Any, ...]: ...
+    @classmethod
+    def _from_bytes(cls, data: bytes, link_radius: float) -> Solver: ...
 
 def _paper_scenario(name: str) -> dict[str, Any]:
-    """The data of a paper scenario (``"circle"`` or ``"rectangle"``) as a dict."""
+    """The data of a scenario (``"circle"``, ``"rectangle"`` or ``"circle_pose"``) as a dict."""
+
+def pose(
+    position: npt.ArrayLike,
+    quat_wxyz: Optional[npt.ArrayLike] = None,
+    quat_xyzw: Optional[npt.ArrayLike] = None,
+    rotation: Optional[npt.ArrayLike] = None,
+) -> _FloatArray:
+    """A pose target as a (4, 4) homogeneous transform, from a position (m) and at most one
+    rotation: ``quat_wxyz=(w, x, y, z)``, ``quat_xyzw=(x, y, z, w)`` or ``rotation`` (3, 3).
+
+    A quaternion whose norm is within 1e-6 of 1 is normalised; a matrix orthonormal to 1e-6 with
+    determinant +1 is projected onto the nearest rotation.
+
+    Raises:
+        InputError: more than one rotation, a wrong shape, a non-finite value, a quaternion off
+            unit norm, or a matrix that is not a proper rotation (a reflection included).
+    """

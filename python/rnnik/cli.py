@@ -22,16 +22,19 @@ the flange follows a Cartesian path while the joints keep their position and spe
 every link keeps a safety margin from the obstacles.
 
 commands:
-  demo    track the paper's scenarios (a circle past a sphere, a rectangle under one) with the
-          PA-10, write figures and metrics.json, and print the metrics
+  demo    track the scenarios (the paper's circle past a sphere and rectangle under one, and
+          the circle with the tool held at one orientation) with the PA-10, write figures and
+          metrics.json, and print the metrics
 """
 
 _DEMO_DESCRIPTION = """\
-Track the paper's scenarios with the PA-10 (100 waypoints, dt = 0.1 s, safety margin 0.01 m),
+Track the scenarios with the PA-10 (100 waypoints, dt = 0.1 s, safety margin 0.01 m): the
+paper's circle and rectangle, and circle_pose (the circle with the flange held at one
+orientation: pose targets),
 once with the obstacle and once without it, and write into OUT:
   <scenario>_arm.png        arm postures, desired and reached flange path, obstacle
   <scenario>_joints.png     joint angles with their limits, joint speeds against their limits
-  <scenario>_error.png      flange position error per waypoint (log scale)
+  <scenario>_error.png      flange position (and orientation) error per waypoint (log scale)
   <scenario>_clearance.png  link-obstacle clearance with the safety margin, with and
                             without the obstacle constraint
   metrics.json              a JSON array, one object per scenario, with the keys of
@@ -56,7 +59,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     demo.add_argument(
         "--scenario",
-        choices=("circle", "rectangle", "all"),
+        choices=("circle", "rectangle", "circle_pose", "all"),
         default="all",
         help="which scenario to run (default: all)",
     )

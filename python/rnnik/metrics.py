@@ -32,6 +32,7 @@ METRIC_KEYS: tuple[str, ...] = (
     "waypoints",
     "converged",
     "max_position_error",
+    "max_orientation_error",
     "min_clearance",
     "safety_margin",
     "max_limit_violation",
@@ -119,6 +120,7 @@ class ScenarioRun:
 
         Returns:
             scenario (str), waypoints and converged (counts), max_position_error (m),
+            max_orientation_error (rad; 0 for position targets),
             min_clearance (m), safety_margin (m), max_limit_violation (rad),
             max_speed_ratio (step from q0 to the first waypoint included),
             unconstrained_min_clearance (m), unconstrained_max_position_error (m),
@@ -131,6 +133,7 @@ class ScenarioRun:
             "waypoints": len(traj),
             "converged": int(np.count_nonzero(traj.converged)),
             "max_position_error": finite_or_none(np.max(traj.position_error, initial=0.0)),
+            "max_orientation_error": finite_or_none(np.max(traj.orientation_error, initial=0.0)),
             "min_clearance": finite_or_none(np.min(traj.min_clearance, initial=math.inf)),
             "safety_margin": sc.safety_margin,
             "max_limit_violation": finite_or_none(max_limit_violation(sc.robot, traj.q)),

@@ -311,7 +311,12 @@ def plot_tracking_error(
     # Exact zeros have no place on a log axis; draw them at the floor of float64 resolution.
     shown = np.maximum(error, 1e-17)
     converged = np.asarray(trajectory.converged, dtype=bool)
-    ax.semilogy(times, shown, color="tab:blue", linewidth=1.2, marker=".", markersize=4, label="position error")
+    ax.semilogy(times, shown, color="tab:blue", linewidth=1.2, marker=".", markersize=4, label="position error (m)")
+    orientation = np.asarray(getattr(trajectory, "orientation_error", np.zeros_like(error)))
+    if np.any(orientation > 0.0):
+        # A pose path: the orientation error (rad) on the same log axis.
+        ax.semilogy(times, np.maximum(orientation, 1e-17), color="tab:purple", linewidth=1.2, marker=".",
+                    markersize=4, label="orientation error (rad)")
     if np.any(~converged):
         ax.semilogy(times[~converged], shown[~converged], linestyle="none", marker="x", color="tab:red",
                     markersize=7, label="not converged")
@@ -319,12 +324,15 @@ def plot_tracking_error(
         ax.axhline(position_tol, color=_MARGIN_COLOR, linestyle="--", linewidth=1.0,
                    label=f"position tolerance ({position_tol:g} m)")
     ax.set_xlabel(time_label)
-    ax.set_ylabel("flange position error (m)")
+    ax.set_ylabel("tracking error (m, rad)" if np.any(orientation > 0.0) else "flange position error (m)")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(loc="upper right", fontsize="small")
     if title is None:
         worst = float(error.max()) if error.size else 0.0
         title = f"tracking error (max {worst:.2e} m, {int(converged.sum())}/{len(error)} converged)"
+        if np.any(orientation > 0.0):
+            title = (f"tracking error (max {worst:.2e} m, {float(orientation.max()):.2e} rad, "
+                     f"{int(converged.sum())}/{len(error)} converged)")
     ax.set_title(title)
     return ax
 
@@ -447,7 +455,10 @@ def save_scenario_figures(
     fig = Figure(figsize=(8.0, 6.8), layout="constrained")
     ax = fig.add_subplot(projection="3d")
     assert isinstance(ax, Axes3D)
-    plot_arm_3d(robot, trajectory, getattr(scenario, "waypoints"), obstacles, ax=ax, every=10, dt=dt,
+    positions = getattr(scenario, "positions", None)
+    if positions is None:
+        positions = getattr(scenario, "waypoints")
+    plot_arm_3d(robot, trajectory, positions, obstacles, ax=ax, every=10, dt=dt,
                 title=f"{name}: arm postures every 10 waypoints")
     ax.view_init(elev=18.0, azim=-50.0)
     save(fig, "arm")

@@ -1,6 +1,8 @@
-"""The paper's two scenarios, reconstructed (DESIGN §5), as plain records.
+"""The scenarios, as plain records: the paper's two (a circle past a sphere, a rectangle under
+one; reconstructed from the paper, see ``docs/method.md``) and the circle with the tool held at
+one orientation (pose targets).
 
-Both track 100 waypoints over 10 s (dt = 0.1 s) with the PA-10, speed limits in the box and a
+Each tracks 100 waypoints over 10 s (dt = 0.1 s) with the PA-10, speed limits in the box and a
 safety margin of 0.01 m. The data come from the Rust core (``rnnik_core::scenarios``), so Python
 and Rust solve exactly the same problem.
 """
@@ -14,9 +16,17 @@ import numpy.typing as npt
 
 from rnnik._rnnik import Robot, Sphere, _paper_scenario
 
-__all__ = ["Scenario", "paper_circle", "paper_rectangle", "paper_scenarios", "by_name", "NAMES"]
+__all__ = [
+    "Scenario",
+    "paper_circle",
+    "paper_rectangle",
+    "paper_circle_pose",
+    "paper_scenarios",
+    "by_name",
+    "NAMES",
+]
 
-NAMES: tuple[str, ...] = ("circle", "rectangle")
+NAMES: tuple[str, ...] = ("circle", "rectangle", "circle_pose")
 """The scenario names, in the order ``paper_scenarios`` returns them."""
 
 
@@ -25,11 +35,13 @@ class Scenario:
     """A tracking scene: robot, obstacles, path, start and timing.
 
     Attributes:
-        name: ``"circle"`` or ``"rectangle"``.
+        name: ``"circle"``, ``"rectangle"`` or ``"circle_pose"``.
         robot: the robot (the PA-10).
         obstacles: the obstacle spheres.
-        waypoints: flange waypoints, shape (N, 3), m, base frame (read-only); waypoint k is
-            reached at time (k + 1) dt.
+        waypoints: the targets, what ``Solver.track`` takes (read-only): positions, shape
+            (N, 3), m, world frame, or poses, shape (N, 4, 4); waypoint k is reached at time
+            (k + 1) dt.
+        positions: the waypoints' positions, shape (N, 3), m (read-only).
         q0: start configuration, shape (dof,), rad (read-only).
         dt: time between waypoints, s.
         safety_margin: clearance to keep between links and obstacles, m.
@@ -39,6 +51,7 @@ class Scenario:
     robot: Robot
     obstacles: tuple[Sphere, ...]
     waypoints: npt.NDArray[np.float64]
+    positions: npt.NDArray[np.float64]
     q0: npt.NDArray[np.float64]
     dt: float
     safety_margin: float
@@ -50,10 +63,10 @@ class Scenario:
 
 
 def by_name(name: str) -> Scenario:
-    """The paper scenario called ``name``.
+    """The scenario called ``name``.
 
     Args:
-        name: ``"circle"`` or ``"rectangle"``.
+        name: ``"circle"``, ``"rectangle"`` or ``"circle_pose"``.
 
     Returns:
         The scenario.
@@ -63,7 +76,9 @@ def by_name(name: str) -> Scenario:
     """
     data = _paper_scenario(name)
     waypoints = np.array(data["waypoints"], dtype=np.float64)
+    positions = np.array(data["positions"], dtype=np.float64)
     q0 = np.array(data["q0"], dtype=np.float64)
+    positions.setflags(write=False)
     waypoints.setflags(write=False)
     q0.setflags(write=False)
     return Scenario(
@@ -71,6 +86,7 @@ def by_name(name: str) -> Scenario:
         robot=data["robot"],
         obstacles=tuple(data["obstacles"]),
         waypoints=waypoints,
+        positions=positions,
         q0=q0,
         dt=float(data["dt"]),
         safety_margin=float(data["safety_margin"]),
@@ -97,10 +113,22 @@ def paper_rectangle() -> Scenario:
     return by_name("rectangle")
 
 
-def paper_scenarios() -> list[Scenario]:
-    """Both paper scenarios, circle first.
+def paper_circle_pose() -> Scenario:
+    """The circle of ``paper_circle`` with its sphere, the flange held at one orientation: its z
+    axis along +x tilted 73 degrees down, its y axis along -y. Tilted that far, the hand has to
+    pass the sphere, so the clearance constraint binds, while every pose stays reachable; the
+    waypoints are (N, 4, 4) poses.
 
     Returns:
-        ``[paper_circle(), paper_rectangle()]``.
+        The scenario.
+    """
+    return by_name("circle_pose")
+
+
+def paper_scenarios() -> list[Scenario]:
+    """Every scenario: the paper's circle and rectangle, then the pose circle.
+
+    Returns:
+        ``[paper_circle(), paper_rectangle(), paper_circle_pose()]``.
     """
     return [by_name(name) for name in NAMES]

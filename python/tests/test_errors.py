@@ -100,21 +100,27 @@ Q_OUT[1] = 2.0  # joint2's limit is 91 deg = 1.588 rad
 @pytest.mark.parametrize(
     "call, message",
     [
-        (lambda s: s.solve([0.5, 0.0], CIRCLE_Q0), r"`target` has length 2, expected 3"),
-        (lambda s: s.solve([[0.5, 0.0, 0.5]], CIRCLE_Q0), r"`target` must have shape \(3,\)"),
+        (lambda s: s.solve([0.5, 0.0], CIRCLE_Q0), r"`target` must have shape \(3,\) or \(4, 4\), got shape \(2,\)"),
+        (lambda s: s.solve([[0.5, 0.0, 0.5]], CIRCLE_Q0), r"`target` must have shape \(3,\) or \(4, 4\)"),
+        (lambda s: s.solve(np.diag([1.0, -1.0, 1.0, 1.0]), CIRCLE_Q0), r"`target`: rotation block has determinant -1"),
+        (lambda s: s.solve(-np.eye(4), CIRCLE_Q0), r"`target`: last row is"),
+        (lambda s: s.solve(np.eye(4) + 1e-3, CIRCLE_Q0), r"`target`: last row is"),
+        (lambda s: s.solve(np.diag([1.0, 1.1, 1.0, 1.0]), CIRCLE_Q0), r"`target`: rotation block is not orthonormal"),
+        (lambda s: s.track(np.stack([np.eye(4), np.diag([1.0, -1.0, 1.0, 1.0])]), CIRCLE_Q0),
+         r"`waypoints`\[1\]: rotation block has determinant -1"),
         (lambda s: s.solve([0.5, NAN, 0.5], CIRCLE_Q0), r"`target` has a non-finite value NaN at index 1"),
         (lambda s: s.solve([0.5, 0.0, 0.5], CIRCLE_Q0[:6]), r"`q0` has length 6, expected 7"),
         (lambda s: s.solve([0.5, 0.0, 0.5], np.full(7, INF)), r"`q0` has a non-finite value inf"),
         (lambda s: s.solve([0.5, 0.0, 0.5], Q_OUT), r"`q0`\[1\] \(joint `joint2`\) = 2 lies outside its limits"),
-        (lambda s: s.track(np.zeros((4, 2)), CIRCLE_Q0), r"`waypoints` must have shape \(N, 3\), got shape \(4, 2\)"),
-        (lambda s: s.track([0.5, 0.0, 0.5], CIRCLE_Q0), r"`waypoints` must have shape \(N, 3\), got shape \(3,\)"),
+        (lambda s: s.track(np.zeros((4, 2)), CIRCLE_Q0), r"`waypoints` must have shape \(N, 3\) or \(N, 4, 4\), got shape \(4, 2\)"),
+        (lambda s: s.track([0.5, 0.0, 0.5], CIRCLE_Q0), r"`waypoints` must have shape \(N, 3\) or \(N, 4, 4\), got shape \(3,\)"),
         (lambda s: s.track([[0.5, 0.0, INF]], CIRCLE_Q0), r"`waypoints` has a non-finite value inf at index 2"),
         (lambda s: s.track([[0.5, 0.0, 0.5]], CIRCLE_Q0, dt=0.0), r"`dt` = 0 is invalid: must be finite and > 0"),
         (lambda s: s.track([[0.5, 0.0, 0.5]], CIRCLE_Q0, dt=-0.1), r"`dt` = -0.1 is invalid"),
         (lambda s: s.track([[0.5, 0.0, 0.5]], CIRCLE_Q0, dt=NAN), r"`dt` = NaN is invalid"),
         (lambda s: s.track([[0.5, 0.0, 0.5]], CIRCLE_Q0, dt=INF), r"`dt` = inf is invalid"),
         (lambda s: s.track([[0.5, 0.0, 0.5]], Q_OUT, dt=0.1), r"`q0`\[1\] \(joint `joint2`\)"),
-        (lambda s: s.solve_many(np.zeros((3, 2)), CIRCLE_Q0), r"`targets` must have shape \(N, 3\)"),
+        (lambda s: s.solve_many(np.zeros((3, 2)), CIRCLE_Q0), r"`targets` must have shape \(N, 3\) or \(N, 4, 4\)"),
         (lambda s: s.solve_many(np.zeros((3, 3)), np.zeros((2, 7))), r"`q0s` must have shape \(7,\) or \(3, 7\)"),
         (lambda s: s.solve_many(np.zeros((3, 3)), np.zeros(6)), r"`q0s` has length 6, expected 7"),
         (lambda s: s.solve_many(np.zeros((2, 3)), np.stack([CIRCLE_Q0, Q_OUT])), r"`q0s`\[1\] \(joint `joint2`\)"),
@@ -231,15 +237,12 @@ def test_crash_prone_inputs_in_a_subprocess() -> None:
         expect(rnnik.InputError, lambda: robot.fk(np.zeros(7, dtype="datetime64[s]")))
         assert robot.fk(np.zeros(7, dtype=bool)).shape == (3,)
         assert robot.fk(np.zeros(7, dtype=np.float32)).shape == (3,)
-        # Corrupt pickled states.
-        for blob in [("x", [], [0.0] * 16, []), ("x", [("j", "revolute", [0.0] * 3, [0, 0, 1], -1, 1, 1)], [0.0] * 16, []),
-                     ("x", [("j", "screw", [0.0] * 16, [0, 0, 1], -1, 1, 1)], [0.0] * 16, []),
-                     ("x", [("j", "revolute", [1.0] * 16, [0, 0, 0], -1, 1, 1)], [0.0] * 16, []),
-                     ("x", [("j", "revolute", [1.0] * 16, [0, 0, 1], -1, 1, 1)], [0.0] * 16, [("s", (5, [0, 0, 0]), (0, [0, 0, 0]), 0.0)])]:
-            expect((rnnik.ModelError, rnnik.InputError), lambda: rnnik.Robot._from_state(blob))
-        expect(TypeError, lambda: rnnik.Robot._from_state(None))
-        expect(Exception, lambda: rnnik.Solution._from_state(([], [], [1.0], [0, 0, 0], None)))
-        expect(Exception, lambda: rnnik.Trajectory._from_state((2, 7, 0, [0.0], [], [], [], None)))
+        # Corrupt pickled states: truncated, foreign or mislabelled bytes.
+        good = robot.__reduce__()[1][0]
+        for blob in [b"", b"rnnik", good[:-3], good[:12], b"x" * 64, rnnik.Solution.__reduce__(sol)[1][0]]:
+            expect(rnnik.InputError, lambda: rnnik.Robot._from_bytes(blob))
+            expect(rnnik.InputError, lambda: rnnik.Trajectory._from_bytes(blob))
+        expect(TypeError, lambda: rnnik.Robot._from_bytes(None))
         # The solver still works after all that.
         assert solver.solve([0.6, 0.2, 0.5], q0).converged
         print("OK")

@@ -1,4 +1,5 @@
-//! Runs the paper's two scenarios and prints their metrics.
+//! Runs the scenarios (the paper's circle and rectangle, and the circle with the tool held at one
+//! orientation) and prints their metrics.
 //!
 //! `cargo run --release --example paper_scenarios -- --json` prints one JSON object per scenario,
 //! one per line; without `--json` a table. `--integrator dopri5|rosenbrock` picks the integrator.
@@ -54,11 +55,12 @@ fn metrics(scenario: &Scenario, kind: IntegratorKind) -> Result<Value, rnnik_cor
         ..Default::default()
     };
     let solver = Solver::new(scenario.robot.clone(), scenario.obstacles.clone(), settings)?;
-    let trajectory = solver.track(&scenario.waypoints, &scenario.q0, Some(scenario.dt))?;
+    let targets = scenario.targets();
+    let trajectory = solver.track(&targets, &scenario.q0, Some(scenario.dt))?;
 
     // The same path planned without the obstacle, measured against the scene's sphere.
     let free = Solver::new(scenario.robot.clone(), Vec::new(), settings)?;
-    let unconstrained = free.track(&scenario.waypoints, &scenario.q0, Some(scenario.dt))?;
+    let unconstrained = free.track(&targets, &scenario.q0, Some(scenario.dt))?;
     let mut kinematics = rnnik_core::kinematics::KinematicsData::new(&scenario.robot);
     let mut clearances = DVector::zeros(solver.problem().constraint_count());
     let mut unconstrained_min = f64::INFINITY;
@@ -76,6 +78,7 @@ fn metrics(scenario: &Scenario, kind: IntegratorKind) -> Result<Value, rnnik_cor
         "waypoints": trajectory.len(),
         "converged": trajectory.converged_count(),
         "max_position_error": finite(trajectory.max_position_error()),
+        "max_orientation_error": finite(trajectory.max_orientation_error()),
         "min_clearance": finite(trajectory.min_clearance()),
         "safety_margin": scenario.safety_margin,
         "max_limit_violation": finite(max_limit_violation(scenario, &trajectory)),

@@ -1,23 +1,27 @@
-//! The paper's two scenarios, reconstructed (DESIGN §5): a circle past a sphere and a rectangle
-//! under one. 100 waypoints over 10 s, speed limits in the box, safety margin 0.01 m.
+//! The paper's two scenarios, reconstructed (see `docs/method.md`): a circle past a sphere and a
+//! rectangle under one, and the circle again with the tool held at one orientation. 100 waypoints
+//! over 10 s, speed limits in the box, safety margin 0.01 m.
 
-use nalgebra::Point3;
+use nalgebra::{Isometry3, Matrix3, Point3, Rotation3, Translation3, UnitQuaternion, Vector3};
 
 use crate::Real;
 use crate::collision::{Obstacle, Sphere};
 use crate::model::Robot;
+use crate::problem::Target;
 
 /// A tracking scene: robot, obstacles, path, start and timing.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Scenario {
-    /// `circle` or `rectangle`.
+    /// `circle`, `rectangle` or `circle_pose`.
     pub name: &'static str,
     /// The robot (the PA-10).
     pub robot: Robot,
     /// The obstacles.
     pub obstacles: Vec<Obstacle>,
-    /// Flange waypoints (base frame, m); waypoint `k` is reached at time `(k + 1) dt`.
+    /// Flange waypoint positions (world frame, m); waypoint `k` is reached at time `(k + 1) dt`.
     pub waypoints: Vec<Point3<Real>>,
+    /// The flange orientation held through the path, if the targets are poses.
+    pub orientation: Option<Rotation3<Real>>,
     /// Start configuration (rad).
     pub q0: Vec<Real>,
     /// Time between waypoints (s).
@@ -50,6 +54,7 @@ pub fn paper_circle() -> Scenario {
         obstacles: vec![Sphere::new([0.6, 0.0, 0.5], 0.10).into()],
         waypoints,
         q0: degrees([10.96, 22.43, 9.04, 87.85, 1.06, 60.47, 0.0]),
+        orientation: None,
         dt: DT,
         safety_margin: SAFETY_MARGIN,
     }
@@ -76,12 +81,48 @@ pub fn paper_rectangle() -> Scenario {
         obstacles: vec![Sphere::new([0.3, 0.0, 0.8], 0.10).into()],
         waypoints,
         q0: degrees([-13.70, -4.73, -12.08, 106.25, -1.38, 67.41, 0.0]),
+        orientation: None,
         dt: DT,
         safety_margin: SAFETY_MARGIN,
     }
 }
 
-/// Both scenarios, circle first.
-pub fn paper_scenarios() -> [Scenario; 2] {
-    [paper_circle(), paper_rectangle()]
+/// The circle of [`paper_circle`] with its sphere, the flange held at one orientation through the
+/// path: its z axis points along +x tilted 73 deg down (towards the circle's plane from the arm's
+/// side), its y axis along -y. Tilted that far, the hand must pass the sphere and the clearance
+/// constraint binds around waypoints 60-90, while every waypoint stays reachable. The start is a
+/// solution of the first pose, rounded to 0.01 deg as the paper's are.
+pub fn paper_circle_pose() -> Scenario {
+    let circle = paper_circle();
+    let tilt: Real = 73.0_f64.to_radians();
+    let z = Vector3::new(tilt.cos(), 0.0, -tilt.sin());
+    let y = Vector3::new(0.0, -1.0, 0.0);
+    let rotation = Rotation3::from_matrix_unchecked(Matrix3::from_columns(&[y.cross(&z), y, z]));
+    Scenario {
+        name: "circle_pose",
+        orientation: Some(rotation),
+        q0: degrees([-6.94, 24.51, 34.03, 89.28, -24.22, 56.09, -146.03]),
+        ..circle
+    }
+}
+
+impl Scenario {
+    /// The targets: the waypoints, as poses with [`Scenario::orientation`] when it is set.
+    pub fn targets(&self) -> Vec<Target> {
+        match &self.orientation {
+            None => self.waypoints.iter().map(|&p| Target::Position(p)).collect(),
+            Some(r) => {
+                let q = UnitQuaternion::from_rotation_matrix(r);
+                self.waypoints
+                    .iter()
+                    .map(|p| Target::Pose(Isometry3::from_parts(Translation3::from(p.coords), q)))
+                    .collect()
+            }
+        }
+    }
+}
+
+/// Every scenario: the paper's circle and rectangle, then the pose circle.
+pub fn paper_scenarios() -> [Scenario; 3] {
+    [paper_circle(), paper_rectangle(), paper_circle_pose()]
 }

@@ -81,17 +81,6 @@ pub(crate) fn point(obj: &Bound<'_, PyAny>, name: &'static str) -> PyResult<Poin
     Ok(Point3::new(v[0], v[1], v[2]))
 }
 
-/// Points, shape `(N, 3)` (N may be 0).
-pub(crate) fn points(obj: &Bound<'_, PyAny>, name: &'static str) -> PyResult<Vec<Point3<f64>>> {
-    let floats = floats(obj, name)?;
-    match floats.shape.as_slice() {
-        [_, 3] => Ok(floats.values.chunks_exact(3).map(|c| Point3::new(c[0], c[1], c[2])).collect()),
-        // An empty list reads as shape (0,): no points.
-        [0] => Ok(Vec::new()),
-        shape => Err(ArgumentError::Shape { name, expected: "(N, 3)".into(), got: shape.to_vec() }.into()),
-    }
-}
-
 /// One vector of `len` values or a stack of them: `(len,)` gives `rows = None`, `(N, len)` gives
 /// `Some(N)`. The values are row-major.
 pub(crate) fn vector_or_stack(

@@ -1,108 +1,25 @@
-//! `rnnik.Solution` and `rnnik.Trajectory`: read-only views of the core results, and their pickled
-//! forms.
+//! `rnnik.Solution` and `rnnik.Trajectory`: read-only views of the core results. Their pickles
+//! and saved files are the core's own encoding (`rnnik_core::format`).
 
-use nalgebra::{DMatrix, DVector, Point3};
+use std::path::PathBuf;
+
 use pyo3::prelude::*;
-use pyo3::types::{PyTuple, PyType};
+use pyo3::types::{PyBytes, PyTuple, PyType};
 
-use rnnik_core::{InputError, Solution, Statistics, Status, StopReason, Trajectory, WaypointReport};
+use rnnik_core::{Diagnostics, Solution, Trajectory};
 
 use crate::convert;
-use crate::errors::{ArgumentError, BindingError};
-
-/// `Status` from its name.
-fn status_from_name(name: &str) -> Result<Status, BindingError> {
-    Status::ALL
-        .into_iter()
-        .find(|s| s.as_str() == name)
-        .ok_or_else(|| ArgumentError::Invalid { name: "status", reason: format!("unknown status `{name}`") }.into())
-}
-
-/// `StopReason` from its name and, for `stalled`, the step size.
-fn stop_from_name(name: &str, step: f64) -> Result<StopReason, BindingError> {
-    Ok(match name {
-        "converged" => StopReason::Converged,
-        "equilibrium" => StopReason::Equilibrium,
-        "step_cap" => StopReason::StepCap,
-        "evaluation_cap" => StopReason::EvaluationCap,
-        "stalled" => StopReason::Stalled { step },
-        _ => {
-            return Err(ArgumentError::Invalid {
-                name: "stop_reason",
-                reason: format!("unknown stop reason `{name}`"),
-            }
-            .into());
-        }
-    })
-}
-
-fn stalled_step(stop: &StopReason) -> f64 {
-    match stop {
-        StopReason::Stalled { step } => *step,
-        _ => 0.0,
-    }
-}
-
-/// The scalar diagnostics shared by a solution and a trajectory waypoint, as pickled.
-type ReportState = (String, String, f64, f64, f64, f64, f64, f64, f64, usize, (usize, usize, usize, usize), f64);
-
-fn report_state(r: &WaypointReport) -> ReportState {
-    (
-        r.status.as_str().to_string(),
-        r.stop.as_str().to_string(),
-        stalled_step(&r.stop),
-        r.position_error,
-        r.min_clearance,
-        r.residual,
-        r.stationarity,
-        r.max_violation,
-        r.complementarity,
-        r.active_constraints,
-        (r.stats.steps, r.stats.rejected, r.stats.rhs_evals, r.stats.jacobian_evals),
-        r.solve_time,
-    )
-}
-
-fn report_from_state(s: ReportState) -> Result<WaypointReport, BindingError> {
-    let (
-        status,
-        stop,
-        step,
-        position_error,
-        min_clearance,
-        residual,
-        stationarity,
-        max_violation,
-        complementarity,
-        active,
-        stats,
-        time,
-    ) = s;
-    Ok(WaypointReport {
-        status: status_from_name(&status)?,
-        stop: stop_from_name(&stop, step)?,
-        position_error,
-        min_clearance,
-        residual,
-        stationarity,
-        max_violation,
-        complementarity,
-        active_constraints: active,
-        stats: Statistics { steps: stats.0, rejected: stats.1, rhs_evals: stats.2, jacobian_evals: stats.3 },
-        solve_time: time,
-    })
-}
+use crate::errors::{BindingError, guarded};
 
 /// The outcome of one waypoint solve: joint values and the evidence for them.
 ///
-/// Only `status == "converged"` is success: residual <= tol, position error <= position_tol and
-/// every constraint held. Distances in m, angles in rad, times in s, base frame.
+/// Only `status == "converged"` is success: residual <= tol, position error <= position_tol (and
+/// orientation error <= orientation_tol for a pose target) and every constraint held. Distances
+/// in m, angles in rad, times in s, world frame.
 #[pyclass(frozen, module = "rnnik", name = "Solution")]
 pub(crate) struct PySolution {
     pub(crate) inner: Solution,
 }
-
-type SolutionState = (Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>, ReportState);
 
 #[pymethods]
 impl PySolution {
@@ -131,16 +48,35 @@ impl PySolution {
         self.inner.stop.as_str()
     }
 
-    /// Flange position reached, shape (3,), m, base frame.
+    /// Tool position reached, shape (3,), m, world frame.
     #[getter]
     fn position<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray1<f64>> {
-        convert::array1(py, self.inner.position.coords.as_slice())
+        convert::array1(py, self.inner.position().coords.as_slice())
     }
 
-    /// Distance from the flange to the target (float), m.
+    /// Tool pose reached, shape (4, 4), a homogeneous transform in the world frame.
+    #[getter]
+    fn pose<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, numpy::PyArrayDyn<f64>>> {
+        crate::targets::pose_array(py, &self.inner.pose)
+    }
+
+    /// Distance from the tool to the target position (float), m.
     #[getter]
     fn position_error(&self) -> f64 {
         self.inner.position_error
+    }
+
+    /// Angle between the tool's and the target's orientation (float), rad: of the constrained
+    /// axis when one tool axis is free; 0 for a position target.
+    #[getter]
+    fn orientation_error(&self) -> f64 {
+        self.inner.orientation_error
+    }
+
+    /// Attempts made (int): 1, plus the restarts used.
+    #[getter]
+    fn attempts(&self) -> usize {
+        self.inner.attempts
     }
 
     /// Smallest signed clearance of any link to any obstacle (float), m; `inf` without obstacles.
@@ -180,14 +116,13 @@ impl PySolution {
         self.inner.active_constraints
     }
 
-    /// Constraint multipliers y >= 0, shape (m,), one per link-obstacle pair
-    /// (index `link * n_obstacles + obstacle`).
+    /// Constraint multipliers y >= 0, shape (m,), one per pair (`Solver.pairs` order).
     #[getter]
     fn multipliers<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray1<f64>> {
         convert::array1(py, self.inner.multipliers.as_slice())
     }
 
-    /// Signed clearance of each link-obstacle pair, shape (m,), m (same order as `multipliers`).
+    /// Signed clearance of each pair, shape (m,), m (`Solver.pairs` order).
     #[getter]
     fn clearances<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray1<f64>> {
         convert::array1(py, self.inner.clearances.as_slice())
@@ -226,91 +161,47 @@ impl PySolution {
     fn __repr__(&self) -> String {
         let s = &self.inner;
         format!(
-            "Solution(status='{}', position_error={:.3e} m, min_clearance={:.6} m, residual={:.3e}, steps={}, rhs_evals={}, solve_time={:.1} us)",
+            "Solution(status='{}', position_error={:.3e} m, orientation_error={:.3e} rad, min_clearance={:.6} m, residual={:.3e}, steps={}, rhs_evals={}, attempts={}, solve_time={:.1} us)",
             s.status.as_str(),
             s.position_error,
+            s.orientation_error,
             s.min_clearance,
             s.residual,
             s.stats.steps,
             s.stats.rhs_evals,
+            s.attempts,
             s.solve_time * 1e6
         )
     }
 
     fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
         let py = slf.py();
-        let s = &slf.get().inner;
-        let state: SolutionState = (
-            s.q.as_slice().to_vec(),
-            s.multipliers.as_slice().to_vec(),
-            s.clearances.as_slice().to_vec(),
-            s.position.coords.as_slice().to_vec(),
-            report_state(&WaypointReport::of(s)),
-        );
-        let constructor = slf.get_type().getattr("_from_state")?;
-        Ok((constructor, PyTuple::new(py, [state.into_pyobject(py)?])?))
+        let bytes = PyBytes::new(py, &slf.get().inner.to_bytes());
+        Ok((slf.get_type().getattr("_from_bytes")?, PyTuple::new(py, [bytes])?))
     }
 
-    /// Rebuilds a solution from `__reduce__`'s state (for pickle).
+    /// Rebuilds a solution from its encoding (for pickle).
     #[classmethod]
-    #[pyo3(signature = (state))]
-    fn _from_state(_cls: &Bound<'_, PyType>, state: SolutionState) -> PyResult<Self> {
-        let (q, multipliers, clearances, position, report) = state;
-        if position.len() != 3 {
-            return Err(BindingError::from(InputError::SizeMismatch {
-                name: "position",
-                got: position.len(),
-                expected: 3,
-            })
-            .into());
-        }
-        if multipliers.len() != clearances.len() {
-            let e = InputError::SizeMismatch { name: "clearances", got: clearances.len(), expected: multipliers.len() };
-            return Err(BindingError::from(e).into());
-        }
-        let r = report_from_state(report)?;
-        let inner = Solution {
-            q: DVector::from_vec(q),
-            multipliers: DVector::from_vec(multipliers),
-            clearances: DVector::from_vec(clearances),
-            status: r.status,
-            stop: r.stop,
-            position: Point3::new(position[0], position[1], position[2]),
-            position_error: r.position_error,
-            min_clearance: r.min_clearance,
-            residual: r.residual,
-            stationarity: r.stationarity,
-            max_violation: r.max_violation,
-            complementarity: r.complementarity,
-            active_constraints: r.active_constraints,
-            stats: r.stats,
-            solve_time: r.solve_time,
-        };
+    #[pyo3(signature = (data))]
+    fn _from_bytes(_cls: &Bound<'_, PyType>, data: &[u8]) -> PyResult<Self> {
+        let inner = Solution::from_bytes(data).map_err(BindingError::from)?;
         Ok(Self { inner })
     }
 }
 
 /// A tracked path: row k holds the solution at waypoint k, reached at time (k + 1) dt.
 ///
-/// Distances in m, angles in rad, times in s, base frame.
+/// Distances in m, angles in rad, times in s, world frame.
 #[pyclass(frozen, module = "rnnik", name = "Trajectory")]
 pub(crate) struct PyTrajectory {
     pub(crate) inner: Trajectory,
-    pub(crate) dt: Option<f64>,
-}
-
-type TrajectoryState = (usize, usize, usize, Vec<f64>, Vec<f64>, Vec<f64>, Vec<ReportState>, Option<f64>);
-
-fn row_major(m: &DMatrix<f64>) -> Vec<f64> {
-    let (rows, cols) = m.shape();
-    (0..rows).flat_map(|i| (0..cols).map(move |j| m[(i, j)])).collect()
 }
 
 impl PyTrajectory {
     fn column<'py, T: numpy::Element + Copy>(
         &self,
         py: Python<'py>,
-        f: impl Fn(&WaypointReport) -> T,
+        f: impl Fn(&Diagnostics) -> T,
     ) -> Bound<'py, numpy::PyArray1<T>> {
         let values: Vec<T> = self.inner.waypoints.iter().map(f).collect();
         numpy::PyArray1::from_vec(py, values)
@@ -343,10 +234,16 @@ impl PyTrajectory {
         self.inner.waypoints.iter().map(|w| w.stop.as_str()).collect()
     }
 
-    /// Flange distance to each waypoint, shape (N,), m.
+    /// Tool distance to each waypoint's position, shape (N,), m.
     #[getter]
     fn position_error<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray1<f64>> {
         self.column(py, |w| w.position_error)
+    }
+
+    /// Orientation error at each waypoint, shape (N,), rad (0 for position targets).
+    #[getter]
+    fn orientation_error<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray1<f64>> {
+        self.column(py, |w| w.orientation_error)
     }
 
     /// Smallest signed link-obstacle clearance at each waypoint, shape (N,), m (`inf` without obstacles).
@@ -409,7 +306,7 @@ impl PyTrajectory {
         convert::matrix(py, &self.inner.multipliers)
     }
 
-    /// Signed clearance of every link-obstacle pair, shape (N, m), m.
+    /// Signed clearance of every pair, shape (N, m), m (`Solver.pairs` order).
     #[getter]
     fn clearances<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, numpy::PyArrayDyn<f64>>> {
         convert::matrix(py, &self.inner.clearances)
@@ -418,14 +315,14 @@ impl PyTrajectory {
     /// Time between waypoints given to `track` (float, s), or None without one.
     #[getter]
     fn dt(&self) -> Option<f64> {
-        self.dt
+        self.inner.dt
     }
 
     /// Time at which each waypoint is reached, (k + 1) dt, shape (N,), s; None when tracked
     /// without dt.
     #[getter]
     fn times<'py>(&self, py: Python<'py>) -> Option<Bound<'py, numpy::PyArray1<f64>>> {
-        let dt = self.dt?;
+        let dt = self.inner.dt?;
         let times: Vec<f64> = (0..self.inner.len()).map(|k| (k + 1) as f64 * dt).collect();
         Some(numpy::PyArray1::from_vec(py, times))
     }
@@ -449,63 +346,56 @@ impl PyTrajectory {
     fn __repr__(&self) -> String {
         let t = &self.inner;
         format!(
-            "Trajectory(waypoints={}, converged={}, max_position_error={:.3e} m, min_clearance={:.6} m)",
+            "Trajectory(waypoints={}, converged={}, max_position_error={:.3e} m, max_orientation_error={:.3e} rad, min_clearance={:.6} m)",
             t.len(),
             t.converged_count(),
             t.max_position_error(),
+            t.max_orientation_error(),
             t.min_clearance()
         )
     }
 
-    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
-        let py = slf.py();
-        let this = slf.get();
-        let t = &this.inner;
-        let state: TrajectoryState = (
-            t.q.nrows(),
-            t.q.ncols(),
-            t.multipliers.ncols(),
-            row_major(&t.q),
-            row_major(&t.multipliers),
-            row_major(&t.clearances),
-            t.waypoints.iter().map(report_state).collect(),
-            this.dt,
-        );
-        let constructor = slf.get_type().getattr("_from_state")?;
-        Ok((constructor, PyTuple::new(py, [state.into_pyobject(py)?])?))
+    /// Writes the trajectory to a file in rnnik's own binary format (exact: every float bit for
+    /// bit), to be read back with `Trajectory.load`.
+    ///
+    /// Args:
+    ///     path (str | os.PathLike): the file to write.
+    ///
+    /// Raises:
+    ///     InputError: the file cannot be written.
+    #[pyo3(signature = (path))]
+    fn save(&self, path: PathBuf) -> PyResult<()> {
+        Ok(guarded(|| self.inner.save(&path).map_err(BindingError::from))?)
     }
 
-    /// Rebuilds a trajectory from `__reduce__`'s state (for pickle).
+    /// Reads a trajectory written by `Trajectory.save`.
+    ///
+    /// Args:
+    ///     path (str | os.PathLike): the file.
+    ///
+    /// Returns:
+    ///     Trajectory: the trajectory saved.
+    ///
+    /// Raises:
+    ///     InputError: the file cannot be read or does not hold a trajectory.
     #[classmethod]
-    #[pyo3(signature = (state))]
-    fn _from_state(_cls: &Bound<'_, PyType>, state: TrajectoryState) -> PyResult<Self> {
-        let (rows, dof, m, q, multipliers, clearances, reports, dt) = state;
-        let sized = |name: &'static str, values: &[f64], cols: usize| -> Result<(), BindingError> {
-            let expected = rows.saturating_mul(cols);
-            if values.len() == expected {
-                Ok(())
-            } else {
-                Err(BindingError::from(InputError::SizeMismatch { name, got: values.len(), expected }))
-            }
-        };
-        sized("q", &q, dof)?;
-        sized("multipliers", &multipliers, m)?;
-        sized("clearances", &clearances, m)?;
-        if reports.len() != rows {
-            return Err(BindingError::from(InputError::SizeMismatch {
-                name: "waypoints",
-                got: reports.len(),
-                expected: rows,
-            })
-            .into());
-        }
-        let waypoints = reports.into_iter().map(report_from_state).collect::<Result<Vec<_>, _>>()?;
-        let inner = Trajectory {
-            q: DMatrix::from_row_slice(rows, dof, &q),
-            multipliers: DMatrix::from_row_slice(rows, m, &multipliers),
-            clearances: DMatrix::from_row_slice(rows, m, &clearances),
-            waypoints,
-        };
-        Ok(Self { inner, dt })
+    #[pyo3(signature = (path))]
+    fn load(_cls: &Bound<'_, PyType>, path: PathBuf) -> PyResult<Self> {
+        let inner = guarded(|| Trajectory::load(&path).map_err(BindingError::from))?;
+        Ok(Self { inner })
+    }
+
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
+        let py = slf.py();
+        let bytes = PyBytes::new(py, &slf.get().inner.to_bytes());
+        Ok((slf.get_type().getattr("_from_bytes")?, PyTuple::new(py, [bytes])?))
+    }
+
+    /// Rebuilds a trajectory from its encoding (for pickle).
+    #[classmethod]
+    #[pyo3(signature = (data))]
+    fn _from_bytes(_cls: &Bound<'_, PyType>, data: &[u8]) -> PyResult<Self> {
+        let inner = Trajectory::from_bytes(data).map_err(BindingError::from)?;
+        Ok(Self { inner })
     }
 }

@@ -2,18 +2,19 @@
 
 use std::path::PathBuf;
 
-use nalgebra::{IsometryMatrix3, Matrix3, Matrix4, Rotation3, Translation3, Unit, Vector3};
+use nalgebra::IsometryMatrix3;
 use pyo3::prelude::*;
-use pyo3::types::{PyTuple, PyType};
+use pyo3::types::{PyBytes, PyTuple, PyType};
 
 use rnnik_core::kinematics::{KinematicsData, forward_kinematics, jacobian, point_position};
-use rnnik_core::{Joint, JointKind, LinkPoint, LinkSegment, ModelError, Robot};
+use rnnik_core::{JointKind, Robot};
 
 use crate::convert;
 use crate::errors::{BindingError, guarded};
+use crate::targets;
 
 /// A serial robot arm: movable joints from the base to the tip (flange), and the link segments
-/// kept clear of obstacles. Immutable; all positions in metres in the base frame, angles in
+/// kept clear of obstacles. Immutable; all positions in metres in the world frame, angles in
 /// radians.
 ///
 /// Build one with `Robot.pa10()`, `Robot.from_urdf(path, tip_link=...)` or
@@ -67,112 +68,11 @@ fn pose_values(pose: &IsometryMatrix3<f64>) -> Vec<f64> {
     (0..4).flat_map(|i| (0..4).map(move |j| m[(i, j)])).collect()
 }
 
-fn pose_from_values(values: &[f64], what: &str) -> Result<IsometryMatrix3<f64>, ModelError> {
-    let invalid = |reason: &str| ModelError::InvalidGeometry {
-        joint: what.to_string(),
-        field: "origin",
-        reason: reason.to_string(),
-    };
-    if values.len() != 16 {
-        return Err(invalid("a pose needs 16 values (a 4 x 4 matrix, row-major)"));
-    }
-    let m = Matrix4::from_row_slice(values);
-    let rotation = Matrix3::from_fn(|i, j| m[(i, j)]);
-    let translation = Translation3::new(m[(0, 3)], m[(1, 3)], m[(2, 3)]);
-    Ok(IsometryMatrix3::from_parts(translation, Rotation3::from_matrix_unchecked(rotation)))
-}
-
-fn axis_from_values(values: &[f64], joint: &str) -> Result<Unit<Vector3<f64>>, ModelError> {
-    let invalid = |reason: &str| ModelError::InvalidGeometry {
-        joint: joint.to_string(),
-        field: "axis",
-        reason: reason.to_string(),
-    };
-    if values.len() != 3 {
-        return Err(invalid("an axis needs 3 values"));
-    }
-    let v = Vector3::new(values[0], values[1], values[2]);
-    // The stored axes are unit vectors; taking them unchanged keeps a round trip bit-identical.
-    if v.iter().all(|x| x.is_finite()) && (v.norm() - 1.0).abs() <= 1e-9 {
-        Ok(Unit::new_unchecked(v))
-    } else {
-        Err(invalid("it must be a finite unit vector"))
-    }
-}
-
-type JointState = (String, String, Vec<f64>, Vec<f64>, f64, f64, f64);
-type PointState = (usize, Vec<f64>);
-type SegmentState = (String, PointState, PointState, f64);
-type RobotState = (String, Vec<JointState>, Vec<f64>, Vec<SegmentState>);
-
-fn point_from_state((carried_by, offset): PointState, segment: &str) -> Result<LinkPoint, ModelError> {
-    if offset.len() != 3 {
-        return Err(ModelError::InvalidGeometry {
-            joint: segment.to_string(),
-            field: "origin",
-            reason: "a link point offset needs 3 values".into(),
-        });
-    }
-    Ok(LinkPoint { carried_by, offset: Vector3::new(offset[0], offset[1], offset[2]) })
-}
-
-/// Rebuilds a robot from the state made by `Robot.__reduce__`.
-fn robot_from_state(state: RobotState) -> Result<Robot, ModelError> {
-    let (name, joints, tip, segments) = state;
-    let joints = joints
-        .into_iter()
-        .map(|(name, kind, origin, axis, lower, upper, velocity)| {
-            let kind = match kind.as_str() {
-                "revolute" => JointKind::Revolute,
-                "prismatic" => JointKind::Prismatic,
-                other => {
-                    return Err(ModelError::UnsupportedJoint { joint: name.clone(), kind: other.to_string() });
-                }
-            };
-            let origin = pose_from_values(&origin, &name)?;
-            let axis = axis_from_values(&axis, &name)?;
-            Ok(Joint { name, kind, origin, axis, lower, upper, velocity })
-        })
-        .collect::<Result<Vec<_>, _>>()?;
-    let tip = pose_from_values(&tip, "tip")?;
-    let segments = segments
-        .into_iter()
-        .map(|(name, start, end, radius)| {
-            let start = point_from_state(start, &name)?;
-            let end = point_from_state(end, &name)?;
-            Ok(LinkSegment { name, start, end, radius })
-        })
-        .collect::<Result<Vec<_>, ModelError>>()?;
-    Robot::from_parts(name, joints, tip, segments)
-}
-
-fn robot_state(robot: &Robot) -> RobotState {
-    let joints = robot
-        .joints()
-        .iter()
-        .map(|j| {
-            (
-                j.name.clone(),
-                kind_name(j.kind).to_string(),
-                pose_values(&j.origin),
-                j.axis.iter().copied().collect(),
-                j.lower,
-                j.upper,
-                j.velocity,
-            )
-        })
-        .collect();
-    let point = |p: &LinkPoint| (p.carried_by, p.offset.iter().copied().collect::<Vec<f64>>());
-    let segments =
-        robot.segments().iter().map(|s| (s.name.clone(), point(&s.start), point(&s.end), s.radius)).collect();
-    (robot.name().to_string(), joints, pose_values(robot.tip()), segments)
-}
-
 #[pymethods]
 impl PyRobot {
     /// The built-in Mitsubishi PA-10-7C (7 revolute joints, standard DH).
     ///
-    /// The base frame is on the mounting plate with z up; the flange is at (0, 0, 1.317) m when
+    /// The world frame is on the mounting plate with z up; the flange is at (0, 0, 1.317) m when
     /// every joint is 0. Link segments: `upper_arm` (shoulder -> elbow), `forearm` (elbow ->
     /// wrist), `hand` (wrist -> flange).
     ///
@@ -192,7 +92,7 @@ impl PyRobot {
     /// Args:
     ///     path (str | os.PathLike): the URDF file.
     ///     tip_link (str): the link whose frame is the tip (flange) frame.
-    ///     base_link (str | None): the link whose frame is the base frame; None takes the
+    ///     base_link (str | None): the link whose frame is the world frame; None takes the
     ///         root of the tree.
     ///
     /// Returns:
@@ -213,7 +113,7 @@ impl PyRobot {
     /// Args:
     ///     xml (str): the URDF text.
     ///     tip_link (str): the link whose frame is the tip (flange) frame.
-    ///     base_link (str | None): the link whose frame is the base frame; None takes the
+    ///     base_link (str | None): the link whose frame is the world frame; None takes the
     ///         root of the tree.
     ///
     /// Returns:
@@ -282,19 +182,19 @@ impl PyRobot {
         convert::array1(py, &self.inner.segments().iter().map(|s| s.radius).collect::<Vec<_>>())
     }
 
-    /// Flange position in the base frame.
+    /// Flange position in the world frame.
     ///
     /// Args:
     ///     q (array_like): joint values, shape (dof,) or a stack (N, dof), rad or m.
     ///
     /// Returns:
-    ///     numpy.ndarray: shape (3,) (or (N, 3) for a stack), m, base frame.
+    ///     numpy.ndarray: shape (3,) (or (N, 3) for a stack), m, world frame.
     #[pyo3(signature = (q))]
     fn fk(&self, py: Python<'_>, q: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
         self.map_configurations(py, q, &[3], |_, data, out| out.extend(data.tip.translation.vector.iter()))
     }
 
-    /// Flange pose in the base frame as a homogeneous transform.
+    /// Flange pose in the world frame as a homogeneous transform.
     ///
     /// Args:
     ///     q (array_like): joint values, shape (dof,) or a stack (N, dof), rad or m.
@@ -306,7 +206,7 @@ impl PyRobot {
         self.map_configurations(py, q, &[4, 4], |_, data, out| out.extend(pose_values(&data.tip)))
     }
 
-    /// Geometric Jacobian of the flange in the base frame.
+    /// Geometric Jacobian of the flange in the world frame.
     ///
     /// Args:
     ///     q (array_like): joint values, shape (dof,) or a stack (N, dof), rad or m.
@@ -331,7 +231,7 @@ impl PyRobot {
     ///
     /// Returns:
     ///     numpy.ndarray: shape (k, 2, 3) (or (N, k, 2, 3)): for each of the k segments its
-    ///     start and end point, m, base frame.
+    ///     start and end point, m, world frame.
     #[pyo3(signature = (q))]
     fn link_segments(&self, py: Python<'_>, q: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
         let k = self.inner.segments().len();
@@ -366,6 +266,57 @@ impl PyRobot {
         Ok(Self { inner: robot })
     }
 
+    /// A copy of this robot with a tool (TCP) frame after the flange: `fk`, `fk_pose`,
+    /// `jacobian` and every target then refer to the tool frame. Replaces any earlier tool.
+    ///
+    /// Args:
+    ///     transform (array_like): shape (4, 4), the tool frame in the flange frame (a rigid
+    ///         transform, m).
+    ///
+    /// Returns:
+    ///     Robot: the copy.
+    ///
+    /// Raises:
+    ///     InputError: not a (4, 4) rigid transform.
+    #[pyo3(signature = (transform))]
+    fn with_tool(&self, transform: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let t = targets::transform(transform, "transform")?;
+        let robot = self.inner.clone().with_tool(t).map_err(BindingError::from)?;
+        Ok(Self { inner: robot })
+    }
+
+    /// A copy of this robot with its base placed in the world: every position and pose it
+    /// reports, and every target and obstacle a solver is given, are then in the world frame.
+    /// Replaces any earlier placement.
+    ///
+    /// Args:
+    ///     transform (array_like): shape (4, 4), the world frame in the world frame (a rigid
+    ///         transform, m).
+    ///
+    /// Returns:
+    ///     Robot: the copy.
+    ///
+    /// Raises:
+    ///     InputError: not a (4, 4) rigid transform.
+    #[pyo3(signature = (transform))]
+    fn with_base(&self, transform: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let t = targets::transform(transform, "transform")?;
+        let robot = self.inner.clone().with_base(t).map_err(BindingError::from)?;
+        Ok(Self { inner: robot })
+    }
+
+    /// The tool frame in the flange frame, shape (4, 4) (identity unless set with `with_tool`).
+    #[getter]
+    fn tool<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, numpy::PyArrayDyn<f64>>> {
+        targets::pose_array(py, self.inner.tool())
+    }
+
+    /// The world frame in the world frame, shape (4, 4) (identity unless set with `with_base`).
+    #[getter]
+    fn base<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, numpy::PyArrayDyn<f64>>> {
+        targets::pose_array(py, self.inner.base())
+    }
+
     fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
         match other.cast::<PyRobot>() {
             Ok(other) => self.inner == other.get().inner,
@@ -385,16 +336,15 @@ impl PyRobot {
 
     fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
         let py = slf.py();
-        let constructor = slf.get_type().getattr("_from_state")?;
-        let state = robot_state(&slf.get().inner).into_pyobject(py)?;
-        Ok((constructor, PyTuple::new(py, [state])?))
+        let bytes = PyBytes::new(py, &slf.get().inner.to_bytes());
+        Ok((slf.get_type().getattr("_from_bytes")?, PyTuple::new(py, [bytes])?))
     }
 
-    /// Rebuilds a robot from `__reduce__`'s state (for pickle).
+    /// Rebuilds a robot from its encoding (for pickle).
     #[classmethod]
-    #[pyo3(signature = (state))]
-    fn _from_state(_cls: &Bound<'_, PyType>, state: RobotState) -> PyResult<Self> {
-        let robot = guarded(|| robot_from_state(state).map_err(BindingError::from))?;
+    #[pyo3(signature = (data))]
+    fn _from_bytes(_cls: &Bound<'_, PyType>, data: &[u8]) -> PyResult<Self> {
+        let robot = Robot::from_bytes(data).map_err(BindingError::from)?;
         Ok(Self { inner: robot })
     }
 }

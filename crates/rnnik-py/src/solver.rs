@@ -4,12 +4,12 @@ use std::sync::Mutex;
 
 use nalgebra::DVector;
 use pyo3::prelude::*;
-use pyo3::types::{PyList, PyTuple};
+use pyo3::types::PyTuple;
 
 use rnnik_core::kinematics::KinematicsData;
 use rnnik_core::{
-    IntegratorKind, IntegratorSettings, Obstacle, Robot, SettingsError, Solution, Solver, SolverSettings, Sphere,
-    Trajectory, Workspace,
+    IntegratorKind, IntegratorSettings, Obstacle, OrientationWeights, Robot, SettingsError, Solution, Solver,
+    SolverSettings, Sphere, Trajectory, Workspace,
 };
 
 use crate::convert;
@@ -17,10 +17,11 @@ use crate::errors::{ArgumentError, BindingError, guarded};
 use crate::results::{PySolution, PyTrajectory};
 use crate::robot::PyRobot;
 use crate::sphere::{PySphere, sphere_repr};
+use crate::targets;
 
-/// Plans joint values for flange targets with the projection recurrent network, keeping the
-/// joint position limits, the speed limits (when tracking with a time step) and a clearance of
-/// `safety_margin` between every link and every obstacle.
+/// Plans joint values for tool targets (positions or full poses) with the projection recurrent
+/// network, keeping the joint position limits, the speed limits (when tracking with a time step)
+/// and a clearance of `safety_margin` between every link and every obstacle.
 ///
 /// A solver is immutable and thread-safe: `solve`, `track` and `solve_many` release the GIL, so
 /// several Python threads can solve with one solver at once.
@@ -36,7 +37,16 @@ use crate::sphere::{PySphere, sphere_repr};
 ///     gain (float): network gain lambda, 1/s of network time, > 0.
 ///     alpha (float): network scaling alpha, > 0 (the equilibria do not depend on it).
 ///     tol (float): stop when the network residual is <= tol (m^2 scale), > 0.
-///     position_tol (float): ... and the flange is within position_tol of the target, m, > 0.
+///     position_tol (float): ... and the tool is within position_tol of the target position, m, > 0.
+///     orientation_weights (tuple of 3 floats | None): for pose targets, the weight of the
+///         orientation error about the tool's x, y and z axes, m/rad, >= 0 (None: 1, 1, 1); one
+///         weight 0 frees that axis (a drill, a nozzle: the tool may turn about it freely).
+///     orientation_tol (float): a pose waypoint converges only with the orientation error <=
+///         orientation_tol, rad, > 0.
+///     restarts (int): for cold solves (`solve`, `solve_many`; never `track`), restarts from a
+///         seeded low-discrepancy sequence over the joint limits when an attempt ends
+///         unconverged; the first converged attempt wins, else the best. >= 0.
+///     seed (int): scrambles the restart sequence (>= 0); the same seed gives the same results.
 ///     max_steps (int): cap on integrator steps per waypoint, >= 1.
 ///     max_rhs_evals (int): cap on right-hand-side evaluations per waypoint, >= 1.
 ///
@@ -61,6 +71,23 @@ fn count(name: &'static str, value: i64) -> Result<usize, BindingError> {
 }
 
 impl PySolver {
+    /// The Python object around a core solver.
+    fn wrap(py: Python<'_>, solver: Solver, link_radius: f64) -> PyResult<Self> {
+        let robot = Py::new(py, PyRobot { inner: solver.robot().clone() })?;
+        let spheres = solver
+            .problem()
+            .obstacles()
+            .iter()
+            .filter_map(|o| match o {
+                Obstacle::Sphere(s) => Some(*s),
+                #[allow(unreachable_patterns)]
+                _ => None,
+            })
+            .collect();
+        let cache = Mutex::new((solver.workspace(), solver.empty_solution()));
+        Ok(Self { solver, robot, spheres, link_radius, cache })
+    }
+
     /// Runs `f` with the cached workspace, or a fresh one when another thread holds it.
     fn with_workspace<T>(&self, f: impl FnOnce(&Solver, &mut Workspace, &mut Solution) -> T) -> T {
         match self.cache.try_lock() {
@@ -87,7 +114,11 @@ impl PySolver {
         tol = 1e-12,
         position_tol = 1e-9,
         max_steps = 20000,
-        max_rhs_evals = 200000
+        max_rhs_evals = 200000,
+        orientation_weights = None,
+        orientation_tol = 1e-9,
+        restarts = 0,
+        seed = 0
     ))]
     #[allow(clippy::too_many_arguments)]
     fn new(
@@ -103,6 +134,10 @@ impl PySolver {
         position_tol: f64,
         max_steps: i64,
         max_rhs_evals: i64,
+        orientation_weights: Option<(f64, f64, f64)>,
+        orientation_tol: f64,
+        restarts: i64,
+        seed: u64,
     ) -> PyResult<Self> {
         let mut spheres = Vec::new();
         if let Some(obstacles) = obstacles {
@@ -119,14 +154,27 @@ impl PySolver {
             }
         }
         let kind = IntegratorKind::from_name(integrator).map_err(BindingError::from)?;
+        let (w0, w1, w2) = orientation_weights.unwrap_or((1.0, 1.0, 1.0));
+        let orientation_weights = OrientationWeights::new([w0, w1, w2]).map_err(BindingError::from)?;
+        let restarts = usize::try_from(restarts).map_err(|_| {
+            BindingError::from(SettingsError::Invalid {
+                field: "restarts",
+                value: restarts as f64,
+                requirement: "must be >= 0",
+            })
+        })?;
         let settings = SolverSettings {
             gain,
             alpha,
             safety_margin,
+            orientation_weights,
+            restarts,
+            seed,
             integrator: IntegratorSettings {
                 kind,
                 tol,
                 position_tol,
+                orientation_tol,
                 max_steps: count("max_steps", max_steps)?,
                 max_rhs_evals: count("max_rhs_evals", max_rhs_evals)?,
                 ..IntegratorSettings::default()
@@ -141,30 +189,31 @@ impl PySolver {
         }
         let obstacles: Vec<Obstacle> = spheres.iter().copied().map(Obstacle::from).collect();
         let solver = guarded(|| Solver::new(model, obstacles, settings).map_err(BindingError::from))?;
-        let robot = Py::new(py, PyRobot { inner: solver.robot().clone() })?;
-        let cache = Mutex::new((solver.workspace(), solver.empty_solution()));
-        Ok(Self { solver, robot, spheres, link_radius, cache })
+        Self::wrap(py, solver, link_radius)
     }
 
-    /// Solves for one flange target from `q0`, with the joint limits as the box.
+    /// Solves for one tool target from `q0`, with the joint limits as the box (and restarts, when
+    /// the solver has them).
     ///
     /// Args:
-    ///     target (array_like): flange target, shape (3,), m, base frame.
+    ///     target (array_like): shape (3,), a position (m, world frame), or (4, 4), a pose (a
+    ///         homogeneous transform; see `rnnik.pose`).
     ///     q0 (array_like): start configuration, shape (dof,), rad or m, inside the limits.
     ///
     /// Returns:
     ///     Solution: the result; check `status` (an unreachable target is a status, not an error).
     ///
     /// Raises:
-    ///     InputError: a wrong shape, a non-finite value, or q0 outside the joint limits.
+    ///     InputError: a wrong shape, a non-finite value, a pose whose rotation is not one, or q0
+    ///         outside the joint limits.
     #[pyo3(signature = (target, q0))]
     fn solve(&self, py: Python<'_>, target: &Bound<'_, PyAny>, q0: &Bound<'_, PyAny>) -> PyResult<PySolution> {
-        let target = convert::point(target, "target")?;
+        let target = targets::target(target, "target")?;
         let q0 = convert::vector(q0, "q0", self.solver.robot().dof())?;
         let solution = py.detach(|| {
             guarded(|| {
                 self.with_workspace(|solver, workspace, solution| {
-                    solver.solve_with(workspace, &target, &q0, solution)?;
+                    solver.solve_with(workspace, target, &q0, solution)?;
                     Ok(solution.clone())
                 })
             })
@@ -179,7 +228,7 @@ impl PySolver {
     /// is reached at time (k + 1) dt.
     ///
     /// Args:
-    ///     waypoints (array_like): flange waypoints, shape (N, 3), m, base frame.
+    ///     waypoints (array_like): shape (N, 3), positions (m, world frame), or (N, 4, 4), poses.
     ///     q0 (array_like): start configuration, shape (dof,), rad or m, inside the limits.
     ///     dt (float | None): time between waypoints, s, > 0; None: no speed limits.
     ///
@@ -187,7 +236,8 @@ impl PySolver {
     ///     Trajectory: joint values and diagnostics per waypoint.
     ///
     /// Raises:
-    ///     InputError: a wrong shape, a non-finite value, q0 outside the limits, or dt <= 0.
+    ///     InputError: a wrong shape, a non-finite value, a pose whose rotation is not one, q0
+    ///         outside the limits, or dt <= 0.
     #[pyo3(signature = (waypoints, q0, dt = None))]
     fn track(
         &self,
@@ -196,7 +246,7 @@ impl PySolver {
         q0: &Bound<'_, PyAny>,
         dt: Option<f64>,
     ) -> PyResult<PyTrajectory> {
-        let waypoints = convert::points(waypoints, "waypoints")?;
+        let waypoints = targets::targets(waypoints, "waypoints")?;
         let q0 = convert::vector(q0, "q0", self.solver.robot().dof())?;
         let trajectory = py.detach(|| {
             guarded(|| {
@@ -208,16 +258,16 @@ impl PySolver {
                 })
             })
         })?;
-        Ok(PyTrajectory { inner: trajectory, dt })
+        Ok(PyTrajectory { inner: trajectory })
     }
 
-    /// Solves every target independently, in parallel.
+    /// Solves every target independently (cold, with the solver's restarts), in parallel.
     ///
     /// Results come in input order and equal those of solving one by one, whatever the thread
-    /// count.
+    /// count or batch split.
     ///
     /// Args:
-    ///     targets (array_like): flange targets, shape (N, 3), m, base frame.
+    ///     targets (array_like): shape (N, 3), positions (m, world frame), or (N, 4, 4), poses.
     ///     q0s (array_like): one start for all, shape (dof,), or one per target, shape (N, dof).
     ///     threads (int | None): worker threads, >= 1; None: one per core.
     ///
@@ -234,7 +284,7 @@ impl PySolver {
         q0s: &Bound<'_, PyAny>,
         threads: Option<i64>,
     ) -> PyResult<Vec<PySolution>> {
-        let targets = convert::points(targets, "targets")?;
+        let targets = targets::targets(targets, "targets")?;
         let dof = self.solver.robot().dof();
         let (rows, q0s) = convert::vector_or_stack(q0s, "q0s", dof)?;
         if let Some(rows) = rows
@@ -260,7 +310,7 @@ impl PySolver {
         Ok(solutions.into_iter().map(|inner| PySolution { inner }).collect())
     }
 
-    /// Signed clearance of every link-obstacle pair at a configuration.
+    /// Signed clearance of every pair at a configuration.
     ///
     /// Measures any path against this solver's obstacles, e.g. one planned without them.
     ///
@@ -268,7 +318,7 @@ impl PySolver {
     ///     q (array_like): joint values, shape (dof,) or a stack (N, dof), rad or m.
     ///
     /// Returns:
-    ///     numpy.ndarray: shape (m,) (or (N, m)), m; index `link * n_obstacles + obstacle`.
+    ///     numpy.ndarray: shape (m,) (or (N, m)), m, in `Solver.pairs` order.
     #[pyo3(signature = (q))]
     fn clearances(&self, py: Python<'_>, q: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
         let problem = self.solver.problem();
@@ -358,10 +408,43 @@ impl PySolver {
         self.solver.settings().integrator.max_rhs_evals
     }
 
-    /// Number of constraints, m = link segments x obstacles (int).
+    /// Number of constraints, one per pair (int).
     #[getter]
     fn constraint_count(&self) -> usize {
         self.solver.problem().constraint_count()
+    }
+
+    /// The clearance constraints: one `(link, other)` pair of names per constraint, in the order
+    /// of every per-pair array (`clearances`, `multipliers`): each link segment against each
+    /// obstacle (`obstacle<i>`), link by link.
+    #[getter]
+    fn pairs(&self) -> Vec<(String, String)> {
+        self.solver.problem().pair_names()
+    }
+
+    /// Orientation weights about the tool's x, y and z axes (tuple of 3 floats), m/rad.
+    #[getter]
+    fn orientation_weights(&self) -> (f64, f64, f64) {
+        let [a, b, c] = self.solver.settings().orientation_weights.weights();
+        (a, b, c)
+    }
+
+    /// Orientation tolerance (float), rad.
+    #[getter]
+    fn orientation_tol(&self) -> f64 {
+        self.solver.settings().integrator.orientation_tol
+    }
+
+    /// Restarts of a cold solve (int).
+    #[getter]
+    fn restarts(&self) -> usize {
+        self.solver.settings().restarts
+    }
+
+    /// Seed of the restart sequence (int).
+    #[getter]
+    fn seed(&self) -> u64 {
+        self.solver.settings().seed
     }
 
     fn __repr__(&self) -> String {
@@ -382,22 +465,21 @@ impl PySolver {
     fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
         let py = slf.py();
         let this = slf.get();
-        let s = this.solver.settings();
-        let obstacles = PyList::new(py, this.obstacles())?;
-        let args = (
-            this.robot.clone_ref(py),
-            obstacles,
-            s.safety_margin,
-            this.link_radius,
-            s.integrator.kind.as_str(),
-            s.gain,
-            s.alpha,
-            s.integrator.tol,
-            s.integrator.position_tol,
-            s.integrator.max_steps,
-            s.integrator.max_rhs_evals,
-        )
-            .into_pyobject(py)?;
-        Ok((slf.get_type().into_any(), args))
+        let bytes = pyo3::types::PyBytes::new(py, &this.solver.to_bytes());
+        let args = (bytes, this.link_radius).into_pyobject(py)?;
+        Ok((slf.get_type().getattr("_from_bytes")?, args))
+    }
+
+    /// Rebuilds a solver from its encoding (for pickle).
+    #[classmethod]
+    #[pyo3(signature = (data, link_radius))]
+    fn _from_bytes(
+        _cls: &Bound<'_, pyo3::types::PyType>,
+        py: Python<'_>,
+        data: &[u8],
+        link_radius: f64,
+    ) -> PyResult<Self> {
+        let solver = Solver::from_bytes(data).map_err(BindingError::from)?;
+        Self::wrap(py, solver, link_radius)
     }
 }

@@ -7,7 +7,7 @@ use crate::Real;
 use crate::error::InputError;
 
 /// A sphere obstacle: centre (base frame, m) and radius (m).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Sphere {
     /// Centre in the base frame (m).
     pub center: Point3<Real>,
@@ -24,7 +24,7 @@ impl Sphere {
 
 /// An obstacle in the workspace. Every shape answers the same proximity query, so the solver
 /// never sees shape arithmetic.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 #[non_exhaustive]
 pub enum Obstacle {
     /// A sphere (the paper's obstacle).

@@ -65,7 +65,6 @@ impl Dopri5 {
         integrator.resize(dof, constraints);
         integrator
     }
-
 }
 
 /// `out = z + h * sum(w_i k_i)`.

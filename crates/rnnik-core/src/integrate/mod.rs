@@ -65,11 +65,7 @@ pub(crate) fn check_stop(
     if network.residual(dz) <= settings.tol {
         let reached =
             eval.position_error() <= settings.position_tol && eval.orientation_error() <= settings.orientation_tol;
-        return Some(if reached {
-            StopReason::Converged
-        } else {
-            StopReason::Equilibrium
-        });
+        return Some(if reached { StopReason::Converged } else { StopReason::Equilibrium });
     }
     check_caps(settings, stats)
 }

@@ -251,6 +251,19 @@ impl Robot {
         Ok(())
     }
 
+    /// Encodes the robot in rnnik's format ([`crate::format`]).
+    pub fn to_bytes(&self) -> Vec<u8> {
+        crate::format::to_bytes("robot", self)
+    }
+
+    /// Decodes a robot encoded by [`Robot::to_bytes`], validating it again.
+    ///
+    /// # Errors
+    /// [`InputError::Format`] when the bytes are not an encoded robot or it is invalid.
+    pub fn from_bytes(bytes: &[u8]) -> Result<Self, InputError> {
+        crate::format::from_bytes("robot", bytes)
+    }
+
     /// Checks a configuration: length `dof`, finite, inside the position limits.
     pub fn check_configuration(&self, name: &'static str, q: &[Real]) -> Result<(), InputError> {
         crate::error::check_finite(name, q, self.dof())?;

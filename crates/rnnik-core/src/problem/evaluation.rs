@@ -108,7 +108,9 @@ impl Evaluation {
     }
 
     /// The task Jacobian ([`Evaluation::rows`] x dof), with `r(q + dq) = r - J dq + ...`.
-    pub fn task_jacobian(&self) -> nalgebra::MatrixView<'_, Real, nalgebra::Dyn, nalgebra::Dyn, nalgebra::U1, nalgebra::U6> {
+    pub fn task_jacobian(
+        &self,
+    ) -> nalgebra::MatrixView<'_, Real, nalgebra::Dyn, nalgebra::Dyn, nalgebra::U1, nalgebra::U6> {
         self.task_jacobian.rows(0, self.rows)
     }
 

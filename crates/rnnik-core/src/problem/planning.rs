@@ -11,8 +11,7 @@ use crate::Real;
 use crate::collision::Obstacle;
 use crate::error::InputError;
 use crate::kinematics::{
-    KinematicsData, add_point_hessian_along, add_point_jacobian_transpose, forward_kinematics, jacobian,
-    point_position,
+    KinematicsData, add_point_hessian_along, add_point_jacobian_transpose, forward_kinematics, jacobian, point_position,
 };
 use crate::model::Robot;
 
@@ -105,7 +104,12 @@ impl Problem {
 
     /// A workspace for [`Problem::evaluate`].
     pub fn evaluation(&self) -> Evaluation {
-        Evaluation::new(KinematicsData::new(&self.robot), self.dof(), self.robot.segments().len(), self.constraint_count())
+        Evaluation::new(
+            KinematicsData::new(&self.robot),
+            self.dof(),
+            self.robot.segments().len(),
+            self.constraint_count(),
+        )
     }
 
     /// Evaluates the tasks, the cost, its gradient and the constraints at `q` for `goal` (world
@@ -191,7 +195,15 @@ impl Problem {
                         let slots = &mut out.constraint_gradients.as_mut_slice()[j * dof..(j + 1) * dof];
                         slots.fill(0.0);
                         let (t, normal) = (proximity.t, proximity.normal);
-                        add_point_jacobian_transpose(robot, kin, a, segment.start.carried_by, &normal, -(1.0 - t), slots);
+                        add_point_jacobian_transpose(
+                            robot,
+                            kin,
+                            a,
+                            segment.start.carried_by,
+                            &normal,
+                            -(1.0 - t),
+                            slots,
+                        );
                         add_point_jacobian_transpose(robot, kin, b, segment.end.carried_by, &normal, -t, slots);
                     }
                 }

@@ -40,16 +40,17 @@ impl Target {
         if let Some(bad) = values.iter().position(|v| !v.is_finite()) {
             return Err(InputError::NonFinite { name, index: index.unwrap_or(0) * 16 + bad, value: values[bad] });
         }
-        pose_from_row_major(values)
-            .map(Target::Pose)
-            .map_err(|problem: RotationProblem| InputError::InvalidRotation { name, index, problem })
+        pose_from_row_major(values).map(Target::Pose).map_err(|problem: RotationProblem| InputError::InvalidRotation {
+            name,
+            index,
+            problem,
+        })
     }
 
     /// Checks that every number is finite (`name` and `index` label the error).
     pub(crate) fn check(&self, name: &'static str, index: usize) -> Result<(), InputError> {
         match self {
-            Target::Position(p) => check_finite(name, p.coords.as_slice(), 3)
-                .map_err(|e| shift_index(e, 3 * index)),
+            Target::Position(p) => check_finite(name, p.coords.as_slice(), 3).map_err(|e| shift_index(e, 3 * index)),
             Target::Pose(pose) => {
                 let (t, q) = (pose.translation.vector, pose.rotation.coords);
                 let values = [t[0], t[1], t[2], q[0], q[1], q[2], q[3]];

@@ -4,9 +4,9 @@ use std::time::Instant;
 
 use nalgebra::DVector;
 
+use super::diagnostics::Diagnostics;
 use super::restarts::restart_start;
 use super::settings::SolverSettings;
-use super::diagnostics::Diagnostics;
 use super::solution::Solution;
 use super::status::Status;
 use super::trajectory::Trajectory;
@@ -26,10 +26,33 @@ use crate::problem::{Bounds, Evaluation, Goal, Pair, Problem, Target};
 /// A `Solver` is immutable and `Sync`; each thread solves with its own [`Workspace`]. Targets are
 /// anything that converts into a [`Target`]: a `Point3` (position only), an `Isometry3` or
 /// `IsometryMatrix3` (a full pose), or a `Target`.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(try_from = "SolverParts", into = "SolverParts")]
 pub struct Solver {
     problem: Problem,
     settings: SolverSettings,
+}
+
+/// The serialised form of a [`Solver`]: what it was built from, checked again when read back.
+#[derive(serde::Serialize, serde::Deserialize)]
+struct SolverParts {
+    robot: Robot,
+    obstacles: Vec<Obstacle>,
+    settings: SolverSettings,
+}
+
+impl From<Solver> for SolverParts {
+    fn from(s: Solver) -> Self {
+        Self { robot: s.problem.robot().clone(), obstacles: s.problem.obstacles().to_vec(), settings: s.settings }
+    }
+}
+
+impl TryFrom<SolverParts> for Solver {
+    type Error = crate::Error;
+
+    fn try_from(p: SolverParts) -> Result<Self> {
+        Solver::new(p.robot, p.obstacles, p.settings)
+    }
 }
 
 impl Solver {
@@ -42,6 +65,19 @@ impl Solver {
         let problem = Problem::new(robot, obstacles, settings.safety_margin)?
             .with_orientation_weights(settings.orientation_weights);
         Ok(Self { problem, settings })
+    }
+
+    /// Encodes the solver (robot, obstacles, settings) in rnnik's format ([`crate::format`]).
+    pub fn to_bytes(&self) -> Vec<u8> {
+        crate::format::to_bytes("solver", self)
+    }
+
+    /// Decodes a solver encoded by [`Solver::to_bytes`], validating it as [`Solver::new`] does.
+    ///
+    /// # Errors
+    /// [`InputError::Format`] when the bytes are not an encoded solver or what they hold is invalid.
+    pub fn from_bytes(bytes: &[u8]) -> Result<Self> {
+        Ok(crate::format::from_bytes("solver", bytes)?)
     }
 
     /// The clearance constraints, in the order of every per-pair vector of a result.
@@ -193,6 +229,7 @@ impl Solver {
         }
         out.waypoints.clear();
         out.waypoints.reserve(len);
+        out.dt = dt;
         // The per-waypoint solution lives in the workspace, so tracking allocates nothing per call.
         let mut solution = std::mem::replace(&mut workspace.solution, Solution::new(0, 0));
         self.prepare(workspace, &mut solution);
@@ -297,7 +334,13 @@ impl Solver {
     /// (all but `attempts` and `solve_time`, which the caller owns).
     fn run(&self, workspace: &mut Workspace, goal: &Goal, out: &mut Solution) {
         let Workspace { eval, bounds, z, dz, integrator, .. } = workspace;
-        let network = Network { problem: &self.problem, bounds, goal: *goal, gain: self.settings.gain, alpha: self.settings.alpha };
+        let network = Network {
+            problem: &self.problem,
+            bounds,
+            goal: *goal,
+            gain: self.settings.gain,
+            alpha: self.settings.alpha,
+        };
         // The start may lie outside this waypoint's box only through rounding; the network needs it inside.
         network.project(z);
         let mut stats = Statistics::default();

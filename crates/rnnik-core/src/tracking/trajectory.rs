@@ -18,6 +18,8 @@ pub struct Trajectory {
     pub clearances: DMatrix<Real>,
     /// Diagnostics per waypoint.
     pub waypoints: Vec<Diagnostics>,
+    /// Time between waypoints (s) the path was tracked with, `None` without speed limits.
+    pub dt: Option<Real>,
 }
 
 impl Trajectory {
@@ -28,6 +30,7 @@ impl Trajectory {
             multipliers: DMatrix::zeros(len, constraints),
             clearances: DMatrix::zeros(len, constraints),
             waypoints: Vec::with_capacity(len),
+            dt: None,
         }
     }
 

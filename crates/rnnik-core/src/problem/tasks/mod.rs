@@ -8,6 +8,6 @@
 mod orientation;
 mod position;
 
-pub use orientation::{OrientationWeights, inverse_left_jacobian, log_so3};
 pub(crate) use orientation::orientation_task;
+pub use orientation::{OrientationWeights, inverse_left_jacobian, log_so3};
 pub(crate) use position::position_task;
