@@ -1,13 +1,14 @@
-//! Solver benchmarks: a cold solve, per-waypoint tracking of the paper's paths (with and without
-//! the obstacle), each integrator as its own id, and batch throughput on 1 and 2 threads.
+//! Solver benchmarks: a cold solve (positions, and poses with restarts), per-waypoint tracking of
+//! the paper's paths (with and without the obstacle) and of the pose circle, each integrator as its
+//! own id, and batch throughput on 1 and 2 threads.
 
 use std::hint::black_box;
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use rnnik::kinematics::{KinematicsData, forward_kinematics};
 use rnnik::nalgebra::Point3;
-use rnnik::scenarios::{Scenario, paper_circle, paper_rectangle};
-use rnnik::{IntegratorKind, IntegratorSettings, Robot, Solver, SolverSettings, Trajectory};
+use rnnik::scenarios::{Scenario, paper_circle, paper_circle_pose, paper_rectangle};
+use rnnik::{IntegratorKind, IntegratorSettings, Robot, Solver, SolverSettings, Target, Trajectory};
 
 const KINDS: [IntegratorKind; 2] = [IntegratorKind::Rosenbrock, IntegratorKind::Dopri5];
 
@@ -19,6 +20,11 @@ fn solver(robot: &Robot, obstacles: Vec<rnnik::collision::Obstacle>, kind: Integ
 
 /// Reachable targets: the flange at seeded random configurations.
 pub fn random_targets(robot: &Robot, count: usize, seed: u64) -> Vec<Point3<f64>> {
+    random_poses(robot, count, seed).iter().map(|t| t.position()).collect()
+}
+
+/// Reachable poses: the flange pose at seeded random configurations.
+pub fn random_poses(robot: &Robot, count: usize, seed: u64) -> Vec<Target> {
     let mut state = seed;
     let mut uniform = move || {
         state ^= state << 13;
@@ -31,7 +37,7 @@ pub fn random_targets(robot: &Robot, count: usize, seed: u64) -> Vec<Point3<f64>
         .map(|_| {
             let q: Vec<f64> = robot.joints().iter().map(|j| j.lower + uniform() * (j.upper - j.lower)).collect();
             forward_kinematics(robot, &mut data, &q);
-            Point3::from(data.tip.translation.vector)
+            Target::from(data.tip)
         })
         .collect()
 }
@@ -64,7 +70,30 @@ fn cold_solve(c: &mut Criterion) {
     group.finish();
 }
 
+fn cold_pose_solve(c: &mut Criterion) {
+    let robot = Robot::pa10();
+    let targets = random_poses(&robot, 200, 7);
+    let q0 = seed();
+    let mut group = c.benchmark_group("cold_pose_solve");
+    group.throughput(Throughput::Elements(targets.len() as u64));
+    for restarts in [0usize, 16] {
+        let settings = SolverSettings { restarts, ..Default::default() };
+        let solver = Solver::new(robot.clone(), Vec::new(), settings).unwrap_or_else(|e| panic!("{e}"));
+        let mut workspace = solver.workspace();
+        let mut solution = solver.empty_solution();
+        group.bench_function(BenchmarkId::new("restarts", restarts), |b| {
+            b.iter(|| {
+                for target in &targets {
+                    solver.solve_with(&mut workspace, *target, &q0, &mut solution).unwrap_or_else(|e| panic!("{e}"));
+                }
+            })
+        });
+    }
+    group.finish();
+}
+
 fn track_group(c: &mut Criterion, name: &str, scenario: &Scenario, with_obstacles: bool) {
+    let targets = scenario.targets();
     let mut group = c.benchmark_group(name);
     group.throughput(Throughput::Elements(scenario.waypoints.len() as u64));
     for kind in KINDS {
@@ -80,7 +109,7 @@ fn track_group(c: &mut Criterion, name: &str, scenario: &Scenario, with_obstacle
                 solver
                     .track_with(
                         &mut workspace,
-                        black_box(&scenario.waypoints),
+                        black_box(&targets),
                         &scenario.q0,
                         Some(scenario.dt),
                         &mut trajectory,
@@ -96,6 +125,8 @@ fn tracking(c: &mut Criterion) {
     track_group(c, "track_circle_free", &paper_circle(), false);
     track_group(c, "track_circle", &paper_circle(), true);
     track_group(c, "track_rectangle", &paper_rectangle(), true);
+    track_group(c, "track_circle_pose_free", &paper_circle_pose(), false);
+    track_group(c, "track_circle_pose", &paper_circle_pose(), true);
 }
 
 fn batch(c: &mut Criterion) {
@@ -114,5 +145,5 @@ fn batch(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, cold_solve, tracking, batch);
+criterion_group!(benches, cold_solve, cold_pose_solve, tracking, batch);
 criterion_main!(benches);

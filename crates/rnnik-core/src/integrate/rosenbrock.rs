@@ -93,21 +93,30 @@ impl Rosenbrock {
     /// Fills `self.hessian` with `J^T J` of the stacked tasks, plus the position task's curvature
     /// when `curvature`.
     fn build_hessian(&mut self, network: &Network<'_>, eval: &Evaluation, curvature: bool) {
-        let rows = eval.rows();
-        let jac = eval.task_jacobian.as_slice(); // column i: 6 values, the first `rows` used
-        let n = network.dof();
-        let hs = self.hessian.as_mut_slice();
-        for col in 0..n {
-            let a = &jac[6 * col..6 * col + rows];
-            for row in col..n {
-                let b = &jac[6 * row..6 * row + rows];
-                let value: Real = a.iter().zip(b).map(|(x, y)| x * y).sum();
-                hs[col * n + row] = value;
-                hs[row * n + col] = value;
-            }
+        match eval.rows() {
+            3 => self.gauss_newton::<3>(network.dof(), eval),
+            _ => self.gauss_newton::<6>(network.dof(), eval),
         }
         if curvature {
             network.problem.add_curvature(eval, &mut self.hessian);
+        }
+    }
+
+    /// `self.hessian = J^T J` for a task Jacobian of `K` rows.
+    fn gauss_newton<const K: usize>(&mut self, n: usize, eval: &Evaluation) {
+        let jac = eval.task_jacobian.as_slice(); // column i: 6 values, the first K used
+        let hs = self.hessian.as_mut_slice();
+        for col in 0..n {
+            let a = &jac[6 * col..6 * col + K];
+            for row in col..n {
+                let b = &jac[6 * row..6 * row + K];
+                let mut value = 0.0;
+                for k in 0..K {
+                    value += a[k] * b[k];
+                }
+                hs[col * n + row] = value;
+                hs[row * n + col] = value;
+            }
         }
     }
 

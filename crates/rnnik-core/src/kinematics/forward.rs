@@ -8,11 +8,11 @@ use crate::model::{JointKind, LinkPoint, Robot};
 
 /// Computes every joint frame and the tip (tool) pose for configuration `q` (length `dof`, rad or
 /// m) into `data`, in the world frame (the base frame unless the robot was placed with
-/// [`Robot::with_base`]). Does not allocate. `q` must have `robot.dof()` entries (checked in debug builds;
+/// [`Robot::with_base`]). Does not allocate. `data` must have been made for `robot`
+/// ([`KinematicsData::new`]), whose placement it keeps. `q` must have `robot.dof()` entries (checked in debug builds;
 /// the solvers check user input before calling this).
 pub fn forward_kinematics(robot: &Robot, data: &mut KinematicsData, q: &[Real]) {
     debug_assert_eq!(q.len(), robot.dof());
-    data.base = robot.base;
     let mut current = IsometryMatrix3::identity();
     for (i, (joint, &qi)) in robot.joints.iter().zip(q).enumerate() {
         let frame = match i {
@@ -41,7 +41,7 @@ pub fn forward_kinematics(robot: &Robot, data: &mut KinematicsData, q: &[Real]) 
 
 /// `a * b`, with a shortcut when `b`'s rotation is about x alone (every DH row's `Rx(alpha)`, many
 /// URDF origins): two columns mix instead of a full 3 x 3 product.
-#[inline]
+#[inline(always)]
 fn compose(a: &IsometryMatrix3<Real>, b: &IsometryMatrix3<Real>) -> IsometryMatrix3<Real> {
     let rb = b.rotation.matrix();
     let about_x = rb[(0, 0)] == 1.0 && rb[(1, 0)] == 0.0 && rb[(2, 0)] == 0.0 && rb[(0, 1)] == 0.0 && rb[(0, 2)] == 0.0;

@@ -33,6 +33,22 @@ pub fn jacobian(robot: &Robot, data: &mut KinematicsData) {
     }
 }
 
+/// Calls `f(i, column)` with each column `i < carried_by` of the position Jacobian (world frame)
+/// of the point `p` carried by the first `carried_by` joints, so a caller can store or use the
+/// columns where it wants them without an intermediate matrix.
+#[inline]
+pub fn for_each_linear_column(
+    robot: &Robot,
+    data: &KinematicsData,
+    p: &Point3<Real>,
+    carried_by: usize,
+    mut f: impl FnMut(usize, Vector3<Real>),
+) {
+    for i in 0..carried_by {
+        f(i, linear_column(robot, data, i, p));
+    }
+}
+
 /// Position Jacobian (3 x dof, world frame) of a point `p` carried by the first `carried_by`
 /// joints: columns after `carried_by` are zero. `out` must have `dof` columns.
 pub fn point_jacobian(
@@ -51,7 +67,7 @@ pub fn point_jacobian(
 /// Adds `scale * J_p^T u` to `out` (length `dof`), where `J_p` is the position Jacobian of the point
 /// `p` carried by the first `carried_by` joints. This is the gradient contribution of a distance
 /// along `u` without forming the Jacobian.
-#[inline]
+#[inline(always)]
 pub fn add_point_jacobian_transpose(
     robot: &Robot,
     data: &KinematicsData,

@@ -11,7 +11,8 @@ use crate::Real;
 use crate::collision::Obstacle;
 use crate::error::InputError;
 use crate::kinematics::{
-    KinematicsData, add_point_hessian_along, add_point_jacobian_transpose, forward_kinematics, jacobian, point_position,
+    KinematicsData, add_point_hessian_along, add_point_jacobian_transpose, for_each_linear_column, forward_kinematics,
+    jacobian, point_position,
 };
 use crate::model::Robot;
 
@@ -129,7 +130,6 @@ impl Problem {
         out.state = if derivatives { EvaluationState::Derivatives } else { EvaluationState::Values };
         let robot = &self.robot;
         forward_kinematics(robot, &mut out.kinematics, q);
-        jacobian(robot, &mut out.kinematics);
         out.position = nalgebra::Point3::from(out.kinematics.tip.translation.vector);
         out.rotation = out.kinematics.tip.rotation;
         self.evaluate_tasks(out, goal);
@@ -142,32 +142,34 @@ impl Problem {
         let (residual, position_error) = position_task(&goal.position, &out.position);
         out.residual.fixed_rows_mut::<3>(0).copy_from(&residual);
         out.position_error = position_error;
-        let jac = &out.kinematics.jacobian;
         match &goal.rotation {
             None => {
+                // Only the linear columns, straight into place: every position waypoint's hot path.
                 out.rows = 3;
                 out.orientation_error = 0.0;
-                for i in 0..n {
-                    out.task_jacobian.fixed_view_mut::<3, 1>(0, i).copy_from(&jac.fixed_view::<3, 1>(0, i));
-                }
+                out.cost = 0.5 * residual.norm_squared();
+                let (task_jacobian, gradient) = (&mut out.task_jacobian, &mut out.gradient);
+                for_each_linear_column(&self.robot, &out.kinematics, &out.position, n, |i, linear| {
+                    task_jacobian.fixed_view_mut::<3, 1>(0, i).copy_from(&linear);
+                    gradient[i] = -linear.dot(&residual);
+                });
             }
             Some(target) => {
                 out.rows = 6;
+                jacobian(&self.robot, &mut out.kinematics);
+                let jac = &out.kinematics.jacobian;
                 let (r, a, error) = orientation_task(&self.orientation, &out.rotation, target);
                 out.residual.fixed_rows_mut::<3>(3).copy_from(&r);
                 out.orientation_error = error;
+                out.cost = 0.5 * (residual.norm_squared() + r.norm_squared());
                 for i in 0..n {
-                    out.task_jacobian.fixed_view_mut::<3, 1>(0, i).copy_from(&jac.fixed_view::<3, 1>(0, i));
+                    let linear = jac.fixed_view::<3, 1>(0, i);
                     let angular = a * jac.fixed_view::<3, 1>(3, i);
+                    out.task_jacobian.fixed_view_mut::<3, 1>(0, i).copy_from(&linear);
                     out.task_jacobian.fixed_view_mut::<3, 1>(3, i).copy_from(&angular);
+                    out.gradient[i] = -(linear.dot(&residual) + angular.dot(&r));
                 }
             }
-        }
-        let rows = out.rows;
-        let r = out.residual.rows(0, rows);
-        out.cost = 0.5 * r.norm_squared();
-        for i in 0..n {
-            out.gradient[i] = -out.task_jacobian.column(i).rows(0, rows).dot(&r);
         }
     }
 
