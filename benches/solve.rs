@@ -107,13 +107,7 @@ fn track_group(c: &mut Criterion, name: &str, scenario: &Scenario, with_obstacle
         group.bench_function(BenchmarkId::from_parameter(kind.as_str()), |b| {
             b.iter(|| {
                 solver
-                    .track_with(
-                        &mut workspace,
-                        black_box(&targets),
-                        &scenario.q0,
-                        Some(scenario.dt),
-                        &mut trajectory,
-                    )
+                    .track_with(&mut workspace, black_box(&targets), &scenario.q0, Some(scenario.dt), &mut trajectory)
                     .unwrap_or_else(|e| panic!("{e}"))
             })
         });

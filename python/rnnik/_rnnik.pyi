@@ -473,7 +473,9 @@ class Solver:
             InputError: a wrong shape, a non-finite value, a pose whose rotation is not one, or q0
                 outside the joint limits.
         """
-    def track(self, waypoints: npt.ArrayLike, q0: npt.ArrayLike, dt: Optional[float] = None) -> Trajectory:
+    def track(
+        self, waypoints: npt.ArrayLike, q0: npt.ArrayLike, dt: Optional[float] = None, progress: bool = False
+    ) -> Trajectory:
         """Tracks a path: every waypoint is solved, warm-started from the previous solution (q0 for
         the first).
 
@@ -484,12 +486,18 @@ class Solver:
             waypoints: shape (N, 3), positions (m, world frame), or (N, 4, 4), poses.
             q0: start configuration, shape (dof,), rad or m, inside the joint limits.
             dt: time between waypoints, s, > 0; None: no speed limits.
+            progress: draw a progress bar on stderr while it runs (only on a terminal).
 
         Raises:
             InputError: a wrong shape, a non-finite value, q0 outside the limits, or dt <= 0.
+            KeyboardInterrupt: Ctrl-C during the call (it stops within a waypoint).
         """
     def solve_many(
-        self, targets: npt.ArrayLike, q0s: npt.ArrayLike, threads: Optional[int] = None
+        self,
+        targets: npt.ArrayLike,
+        q0s: npt.ArrayLike,
+        threads: Optional[int] = None,
+        progress: bool = False,
     ) -> list[Solution]:
         """Solves every target independently, in parallel; results come in input order and equal
         those of solving one by one, whatever the thread count.
@@ -498,8 +506,10 @@ class Solver:
             targets: shape (N, 3), positions (m, world frame), or (N, 4, 4), poses.
             q0s: one start for all, shape (dof,), or one per target, shape (N, dof).
             threads: worker threads, >= 1; None: one per core.
+            progress: draw a progress bar on stderr while it runs (only on a terminal).
 
         Raises:
+            KeyboardInterrupt: Ctrl-C during the call (every worker stops within a solve).
             InputError: a wrong shape, a non-finite value, a start outside the limits, threads < 1.
         """
     def clearances(self, q: npt.ArrayLike) -> _FloatArray:

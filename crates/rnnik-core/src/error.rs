@@ -236,6 +236,9 @@ pub enum Error {
     /// A problem with settings.
     #[error(transparent)]
     Settings(#[from] SettingsError),
+    /// The call was cancelled through its [`crate::CancelToken`] before it finished.
+    #[error("cancelled")]
+    Cancelled,
 }
 
 /// `Result` with rnnik's [`Error`].

@@ -1,5 +1,6 @@
 #![doc = include_str!("../../../README.md")]
 
+pub mod cancel;
 pub mod collision;
 pub mod error;
 pub mod format;
@@ -14,6 +15,7 @@ pub mod tracking;
 
 pub use math::Real;
 
+pub use cancel::CancelToken;
 pub use collision::{Obstacle, Sphere};
 pub use error::{Error, InputError, ModelError, Result, SettingsError};
 pub use integrate::{IntegratorKind, IntegratorSettings, Statistics, StopReason};

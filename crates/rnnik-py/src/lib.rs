@@ -7,6 +7,7 @@
 
 mod convert;
 mod errors;
+mod interrupt;
 mod results;
 mod robot;
 mod scenarios;
@@ -20,6 +21,7 @@ use pyo3::prelude::*;
 #[pymodule]
 fn _rnnik(m: &Bound<'_, PyModule>) -> PyResult<()> {
     errors::register(m)?;
+    interrupt::install();
     m.add_class::<robot::PyRobot>()?;
     m.add_class::<sphere::PySphere>()?;
     m.add_class::<solver::PySolver>()?;

@@ -8,12 +8,13 @@ use pyo3::types::PyTuple;
 
 use rnnik_core::kinematics::KinematicsData;
 use rnnik_core::{
-    IntegratorKind, IntegratorSettings, Obstacle, OrientationWeights, Robot, SettingsError, Solution, Solver,
-    SolverSettings, Sphere, Trajectory, Workspace,
+    CancelToken, IntegratorKind, IntegratorSettings, Obstacle, OrientationWeights, Robot, SettingsError, Solution,
+    Solver, SolverSettings, Sphere, Trajectory, Workspace,
 };
 
 use crate::convert;
 use crate::errors::{ArgumentError, BindingError, guarded};
+use crate::interrupt;
 use crate::results::{PySolution, PyTrajectory};
 use crate::robot::PyRobot;
 use crate::sphere::{PySphere, sphere_repr};
@@ -88,14 +89,26 @@ impl PySolver {
         Ok(Self { solver, robot, spheres, link_radius, cache })
     }
 
-    /// Runs `f` with the cached workspace, or a fresh one when another thread holds it.
-    fn with_workspace<T>(&self, f: impl FnOnce(&Solver, &mut Workspace, &mut Solution) -> T) -> T {
+    /// Runs `f` with the cached workspace, or a fresh one when another thread holds it, watched
+    /// by `token`.
+    fn with_workspace<T>(
+        &self,
+        token: &CancelToken,
+        f: impl FnOnce(&Solver, &mut Workspace, &mut Solution) -> Result<T, BindingError>,
+    ) -> Result<T, BindingError> {
         match self.cache.try_lock() {
             Ok(mut guard) => {
                 let (workspace, solution) = &mut *guard;
-                f(&self.solver, workspace, solution)
+                workspace.set_cancel(Some(token.clone()));
+                let outcome = f(&self.solver, workspace, solution);
+                workspace.set_cancel(None);
+                outcome
             }
-            Err(_) => f(&self.solver, &mut self.solver.workspace(), &mut self.solver.empty_solution()),
+            Err(_) => {
+                let mut workspace = self.solver.workspace();
+                workspace.set_cancel(Some(token.clone()));
+                f(&self.solver, &mut workspace, &mut self.solver.empty_solution())
+            }
         }
     }
 }
@@ -210,12 +223,10 @@ impl PySolver {
     fn solve(&self, py: Python<'_>, target: &Bound<'_, PyAny>, q0: &Bound<'_, PyAny>) -> PyResult<PySolution> {
         let target = targets::target(target, "target")?;
         let q0 = convert::vector(q0, "q0", self.solver.robot().dof())?;
-        let solution = py.detach(|| {
-            guarded(|| {
-                self.with_workspace(|solver, workspace, solution| {
-                    solver.solve_with(workspace, target, &q0, solution)?;
-                    Ok(solution.clone())
-                })
+        let solution = interrupt::run(py, None, |token| {
+            self.with_workspace(token, |solver, workspace, solution| {
+                solver.solve_with(workspace, target, &q0, solution)?;
+                Ok(solution.clone())
             })
         })?;
         Ok(PySolution { inner: solution })
@@ -231,6 +242,8 @@ impl PySolver {
     ///     waypoints (array_like): shape (N, 3), positions (m, world frame), or (N, 4, 4), poses.
     ///     q0 (array_like): start configuration, shape (dof,), rad or m, inside the limits.
     ///     dt (float | None): time between waypoints, s, > 0; None: no speed limits.
+    ///     progress (bool): draw a progress bar on stderr while it runs (only when stderr is a
+    ///         terminal).
     ///
     /// Returns:
     ///     Trajectory: joint values and diagnostics per waypoint.
@@ -238,24 +251,25 @@ impl PySolver {
     /// Raises:
     ///     InputError: a wrong shape, a non-finite value, a pose whose rotation is not one, q0
     ///         outside the limits, or dt <= 0.
-    #[pyo3(signature = (waypoints, q0, dt = None))]
+    ///     KeyboardInterrupt: Ctrl-C during the call (it stops within a waypoint).
+    #[pyo3(signature = (waypoints, q0, dt = None, progress = false))]
     fn track(
         &self,
         py: Python<'_>,
         waypoints: &Bound<'_, PyAny>,
         q0: &Bound<'_, PyAny>,
         dt: Option<f64>,
+        progress: bool,
     ) -> PyResult<PyTrajectory> {
         let waypoints = targets::targets(waypoints, "waypoints")?;
         let q0 = convert::vector(q0, "q0", self.solver.robot().dof())?;
-        let trajectory = py.detach(|| {
-            guarded(|| {
-                self.with_workspace(|solver, workspace, _| {
-                    let problem = solver.problem();
-                    let mut out = Trajectory::with_capacity(waypoints.len(), problem.dof(), problem.constraint_count());
-                    solver.track_with(workspace, &waypoints, &q0, dt, &mut out)?;
-                    Ok(out)
-                })
+        let bar = progress.then_some(interrupt::Progress { total: waypoints.len(), label: "track" });
+        let trajectory = interrupt::run(py, bar, |token| {
+            self.with_workspace(token, |solver, workspace, _| {
+                let problem = solver.problem();
+                let mut out = Trajectory::with_capacity(waypoints.len(), problem.dof(), problem.constraint_count());
+                solver.track_with(workspace, &waypoints, &q0, dt, &mut out)?;
+                Ok(out)
             })
         })?;
         Ok(PyTrajectory { inner: trajectory })
@@ -270,19 +284,22 @@ impl PySolver {
     ///     targets (array_like): shape (N, 3), positions (m, world frame), or (N, 4, 4), poses.
     ///     q0s (array_like): one start for all, shape (dof,), or one per target, shape (N, dof).
     ///     threads (int | None): worker threads, >= 1; None: one per core.
+    ///     progress (bool): draw a progress bar on stderr while it runs (only when stderr is a
+    ///         terminal).
     ///
     /// Returns:
     ///     list of Solution: one per target.
     ///
     /// Raises:
     ///     InputError: a wrong shape, a non-finite value, a start outside the limits, threads < 1.
-    #[pyo3(signature = (targets, q0s, threads = None))]
+    #[pyo3(signature = (targets, q0s, threads = None, progress = false))]
     fn solve_many(
         &self,
         py: Python<'_>,
         targets: &Bound<'_, PyAny>,
         q0s: &Bound<'_, PyAny>,
         threads: Option<i64>,
+        progress: bool,
     ) -> PyResult<Vec<PySolution>> {
         let targets = targets::targets(targets, "targets")?;
         let dof = self.solver.robot().dof();
@@ -305,8 +322,9 @@ impl PySolver {
                 return Err(BindingError::from(e).into());
             }
         };
+        let bar = progress.then_some(interrupt::Progress { total: targets.len(), label: "solve_many" });
         let solutions =
-            py.detach(|| guarded(|| self.solver.solve_many(&targets, &q0s, threads).map_err(BindingError::from)))?;
+            interrupt::run(py, bar, |token| Ok(self.solver.solve_many_with(&targets, &q0s, threads, Some(token))?))?;
         Ok(solutions.into_iter().map(|inner| PySolution { inner }).collect())
     }
 

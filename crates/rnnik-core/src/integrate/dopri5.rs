@@ -167,7 +167,7 @@ impl Integrator for Dopri5 {
                 h *= FACTOR_MIN;
                 stats.rejected += 1;
                 rejected_last = true;
-                if let Some(stop) = check_caps(settings, stats) {
+                if let Some(stop) = check_caps(network, settings, stats) {
                     network.rhs(eval, z, dz);
                     stats.rhs_evals += 1;
                     return stop;
@@ -197,7 +197,7 @@ impl Integrator for Dopri5 {
                 stats.rejected += 1;
                 h *= factor.min(1.0);
                 rejected_last = true;
-                if let Some(stop) = check_caps(settings, stats) {
+                if let Some(stop) = check_caps(network, settings, stats) {
                     network.rhs(eval, z, dz);
                     stats.rhs_evals += 1;
                     return stop;

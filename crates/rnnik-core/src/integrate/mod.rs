@@ -67,13 +67,25 @@ pub(crate) fn check_stop(
             eval.position_error() <= settings.position_tol && eval.orientation_error() <= settings.orientation_tol;
         return Some(if reached { StopReason::Converged } else { StopReason::Equilibrium });
     }
-    check_caps(settings, stats)
+    check_caps(network, settings, stats)
 }
 
-/// The caps on steps (accepted plus rejected) and right-hand-side evaluations: `None` to go on.
+/// The caps on steps (accepted plus rejected) and right-hand-side evaluations, and the
+/// cancellation flag every [`crate::cancel::CHECK_EVERY`] steps: `None` to go on.
 #[inline]
-pub(crate) fn check_caps(settings: &IntegratorSettings, stats: &Statistics) -> Option<StopReason> {
-    if stats.steps + stats.rejected >= settings.max_steps {
+pub(crate) fn check_caps(
+    network: &Network<'_>,
+    settings: &IntegratorSettings,
+    stats: &Statistics,
+) -> Option<StopReason> {
+    let taken = stats.steps + stats.rejected;
+    if taken % crate::cancel::CHECK_EVERY == 0
+        && let Some(cancel) = network.cancel
+        && cancel.is_cancelled()
+    {
+        return Some(StopReason::Cancelled);
+    }
+    if taken >= settings.max_steps {
         Some(StopReason::StepCap)
     } else if stats.rhs_evals >= settings.max_rhs_evals {
         Some(StopReason::EvaluationCap)

@@ -376,7 +376,7 @@ impl Integrator for Rosenbrock {
                 // `eval` describes the rejected trial; restore it to `z` before the next solve.
                 network.problem.evaluate(eval, &z.as_slice()[..n], &network.goal, true);
                 stats.rhs_evals += 1;
-                if let Some(stop) = check_caps(settings, stats) {
+                if let Some(stop) = check_caps(network, settings, stats) {
                     network.rhs_from(eval, z, dz, None);
                     return stop;
                 }

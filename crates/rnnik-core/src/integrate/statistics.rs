@@ -43,6 +43,9 @@ pub enum StopReason {
         /// The step size when it stopped (s of network time).
         step: Real,
     },
+    /// The call was cancelled (its [`crate::CancelToken`]); the solver turns this into
+    /// [`crate::Error::Cancelled`], never into a result.
+    Cancelled,
 }
 
 impl StopReason {
@@ -54,6 +57,7 @@ impl StopReason {
             StopReason::StepCap => "step_cap",
             StopReason::EvaluationCap => "evaluation_cap",
             StopReason::Stalled { .. } => "stalled",
+            StopReason::Cancelled => "cancelled",
         }
     }
 }
@@ -76,11 +80,12 @@ impl std::str::FromStr for StopReason {
             "step_cap" => StopReason::StepCap,
             "evaluation_cap" => StopReason::EvaluationCap,
             "stalled" => StopReason::Stalled { step: Real::NAN },
+            "cancelled" => StopReason::Cancelled,
             _ => {
                 return Err(crate::error::InputError::UnknownName {
                     name: "stop_reason",
                     value: name.to_string(),
-                    known: "converged, equilibrium, step_cap, evaluation_cap, stalled",
+                    known: "converged, equilibrium, step_cap, evaluation_cap, stalled, cancelled",
                 });
             }
         })

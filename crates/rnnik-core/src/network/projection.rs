@@ -25,6 +25,8 @@ pub struct Network<'a> {
     pub gain: Real,
     /// Scaling `alpha` (> 0).
     pub alpha: Real,
+    /// Read by the integrators every [`crate::cancel::CHECK_EVERY`] steps, when given.
+    pub cancel: Option<&'a crate::CancelToken>,
 }
 
 /// Which parts of the projections are "on" at a state, and the pieces of the right-hand side's

@@ -12,9 +12,10 @@ use super::status::Status;
 use super::trajectory::Trajectory;
 use super::workspace::Workspace;
 use crate::Real;
+use crate::cancel::CancelToken;
 use crate::collision::Obstacle;
-use crate::error::{InputError, Result};
-use crate::integrate::Statistics;
+use crate::error::{Error, InputError, Result};
+use crate::integrate::{Statistics, StopReason};
 use crate::model::Robot;
 use crate::network::Network;
 use crate::problem::{Bounds, Evaluation, Goal, Pair, Problem, Target};
@@ -137,16 +138,15 @@ impl Solver {
         let target = target.into();
         target.check("target", 0)?;
         self.robot().check_configuration("q0", q0)?;
-        self.solve_checked(workspace, &target, q0, out);
-        Ok(())
+        self.solve_checked(workspace, &target, q0, out)
     }
 
     /// A cold solve with its restarts, the inputs already checked.
-    fn solve_checked(&self, workspace: &mut Workspace, target: &Target, q0: &[Real], out: &mut Solution) {
+    fn solve_checked(&self, workspace: &mut Workspace, target: &Target, q0: &[Real], out: &mut Solution) -> Result<()> {
         let started = Instant::now();
         self.prepare(workspace, out);
         let goal = Goal::from(target);
-        self.attempt(workspace, &goal, q0, out);
+        self.attempt(workspace, &goal, q0, out)?;
         let mut stats = out.diagnostics.stats;
         let mut attempts = 1;
         if !out.converged() && self.settings.restarts > 0 {
@@ -154,7 +154,12 @@ impl Solver {
             let mut start = std::mem::take(&mut workspace.start);
             for k in 1..=self.settings.restarts {
                 restart_start(self.robot(), self.settings.seed, k, &mut start);
-                self.attempt(workspace, &goal, &start, &mut attempt);
+                let outcome = self.attempt(workspace, &goal, &start, &mut attempt);
+                if outcome.is_err() {
+                    workspace.attempt = attempt;
+                    workspace.start = start;
+                    return outcome;
+                }
                 stats.accumulate(&attempt.diagnostics.stats);
                 attempts += 1;
                 if attempt.converged() || better(&attempt, out, self.settings.constraint_tol) {
@@ -170,16 +175,17 @@ impl Solver {
         out.diagnostics.stats = stats;
         out.diagnostics.attempts = attempts;
         out.diagnostics.solve_time = started.elapsed().as_secs_f64();
+        Ok(())
     }
 
     /// One attempt from `q0`, a cold start: no step size carried over from an earlier run.
-    fn attempt(&self, workspace: &mut Workspace, goal: &Goal, q0: &[Real], out: &mut Solution) {
+    fn attempt(&self, workspace: &mut Workspace, goal: &Goal, q0: &[Real], out: &mut Solution) -> Result<()> {
         workspace.integrator.reset();
         workspace.bounds.set_joint_limits(self.robot());
         let n = self.problem.dof();
         workspace.z.as_mut_slice()[..n].copy_from_slice(q0);
         workspace.z.as_mut_slice()[n..].fill(0.0);
-        self.run(workspace, goal, out);
+        self.run(workspace, goal, out)
     }
 
     /// Tracks `waypoints` (world frame) from `q0`: every waypoint is solved, the first included,
@@ -237,6 +243,10 @@ impl Solver {
         workspace.z.as_mut_slice()[..n].copy_from_slice(q0);
         workspace.z.as_mut_slice()[n..].fill(0.0);
         for (k, waypoint) in waypoints.iter().enumerate() {
+            if workspace.cancel.as_ref().is_some_and(CancelToken::is_cancelled) {
+                workspace.solution = solution;
+                return Err(Error::Cancelled);
+            }
             let started = Instant::now();
             // The box for this waypoint comes from the previous solution, which `z` still holds.
             match dt {
@@ -244,7 +254,13 @@ impl Solver {
                 None => workspace.bounds.set_joint_limits(self.robot()),
             }
             let target: Target = (*waypoint).into();
-            self.run(workspace, &Goal::from(&target), &mut solution);
+            if let Err(e) = self.run(workspace, &Goal::from(&target), &mut solution) {
+                workspace.solution = solution;
+                return Err(e);
+            }
+            if let Some(cancel) = &workspace.cancel {
+                cancel.add_done();
+            }
             solution.diagnostics.attempts = 1;
             solution.diagnostics.solve_time = started.elapsed().as_secs_f64();
             out.q.row_mut(k).tr_copy_from(&solution.q);
@@ -270,6 +286,22 @@ impl Solver {
         q0s: &[Real],
         threads: Option<usize>,
     ) -> Result<Vec<Solution>> {
+        self.solve_many_with(targets, q0s, threads, None)
+    }
+
+    /// [`Solver::solve_many`] that stops with [`Error::Cancelled`] soon after `cancel` is
+    /// cancelled (every worker checks it before each target and inside long integrations) and
+    /// counts finished targets in it.
+    ///
+    /// # Errors
+    /// As [`Solver::solve_many`], and [`Error::Cancelled`].
+    pub fn solve_many_with<T: Copy + Into<Target> + Sync>(
+        &self,
+        targets: &[T],
+        q0s: &[Real],
+        threads: Option<usize>,
+        cancel: Option<&CancelToken>,
+    ) -> Result<Vec<Solution>> {
         use rayon::prelude::*;
         let n = self.problem.dof();
         let shared_seed = q0s.len() == n;
@@ -287,9 +319,19 @@ impl Solver {
                 .par_iter()
                 .enumerate()
                 .map_init(
-                    || (self.workspace(), self.empty_solution()),
+                    || {
+                        let mut workspace = self.workspace();
+                        workspace.set_cancel(cancel.cloned());
+                        (workspace, self.empty_solution())
+                    },
                     |(workspace, solution), (k, target)| {
-                        self.solve_checked(workspace, &(*target).into(), seed(k), solution);
+                        if cancel.is_some_and(CancelToken::is_cancelled) {
+                            return Err(Error::Cancelled);
+                        }
+                        self.solve_checked(workspace, &(*target).into(), seed(k), solution)?;
+                        if let Some(cancel) = cancel {
+                            cancel.add_done();
+                        }
                         Ok(solution.clone())
                     },
                 )
@@ -308,9 +350,16 @@ impl Solver {
                     // No threads could be started: solve on this one, with the same results.
                     Err(_) => {
                         let (mut workspace, mut solution) = (self.workspace(), self.empty_solution());
+                        workspace.set_cancel(cancel.cloned());
                         (0..targets.len())
                             .map(|k| {
-                                self.solve_checked(&mut workspace, &targets[k].into(), seed(k), &mut solution);
+                                if cancel.is_some_and(CancelToken::is_cancelled) {
+                                    return Err(Error::Cancelled);
+                                }
+                                self.solve_checked(&mut workspace, &targets[k].into(), seed(k), &mut solution)?;
+                                if let Some(cancel) = cancel {
+                                    cancel.add_done();
+                                }
                                 Ok(solution.clone())
                             })
                             .collect()
@@ -332,19 +381,23 @@ impl Solver {
 
     /// Runs the network from the state in the workspace and fills `out` with the diagnostics
     /// (all but `attempts` and `solve_time`, which the caller owns).
-    fn run(&self, workspace: &mut Workspace, goal: &Goal, out: &mut Solution) {
-        let Workspace { eval, bounds, z, dz, integrator, .. } = workspace;
+    fn run(&self, workspace: &mut Workspace, goal: &Goal, out: &mut Solution) -> Result<()> {
+        let Workspace { eval, bounds, z, dz, integrator, cancel, .. } = workspace;
         let network = Network {
             problem: &self.problem,
             bounds,
             goal: *goal,
             gain: self.settings.gain,
             alpha: self.settings.alpha,
+            cancel: cancel.as_ref(),
         };
         // The start may lie outside this waypoint's box only through rounding; the network needs it inside.
         network.project(z);
         let mut stats = Statistics::default();
         let stop = integrator.integrate(&network, eval, z, dz, &self.settings.integrator, &mut stats);
+        if stop == StopReason::Cancelled {
+            return Err(Error::Cancelled);
+        }
         let n = self.problem.dof();
         out.q.copy_from_slice(&z.as_slice()[..n]);
         out.multipliers.copy_from_slice(&z.as_slice()[n..]);
@@ -360,6 +413,7 @@ impl Solver {
         d.max_violation = eval.max_violation();
         self.kkt_measures(eval, bounds, z, d);
         d.status = Status::classify(stop, d.max_violation, self.settings.constraint_tol);
+        Ok(())
     }
 
     /// Stationarity, complementarity and the active count at the final state, from the

@@ -44,7 +44,7 @@ impl Status {
             StopReason::Converged => Status::Converged,
             StopReason::Equilibrium => Status::TargetNotReached,
             StopReason::StepCap | StopReason::EvaluationCap => Status::StepCap,
-            StopReason::Stalled { .. } => Status::Stalled,
+            StopReason::Stalled { .. } | StopReason::Cancelled => Status::Stalled,
         }
     }
 

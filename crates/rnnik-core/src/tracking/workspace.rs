@@ -4,6 +4,7 @@ use nalgebra::DVector;
 
 use super::solution::Solution;
 use crate::Real;
+use crate::cancel::CancelToken;
 use crate::integrate::{Integrator, IntegratorKind};
 use crate::problem::{Bounds, Evaluation, Problem};
 
@@ -26,6 +27,8 @@ pub struct Workspace {
     pub(crate) start: Vec<Real>,
     pub(crate) dof: usize,
     pub(crate) constraints: usize,
+    /// Checked once per waypoint and by the integrator, when set.
+    pub(crate) cancel: Option<CancelToken>,
 }
 
 impl Workspace {
@@ -44,7 +47,16 @@ impl Workspace {
             start: vec![0.0; dof],
             dof,
             constraints,
+            cancel: None,
         }
+    }
+
+    /// Makes every later solve and track with this workspace stop with
+    /// [`Error::Cancelled`](crate::Error::Cancelled) once `token` is cancelled (checked once per
+    /// waypoint and every [`CHECK_EVERY`](crate::cancel::CHECK_EVERY) integrator steps), and count
+    /// its finished waypoints in the token; `None` removes the token.
+    pub fn set_cancel(&mut self, token: Option<CancelToken>) {
+        self.cancel = token;
     }
 
     /// Whether the workspace was made for a problem of this size and this integrator.

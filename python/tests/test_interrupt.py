@@ -1,0 +1,100 @@
+"""Ctrl-C during a long native call: `track`, `solve_many` and an endless DOPRI5 `solve` stop
+soon after SIGINT with KeyboardInterrupt, and the process is usable afterwards.
+
+Each case runs in a subprocess that starts the call, reports when it is under way, and gets
+SIGINT from the test; the test measures the delay from the signal to the KeyboardInterrupt (the
+bound is loose, as the machine is shared; the measured delays are printed).
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+
+import pytest
+
+CHILD = textwrap.dedent(
+    """
+    import sys, time, threading
+    import numpy as np
+    import rnnik
+
+    case = sys.argv[1]
+    sc = rnnik.scenarios.paper_circle()
+    if case == "track":
+        solver = rnnik.Solver(sc.robot, obstacles=sc.obstacles)
+        args = (np.tile(sc.waypoints, (40000, 1)), sc.q0)  # 4M waypoints: seconds of work
+        call = lambda: solver.track(*args, dt=sc.dt)
+    elif case == "solve_many":
+        solver = rnnik.Solver(sc.robot, restarts=4)
+        targets = np.tile(sc.waypoints, (40000, 1))
+        call = lambda: solver.solve_many(targets, sc.q0)
+    elif case == "dopri5":
+        solver = rnnik.Solver(sc.robot, obstacles=sc.obstacles, integrator="dopri5", tol=1e-300,
+                              max_steps=2**62, max_rhs_evals=2**62)
+        call = lambda: solver.solve(sc.waypoints[70], sc.q0)
+    print("ready", flush=True)
+    try:
+        call()
+        print("finished", flush=True)
+    except KeyboardInterrupt:
+        print(f"interrupted {time.monotonic():.6f}", flush=True)
+        # Still usable, and no worker thread left behind.
+        assert rnnik.Solver(sc.robot).solve(sc.waypoints[0], sc.q0).converged
+        print(f"threads {threading.active_count()}", flush=True)
+    """
+)
+
+
+@pytest.mark.parametrize("case", ["track", "solve_many", "dopri5"])
+def test_ctrl_c_stops_a_long_call(case: str) -> None:
+    child = subprocess.Popen(
+        [sys.executable, "-c", CHILD, case],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        assert child.stdout is not None
+        assert child.stdout.readline().strip() == "ready"
+        # Well inside the call: past the allocation of a 4M-waypoint result (0.6 GB).
+        time.sleep(1.5)
+        sent = time.monotonic()
+        child.send_signal(signal.SIGINT)
+        out, err = child.communicate(timeout=30)
+    finally:
+        if child.poll() is None:
+            child.kill()
+    lines = out.split()
+    assert "interrupted" in lines, (out, err)
+    delay = float(lines[lines.index("interrupted") + 1]) - sent
+    print(f"{case}: KeyboardInterrupt {delay * 1e3:.1f} ms after SIGINT")
+    assert delay < 2.0, f"{case}: {delay:.3f} s from SIGINT to KeyboardInterrupt"
+    assert "threads 1" in out, out
+    assert child.returncode == 0, err
+
+
+def test_calls_after_an_interrupt_run_normally() -> None:
+    # A stale flag must not cancel the next call: SIGINT while idle, then a full solve.
+    code = textwrap.dedent(
+        """
+        import os, signal
+        import rnnik
+        sc = rnnik.scenarios.paper_circle()
+        solver = rnnik.Solver(sc.robot, obstacles=sc.obstacles)
+        try:
+            os.kill(os.getpid(), signal.SIGINT)
+            import time; time.sleep(1)
+        except KeyboardInterrupt:
+            pass
+        traj = solver.track(sc.waypoints, sc.q0, dt=sc.dt)
+        print(traj.converged_count)
+        """
+    )
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.strip() == "100"
