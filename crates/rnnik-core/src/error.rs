@@ -171,6 +171,28 @@ pub enum InputError {
         /// What is wrong with it.
         problem: crate::math::RotationProblem,
     },
+    /// An obstacle's field is invalid (a negative size, a non-finite or out-of-scale value, a
+    /// bad pose, a degenerate hull, a mesh face past the vertices, an unreadable mesh file...),
+    /// or a scene gives an unknown type or field for it.
+    #[error("obstacle {}: `{field}` {reason}", obstacle_label(*.index, .name.as_deref(), .kind))]
+    InvalidShape {
+        /// Its position in the obstacle list or scene, when known.
+        index: Option<usize>,
+        /// Its name, when it has one.
+        name: Option<String>,
+        /// Its kind (`"box"`, `"trimesh"`, ...; `"obstacle"` when the type itself is unknown).
+        kind: &'static str,
+        /// The field at fault (`radius`, `pose`, `faces`, `file`, `type`, ...).
+        field: String,
+        /// What is wrong with it.
+        reason: String,
+    },
+    /// A scene document is not one (not JSON, another format or version, no obstacle list).
+    #[error("invalid scene: {reason}")]
+    Scene {
+        /// Why.
+        reason: String,
+    },
     /// Bytes or a file in rnnik's own format could not be read back.
     #[error("cannot read {what} from rnnik's format: {reason}")]
     Format {
@@ -218,6 +240,16 @@ pub enum Error {
     /// A problem with settings.
     #[error(transparent)]
     Settings(#[from] SettingsError),
+}
+
+/// How an error names an obstacle: `3 \`table\` (box)`, `\`table\` (box)`, `3 (box)` or `(box)`.
+fn obstacle_label(index: Option<usize>, name: Option<&str>, kind: &str) -> String {
+    match (index, name) {
+        (Some(i), Some(n)) => format!("{i} `{n}` ({kind})"),
+        (Some(i), None) => format!("{i} ({kind})"),
+        (None, Some(n)) => format!("`{n}` ({kind})"),
+        (None, None) => format!("({kind})"),
+    }
 }
 
 /// `Result` with rnnik's [`Error`].

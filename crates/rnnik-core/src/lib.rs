@@ -14,7 +14,7 @@ pub mod tracking;
 
 pub use math::Real;
 
-pub use collision::{Obstacle, Sphere};
+pub use collision::{Capsule, ConvexHull, Cuboid, Cylinder, HalfSpace, Obstacle, Scene, Shape, Sphere, TriMesh};
 pub use error::{Error, InputError, ModelError, Result, SettingsError};
 pub use integrate::{IntegratorKind, IntegratorSettings, Statistics, StopReason};
 pub use model::{Joint, JointKind, LinkPoint, LinkSegment, Robot};

@@ -1,7 +1,23 @@
-//! Link-obstacle proximity: closest points, signed clearances and their directions.
+//! Link-obstacle proximity: obstacle shapes, the distance dispatch, the parry adapter, scenes.
+//!
+//! `shape` holds the shapes as plain data, `obstacle` a shape with its name and what is built
+//! once from it, `distance` the queries of a link capsule against an obstacle, `segment` the
+//! closed forms (sphere, capsule, link-link), `parry` the only code that speaks parry's types,
+//! `mesh_file` STL and OBJ reading, `scene` the JSON scene format.
 
+mod distance;
+mod mesh_file;
+mod obstacle;
+mod parry;
+mod scene;
 mod segment;
 mod shape;
 
-pub use segment::{Proximity, closest_point_on_segment, segment_sphere};
-pub use shape::{Obstacle, Sphere};
+pub use obstacle::Obstacle;
+pub use scene::{SCENE_FORMAT, SCENE_VERSION, Scene};
+pub use segment::{
+    PairProximity, Proximity, capsule_capsule, closest_point_on_segment, closest_points_segment_segment, segment_sphere,
+};
+pub use shape::{
+    Capsule, ConvexHull, Cuboid, Cylinder, HalfSpace, MAX_COORDINATE, MAX_SIZE, Shape, ShapeProblem, Sphere, TriMesh,
+};

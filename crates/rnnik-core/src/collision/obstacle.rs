@@ -1,0 +1,177 @@
+//! An obstacle: a shape, an optional name, and what is derived once from them (the parry
+//! geometry, a bounding sphere for culling).
+
+use nalgebra::Point3;
+use serde::{Deserialize, Serialize};
+
+use super::parry::{self, Geometry};
+use super::shape::{Capsule, ConvexHull, Cuboid, Cylinder, HalfSpace, Shape, ShapeProblem, Sphere, TriMesh};
+use crate::error::InputError;
+use crate::math::Real;
+
+/// An obstacle in the world: any [`Shape`], optionally named.
+///
+/// Built with [`Obstacle::new`] (or `From` any shape). Construction never fails: a shape with
+/// bad numbers is kept and reported by [`Obstacle::validate`], which every solver calls before
+/// use; the queries of an invalid obstacle return NaN clearances rather than panic.
+/// Cloning is cheap (meshes and hulls are shared).
+#[derive(Clone, Serialize, Deserialize)]
+#[serde(from = "Record", into = "Record")]
+pub struct Obstacle {
+    shape: Shape,
+    name: Option<String>,
+    /// The parry geometry, or why it could not be built.
+    pub(crate) geometry: Result<Geometry, ShapeProblem>,
+    /// A sphere holding the whole shape (world frame): centre and radius (m); the radius is
+    /// infinite for a half-space, whose bound is computed exactly instead.
+    pub(crate) bound: (Point3<Real>, Real),
+}
+
+/// What an obstacle is made of, for serde (the derived parts are rebuilt on reading).
+#[derive(Serialize, Deserialize)]
+struct Record {
+    shape: Shape,
+    name: Option<String>,
+}
+
+impl From<Record> for Obstacle {
+    fn from(record: Record) -> Self {
+        let obstacle = Obstacle::new(record.shape);
+        match record.name {
+            Some(name) => obstacle.with_name(name),
+            None => obstacle,
+        }
+    }
+}
+
+impl From<Obstacle> for Record {
+    fn from(obstacle: Obstacle) -> Self {
+        Record { shape: obstacle.shape, name: obstacle.name }
+    }
+}
+
+impl PartialEq for Obstacle {
+    fn eq(&self, other: &Self) -> bool {
+        self.shape == other.shape && self.name == other.name
+    }
+}
+
+impl std::fmt::Debug for Obstacle {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Obstacle").field("shape", &self.shape).field("name", &self.name).finish()
+    }
+}
+
+macro_rules! from_shape {
+    ($($ty:ident => $variant:ident),*) => {$(
+        impl From<$ty> for Obstacle {
+            fn from(shape: $ty) -> Self {
+                Obstacle::new(Shape::$variant(shape))
+            }
+        }
+        impl From<$ty> for Shape {
+            fn from(shape: $ty) -> Self {
+                Shape::$variant(shape)
+            }
+        }
+    )*};
+}
+
+from_shape!(Sphere => Sphere, Capsule => Capsule, HalfSpace => HalfSpace, Cuboid => Box, Cylinder => Cylinder,
+    ConvexHull => ConvexHull, TriMesh => TriMesh);
+
+impl From<Shape> for Obstacle {
+    fn from(shape: Shape) -> Self {
+        Obstacle::new(shape)
+    }
+}
+
+impl Obstacle {
+    /// An unnamed obstacle of `shape` (a half-space normal is normalised here).
+    pub fn new(shape: impl Into<Shape>) -> Self {
+        let shape = shape.into().normalised();
+        let geometry = shape.check().and_then(|()| parry::build(&shape));
+        let bound = bounding_sphere(&shape);
+        Self { shape, name: None, geometry, bound }
+    }
+
+    /// The same obstacle named `name` (used in messages and scenes).
+    pub fn with_name(mut self, name: impl Into<String>) -> Self {
+        self.name = Some(name.into());
+        self
+    }
+
+    /// The shape.
+    pub fn shape(&self) -> &Shape {
+        &self.shape
+    }
+
+    /// The name given, if any (lists call an unnamed obstacle `obstacle<i>`).
+    pub fn name(&self) -> Option<&str> {
+        self.name.as_deref()
+    }
+
+    /// The shape's kind (`"sphere"`, `"box"`, ...).
+    pub fn kind(&self) -> &'static str {
+        self.shape.kind()
+    }
+
+    /// The bounding sphere used by [`Obstacle::clearance_lower_bound`]: centre (m, world frame)
+    /// and radius (m); the radius is infinite for a half-space.
+    pub fn bounding_sphere(&self) -> (Point3<Real>, Real) {
+        self.bound
+    }
+
+    /// Checks the obstacle's numbers; `index` is its place in the list, for the message.
+    ///
+    /// # Errors
+    /// [`InputError::InvalidShape`] naming the obstacle (index, name, kind) and the field.
+    pub fn validate(&self, index: usize) -> Result<(), InputError> {
+        self.check().map_err(|problem| self.error(Some(index), problem))
+    }
+
+    /// The first problem with the obstacle's numbers, if any (no index known yet).
+    ///
+    /// # Errors
+    /// The field found invalid and why.
+    pub fn check(&self) -> Result<(), ShapeProblem> {
+        match &self.geometry {
+            Ok(_) => Ok(()),
+            Err(problem) => Err(problem.clone()),
+        }
+    }
+
+    /// The error naming this obstacle for `problem`.
+    pub fn error(&self, index: Option<usize>, problem: ShapeProblem) -> InputError {
+        InputError::InvalidShape {
+            index,
+            name: self.name.clone(),
+            kind: self.kind(),
+            field: problem.field,
+            reason: problem.reason,
+        }
+    }
+}
+
+/// A sphere holding the shape, in the world frame (infinite for a half-space).
+fn bounding_sphere(shape: &Shape) -> (Point3<Real>, Real) {
+    let around = |points: &mut dyn Iterator<Item = Point3<Real>>| -> (Point3<Real>, Real) {
+        let points: Vec<Point3<Real>> = points.collect();
+        let Some(first) = points.first() else { return (Point3::origin(), 0.0) };
+        let (lo, hi) = points.iter().fold((*first, *first), |(lo, hi), p| (lo.inf(p), hi.sup(p)));
+        let center = nalgebra::center(&lo, &hi);
+        let radius = points.iter().map(|p| (p - center).norm()).fold(0.0, Real::max);
+        (center, radius)
+    };
+    match shape {
+        Shape::Sphere(s) => (s.center, s.radius),
+        Shape::Capsule(c) => (nalgebra::center(&c.a, &c.b), 0.5 * (c.b - c.a).norm() + c.radius),
+        Shape::HalfSpace(h) => (h.point, Real::INFINITY),
+        Shape::Box(b) => (Point3::from(b.pose.translation.vector), b.half_extents.norm()),
+        Shape::Cylinder(c) => (Point3::from(c.pose.translation.vector), c.radius.hypot(c.half_height)),
+        Shape::ConvexHull(h) => around(&mut h.points.iter().map(|p| h.pose * p)),
+        Shape::TriMesh(m) => {
+            around(&mut m.faces.iter().flatten().filter_map(|&i| m.vertices.get(i as usize)).map(|p| m.pose * p))
+        }
+    }
+}
