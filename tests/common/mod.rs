@@ -46,7 +46,7 @@ pub mod kkt {
     use parry3d_f64::math::{Pose, Vector};
     use parry3d_f64::query;
     use parry3d_f64::shape::{Ball, Capsule};
-    use rnnik::collision::Obstacle;
+    use rnnik::collision::{Obstacle, Shape};
     use rnnik::kinematics::{KinematicsData, forward_kinematics, point_position};
     use rnnik::{Robot, Sphere};
 
@@ -76,7 +76,7 @@ pub mod kkt {
             let a = point_position(&data, &segment.start);
             let b = point_position(&data, &segment.end);
             for obstacle in obstacles {
-                let Obstacle::Sphere(Sphere { center, radius }) = obstacle else { panic!("spheres only") };
+                let Shape::Sphere(Sphere { center, radius }) = obstacle.shape() else { panic!("spheres only") };
                 let capsule = Capsule::new(glam(&a), glam(&b), segment.radius);
                 let ball = Ball::new(*radius);
                 let contact = query::contact(

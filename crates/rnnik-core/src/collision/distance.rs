@@ -18,9 +18,10 @@ impl Obstacle {
     /// to this obstacle.
     ///
     /// The clearance is signed where the shape has an inside (negative when the capsule
-    /// overlaps it): for spheres, capsules, half-spaces and the convex shapes it is minus the
-    /// penetration depth (the shortest translation of the link that separates them); for a
-    /// solid mesh it is the signed distance of the link's deepest axis point to the surface; for
+    /// overlaps it): for spheres, capsules, half-spaces, boxes and hulls it is minus the
+    /// penetration depth (the shortest translation of the link that separates them, parry's
+    /// EPA); for a cylinder and a solid mesh it is the signed distance of the link's deepest axis
+    /// point to the surface (for a point-like link the two agree); for
     /// an open mesh (`solid = false`) it is the distance to the surface (>= `-link_radius`).
     /// `t` and `point` give the witness on the link's axis and `normal` the direction in which
     /// moving that point increases the clearance at rate 1, so that
@@ -36,7 +37,7 @@ impl Obstacle {
             }
             (Ok(_), Shape::HalfSpace(h)) => half_space(a, b, link_radius, h),
             (Ok(Geometry::Cuboid(shape, pose)), _) => parry::convex_proximity(a, b, link_radius, shape, pose),
-            (Ok(Geometry::Cylinder(shape, pose)), _) => parry::convex_proximity(a, b, link_radius, shape, pose),
+            (Ok(Geometry::Cylinder(shape, pose)), _) => parry::curved_proximity(a, b, link_radius, shape, pose),
             (Ok(Geometry::Hull(shape, pose)), _) => parry::convex_proximity(a, b, link_radius, shape.as_ref(), pose),
             (Ok(Geometry::Mesh(mesh, pose, solid)), _) => parry::mesh_proximity(a, b, link_radius, mesh, pose, *solid),
             _ => Proximity { clearance: Real::NAN, t: 0.0, point: *a, normal: Vector3::z() },

@@ -17,9 +17,11 @@ use super::shape::{Shape, ShapeProblem};
 use crate::math::Real;
 
 /// Samples along a link for the penetration search in a mesh (before refinement).
-const MESH_SAMPLES: usize = 33;
+const MESH_SAMPLES: usize = 65;
+/// How many local minima of the samples are refined.
+const MESH_REFINED_MINIMA: usize = 4;
 /// Golden-section iterations refining the deepest sample (the bracket shrinks by 0.618 each).
-const REFINE_ITERATIONS: usize = 48;
+const REFINE_ITERATIONS: usize = 80;
 
 /// A point or vector from nalgebra to parry.
 #[inline]
@@ -142,6 +144,23 @@ pub(crate) fn convex_proximity<G: SupportMap + PointQuery>(
     Proximity { clearance: distance - link_radius, t, point: a + (b - a) * t, normal }
 }
 
+/// Proximity to a curved convex shape (the cylinder), on which GJK stops at a relative
+/// precision of about 1e-7 and EPA is worse: the minimum along the link of parry's exact signed
+/// point distance, by a golden-section search (the signed distance to a convex solid is convex
+/// along a segment, so the search converges to rounding). Apart, this is the exact distance;
+/// overlapping, the depth of the link's deepest axis point.
+pub(crate) fn curved_proximity<G: PointQuery>(
+    a: &Point3<Real>,
+    b: &Point3<Real>,
+    link_radius: Real,
+    shape: &G,
+    pose: &Pose,
+) -> Proximity {
+    let signed = |p: &Point3<Real>| signed_point(shape, pose, p, true);
+    let (t, (distance, normal)) = golden_minimum(a, b, 0.0, 1.0, &signed);
+    Proximity { clearance: distance - link_radius, t, point: a + (b - a) * t, normal }
+}
+
 /// Signed distance (m) from `p` (world) to the shape at `pose` and the unit direction in which
 /// it grows. `solid`: negative inside; otherwise the distance to the surface.
 fn signed_point<G: PointQuery + ?Sized>(
@@ -204,17 +223,27 @@ pub(crate) fn mesh_proximity(
         }
     }
     let signed = |p: &Point3<Real>| signed_point_mesh(mesh, pose, p, solid);
-    let (mut best_t, mut best) = (0.0, signed(a));
     let step = 1.0 / (MESH_SAMPLES - 1) as Real;
-    for i in 1..MESH_SAMPLES {
+    let mut samples = [0.0; MESH_SAMPLES];
+    for (i, value) in samples.iter_mut().enumerate() {
+        *value = signed(&(a + (b - a) * (i as Real * step))).0;
+    }
+    // Refine around the deepest local minima of the samples (a non-convex mesh may have several).
+    let mut minima: Vec<usize> = (0..MESH_SAMPLES)
+        .filter(|&i| {
+            (i == 0 || samples[i] <= samples[i - 1]) && (i + 1 == MESH_SAMPLES || samples[i] <= samples[i + 1])
+        })
+        .collect();
+    minima.sort_by(|&i, &j| samples[i].total_cmp(&samples[j]));
+    let mut best: Option<(Real, (Real, Vector3<Real>))> = None;
+    for &i in minima.iter().take(MESH_REFINED_MINIMA) {
         let t = i as Real * step;
-        let value = signed(&(a + (b - a) * t));
-        if value.0 < best.0 {
-            (best_t, best) = (t, value);
+        let candidate = golden_minimum(a, b, (t - step).max(0.0), (t + step).min(1.0), &signed);
+        if best.as_ref().is_none_or(|b| candidate.1.0 < b.1.0) {
+            best = Some(candidate);
         }
     }
-    let (t, (distance, normal)) = golden_minimum(a, b, (best_t - step).max(0.0), (best_t + step).min(1.0), &signed);
-    let (t, distance, normal) = if distance <= best.0 { (t, distance, normal) } else { (best_t, best.0, best.1) };
+    let (t, (distance, normal)) = best.unwrap_or_else(|| (0.0, signed(a)));
     Proximity { clearance: distance - link_radius, t, point: a + (b - a) * t, normal }
 }
 

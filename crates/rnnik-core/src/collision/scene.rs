@@ -17,7 +17,7 @@
 
 use std::path::Path;
 
-use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Point3, Quaternion, Translation3, UnitQuaternion, Vector3};
 use serde::de::DeserializeOwned;
 use serde_json::{Map, Value, json};
 
@@ -184,7 +184,16 @@ impl Fields<'_> {
         let fields = Fields { map: &pose };
         let position = fields.optional::<[Real; 3]>("position")?.unwrap_or_default();
         let rotation = match fields.optional::<[Real; 4]>("quat_wxyz")? {
-            Some(wxyz) => quaternion_wxyz(wxyz).map_err(|e| ShapeProblem::new("pose.quat_wxyz", e.to_string()))?,
+            Some(wxyz) => {
+                let checked = quaternion_wxyz(wxyz).map_err(|e| ShapeProblem::new("pose.quat_wxyz", e.to_string()))?;
+                // A quaternion written by `to_json` is unit to rounding: kept bit for bit.
+                let raw = Quaternion::new(wxyz[0], wxyz[1], wxyz[2], wxyz[3]);
+                if (raw.norm() - 1.0).abs() <= 4.0 * Real::EPSILON {
+                    UnitQuaternion::new_unchecked(raw)
+                } else {
+                    checked
+                }
+            }
             None => UnitQuaternion::identity(),
         };
         Ok(Isometry3::from_parts(Translation3::from(Vector3::from(position)), rotation))

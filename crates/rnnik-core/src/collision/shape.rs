@@ -257,7 +257,8 @@ impl ShapeProblem {
 
 fn normalised(v: Vector3<Real>) -> Vector3<Real> {
     let norm = v.norm();
-    if norm > 0.0 && norm.is_finite() { v / norm } else { v }
+    // Already unit (to rounding): left alone, so normalising is idempotent bit for bit.
+    if (norm - 1.0).abs() <= 4.0 * Real::EPSILON || !(norm > 0.0 && norm.is_finite()) { v } else { v / norm }
 }
 
 fn check_coordinate(field: &str, value: Real) -> Result<(), ShapeProblem> {
