@@ -7,11 +7,11 @@
 
 mod convert;
 mod errors;
+mod obstacles;
 mod results;
 mod robot;
 mod scenarios;
 mod solver;
-mod sphere;
 
 use pyo3::prelude::*;
 
@@ -20,7 +20,16 @@ use pyo3::prelude::*;
 fn _rnnik(m: &Bound<'_, PyModule>) -> PyResult<()> {
     errors::register(m)?;
     m.add_class::<robot::PyRobot>()?;
-    m.add_class::<sphere::PySphere>()?;
+    m.add_class::<obstacles::PyObstacle>()?;
+    m.add_class::<obstacles::PySphere>()?;
+    m.add_class::<obstacles::PyCapsule>()?;
+    m.add_class::<obstacles::PyHalfSpace>()?;
+    m.add_class::<obstacles::PyBox>()?;
+    m.add_class::<obstacles::PyCylinder>()?;
+    m.add_class::<obstacles::PyConvexHull>()?;
+    m.add_class::<obstacles::PyTriMesh>()?;
+    m.add_class::<obstacles::PyScene>()?;
+    m.add_function(wrap_pyfunction!(obstacles::load_scene, m)?)?;
     m.add_class::<solver::PySolver>()?;
     m.add_class::<results::PySolution>()?;
     m.add_class::<results::PyTrajectory>()?;

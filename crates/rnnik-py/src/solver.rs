@@ -8,15 +8,15 @@ use pyo3::types::{PyList, PyTuple};
 
 use rnnik_core::kinematics::KinematicsData;
 use rnnik_core::{
-    IntegratorKind, IntegratorSettings, Obstacle, Robot, SettingsError, Solution, Solver, SolverSettings, Sphere,
-    Trajectory, Workspace,
+    IntegratorKind, IntegratorSettings, Obstacle, Robot, SettingsError, Solution, Solver, SolverSettings, Trajectory,
+    Workspace,
 };
 
 use crate::convert;
 use crate::errors::{ArgumentError, BindingError, guarded};
+use crate::obstacles;
 use crate::results::{PySolution, PyTrajectory};
 use crate::robot::PyRobot;
-use crate::sphere::{PySphere, sphere_repr};
 
 /// Plans joint values for flange targets with the projection recurrent network, keeping the
 /// joint position limits, the speed limits (when tracking with a time step) and a clearance of
@@ -27,7 +27,7 @@ use crate::sphere::{PySphere, sphere_repr};
 ///
 /// Args:
 ///     robot (Robot): the arm.
-///     obstacles (Iterable[Sphere]): the obstacles (none by default).
+///     obstacles (Iterable[Obstacle]): the obstacles, any shapes (none by default).
 ///     safety_margin (float): clearance kept between links and obstacles, m, >= 0.
 ///     link_radius (float): if > 0, every link becomes a capsule of this radius (m); 0 keeps
 ///         the robot's own link radii.
@@ -48,7 +48,7 @@ use crate::sphere::{PySphere, sphere_repr};
 pub(crate) struct PySolver {
     solver: Solver,
     robot: Py<PyRobot>,
-    spheres: Vec<Sphere>,
+    obstacles: Vec<Obstacle>,
     link_radius: f64,
     /// The workspace and solution reused by `solve` and `track`; a call that finds it taken (by
     /// another thread) solves with a fresh one instead of waiting.
@@ -104,20 +104,10 @@ impl PySolver {
         max_steps: i64,
         max_rhs_evals: i64,
     ) -> PyResult<Self> {
-        let mut spheres = Vec::new();
-        if let Some(obstacles) = obstacles {
-            for (index, item) in obstacles.try_iter()?.enumerate() {
-                let item = item?;
-                match item.cast::<PySphere>() {
-                    Ok(sphere) => spheres.push(sphere.get().inner),
-                    Err(_) => {
-                        let reason =
-                            format!("item {index} has type {}, expected rnnik.Sphere", item.get_type().name()?);
-                        return Err(ArgumentError::Invalid { name: "obstacles", reason }.into());
-                    }
-                }
-            }
-        }
+        let obstacles = match obstacles {
+            Some(o) => obstacles::from_python(o, "obstacles")?,
+            None => Vec::new(),
+        };
         let kind = IntegratorKind::from_name(integrator).map_err(BindingError::from)?;
         let settings = SolverSettings {
             gain,
@@ -139,11 +129,10 @@ impl PySolver {
         if link_radius != 0.0 {
             model.set_link_radius(link_radius).map_err(BindingError::from)?;
         }
-        let obstacles: Vec<Obstacle> = spheres.iter().copied().map(Obstacle::from).collect();
-        let solver = guarded(|| Solver::new(model, obstacles, settings).map_err(BindingError::from))?;
+        let solver = guarded(|| Solver::new(model, obstacles.clone(), settings).map_err(BindingError::from))?;
         let robot = Py::new(py, PyRobot { inner: solver.robot().clone() })?;
         let cache = Mutex::new((solver.workspace(), solver.empty_solution()));
-        Ok(Self { solver, robot, spheres, link_radius, cache })
+        Ok(Self { solver, robot, obstacles, link_radius, cache })
     }
 
     /// Solves for one flange target from `q0`, with the joint limits as the box.
@@ -298,10 +287,10 @@ impl PySolver {
         self.robot.clone_ref(py)
     }
 
-    /// The obstacles (list of Sphere).
+    /// The obstacles (list of Obstacle).
     #[getter]
-    fn obstacles(&self) -> Vec<PySphere> {
-        self.spheres.iter().map(|&inner| PySphere { inner }).collect()
+    fn obstacles<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyAny>>> {
+        self.obstacles.iter().map(|o| obstacles::to_python(py, o)).collect()
     }
 
     /// Clearance kept between every link and every obstacle (float), m.
@@ -369,7 +358,7 @@ impl PySolver {
         format!(
             "Solver(robot={}, obstacles=[{}], safety_margin={:?}, integrator='{}', gain={:?}, alpha={:?}, tol={:?}, position_tol={:?})",
             convert::py_repr(self.solver.robot().name()),
-            self.spheres.iter().map(sphere_repr).collect::<Vec<_>>().join(", "),
+            self.obstacles.iter().map(obstacles::obstacle_repr).collect::<Vec<_>>().join(", "),
             s.safety_margin,
             s.integrator.kind.as_str(),
             s.gain,
@@ -383,7 +372,7 @@ impl PySolver {
         let py = slf.py();
         let this = slf.get();
         let s = this.solver.settings();
-        let obstacles = PyList::new(py, this.obstacles())?;
+        let obstacles = PyList::new(py, this.obstacles(py)?)?;
         let args = (
             this.robot.clone_ref(py),
             obstacles,

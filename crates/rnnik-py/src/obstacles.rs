@@ -1,0 +1,763 @@
+//! `rnnik.Obstacle` and its shapes (`Sphere`, `Capsule`, `HalfSpace`, `Box`, `Cylinder`,
+//! `ConvexHull`, `TriMesh`), and `rnnik.Scene`: conversion to and from the core's types only.
+
+use std::path::PathBuf;
+
+use nalgebra::{Isometry3, Point3, Vector3};
+use pyo3::prelude::*;
+use pyo3::types::{PyBytes, PyTuple};
+
+use rnnik_core::collision::{Capsule, ConvexHull, Cuboid, Cylinder, HalfSpace, Shape, Sphere, TriMesh};
+use rnnik_core::math::pose_from_row_major;
+use rnnik_core::{InputError, Obstacle, Scene};
+
+use crate::convert;
+use crate::errors::{ArgumentError, BindingError, guarded};
+
+/// The base class of every obstacle shape (it cannot be made directly).
+///
+/// Every shape has a `name` (None unless given), compares equal to a shape with the same
+/// fields, pickles, and prints as its constructor call. Positions in the world (base) frame, m.
+#[pyclass(subclass, frozen, module = "rnnik", name = "Obstacle")]
+pub(crate) struct PyObstacle {
+    pub(crate) inner: Obstacle,
+}
+
+/// A Python object of the right class for `obstacle`.
+pub(crate) fn to_python<'py>(py: Python<'py>, obstacle: &Obstacle) -> PyResult<Bound<'py, PyAny>> {
+    let base = PyClassInitializer::from(PyObstacle { inner: obstacle.clone() });
+    Ok(match obstacle.shape() {
+        Shape::Sphere(_) => Bound::new(py, base.add_subclass(PySphere))?.into_any(),
+        Shape::Capsule(_) => Bound::new(py, base.add_subclass(PyCapsule))?.into_any(),
+        Shape::HalfSpace(_) => Bound::new(py, base.add_subclass(PyHalfSpace))?.into_any(),
+        Shape::Box(_) => Bound::new(py, base.add_subclass(PyBox))?.into_any(),
+        Shape::Cylinder(_) => Bound::new(py, base.add_subclass(PyCylinder))?.into_any(),
+        Shape::ConvexHull(_) => Bound::new(py, base.add_subclass(PyConvexHull))?.into_any(),
+        Shape::TriMesh(_) => Bound::new(py, base.add_subclass(PyTriMesh))?.into_any(),
+        _ => Bound::new(py, base)?.into_any(),
+    })
+}
+
+/// Reads the obstacles of a Python iterable; `name` labels the errors.
+pub(crate) fn from_python(obstacles: &Bound<'_, PyAny>, name: &'static str) -> PyResult<Vec<Obstacle>> {
+    let iter = obstacles.try_iter().map_err(|_| {
+        let reason = format!("expected an iterable of rnnik.Obstacle, got {}", type_name(obstacles));
+        PyErr::from(ArgumentError::Invalid { name, reason })
+    })?;
+    let mut out = Vec::new();
+    for (index, item) in iter.enumerate() {
+        let item = item?;
+        match item.cast::<PyObstacle>() {
+            Ok(obstacle) => out.push(obstacle.get().inner.clone()),
+            Err(_) => {
+                let reason = format!("item {index} has type {}, expected an rnnik.Obstacle", type_name(&item));
+                return Err(ArgumentError::Invalid { name, reason }.into());
+            }
+        }
+    }
+    Ok(out)
+}
+
+fn type_name(obj: &Bound<'_, PyAny>) -> String {
+    obj.get_type().name().map(|n| n.to_string()).unwrap_or_else(|_| "?".into())
+}
+
+/// Checks a freshly built obstacle, naming it (by name and kind) in the error.
+fn checked(obstacle: Obstacle, name: Option<String>) -> PyResult<PyClassInitializer<PyObstacle>> {
+    let obstacle = match name {
+        Some(name) => obstacle.with_name(name),
+        None => obstacle,
+    };
+    if let Err(problem) = obstacle.check() {
+        return Err(BindingError::from(obstacle.error(None, problem)).into());
+    }
+    Ok(PyClassInitializer::from(PyObstacle { inner: obstacle }))
+}
+
+/// A pose from `None` (identity) or a (4, 4) rigid transform.
+fn pose(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Isometry3<f64>> {
+    let Some(obj) = obj.filter(|o| !o.is_none()) else { return Ok(Isometry3::identity()) };
+    let floats = convert::floats(obj, "pose")?;
+    if floats.shape != [4, 4] {
+        return Err(ArgumentError::Shape { name: "pose", expected: "(4, 4)".into(), got: floats.shape }.into());
+    }
+    let mut values = [0.0; 16];
+    values.copy_from_slice(&floats.values);
+    pose_from_row_major(&values).map_err(|problem| {
+        BindingError::from(InputError::InvalidRotation { name: "pose", index: None, problem }).into()
+    })
+}
+
+fn pose_array<'py>(py: Python<'py>, pose: &Isometry3<f64>) -> PyResult<Bound<'py, PyAny>> {
+    let m = pose.to_homogeneous();
+    let values = (0..4).flat_map(|i| (0..4).map(move |j| m[(i, j)])).collect();
+    Ok(convert::array(py, &[4, 4], values)?.into_any())
+}
+
+fn points_array<'py>(py: Python<'py>, points: &[Point3<f64>]) -> PyResult<Bound<'py, PyAny>> {
+    let values = points.iter().flat_map(|p| p.coords.iter().copied()).collect();
+    Ok(convert::array(py, &[points.len(), 3], values)?.into_any())
+}
+
+fn vector(v: &[f64]) -> Vector3<f64> {
+    Vector3::new(v[0], v[1], v[2])
+}
+
+/// Triangle indices from an integer (M, 3) array.
+fn faces(obj: &Bound<'_, PyAny>) -> PyResult<Vec<[u32; 3]>> {
+    let floats = convert::floats(obj, "faces")?;
+    match floats.shape.as_slice() {
+        [_, 3] | [0] => {}
+        shape => {
+            return Err(ArgumentError::Shape { name: "faces", expected: "(M, 3)".into(), got: shape.to_vec() }.into());
+        }
+    }
+    let index = |v: f64| -> PyResult<u32> {
+        if v.fract() == 0.0 && (0.0..=f64::from(u32::MAX)).contains(&v) {
+            Ok(v as u32)
+        } else {
+            let reason = format!("{v} is not a vertex index (an integer >= 0)");
+            Err(ArgumentError::Invalid { name: "faces", reason }.into())
+        }
+    };
+    floats.values.chunks_exact(3).map(|c| Ok([index(c[0])?, index(c[1])?, index(c[2])?])).collect()
+}
+
+fn tuple3(v: &[f64]) -> String {
+    format!("({:?}, {:?}, {:?})", v[0], v[1], v[2])
+}
+
+fn pose_repr(pose: &Isometry3<f64>) -> String {
+    if *pose == Isometry3::identity() {
+        return String::new();
+    }
+    let q = pose.rotation.quaternion();
+    format!(
+        ", pose=<position {}, quat_wxyz ({:?}, {:?}, {:?}, {:?})>",
+        tuple3(pose.translation.vector.as_slice()),
+        q.w,
+        q.i,
+        q.j,
+        q.k
+    )
+}
+
+/// The obstacle as its constructor call (poses and meshes summarised).
+pub(crate) fn obstacle_repr(obstacle: &Obstacle) -> String {
+    let body = match obstacle.shape() {
+        Shape::Sphere(s) => format!("Sphere(center={}, radius={:?}", tuple3(s.center.coords.as_slice()), s.radius),
+        Shape::Capsule(c) => format!(
+            "Capsule(a={}, b={}, radius={:?}",
+            tuple3(c.a.coords.as_slice()),
+            tuple3(c.b.coords.as_slice()),
+            c.radius
+        ),
+        Shape::HalfSpace(h) => {
+            format!("HalfSpace(point={}, normal={}", tuple3(h.point.coords.as_slice()), tuple3(h.normal.as_slice()))
+        }
+        Shape::Box(b) => format!("Box(half_extents={}{}", tuple3(b.half_extents.as_slice()), pose_repr(&b.pose)),
+        Shape::Cylinder(c) => {
+            format!("Cylinder(radius={:?}, half_height={:?}{}", c.radius, c.half_height, pose_repr(&c.pose))
+        }
+        Shape::ConvexHull(h) => format!("ConvexHull(points=<{} points>{}", h.points.len(), pose_repr(&h.pose)),
+        Shape::TriMesh(m) => format!(
+            "TriMesh(vertices=<{} points>, faces=<{} triangles>{}, solid={}",
+            m.vertices.len(),
+            m.faces.len(),
+            pose_repr(&m.pose),
+            if m.solid { "True" } else { "False" }
+        ),
+        _ => format!("Obstacle(kind={}", convert::py_repr(obstacle.kind())),
+    };
+    match obstacle.name() {
+        Some(name) => format!("{body}, name={})", convert::py_repr(name)),
+        None => format!("{body})"),
+    }
+}
+
+#[pymethods]
+impl PyObstacle {
+    /// The name given (str), or None.
+    #[getter]
+    fn name(&self) -> Option<&str> {
+        self.inner.name()
+    }
+
+    /// The shape's kind as scenes spell it: `"sphere"`, `"capsule"`, `"half_space"`, `"box"`,
+    /// `"cylinder"`, `"convex_hull"` or `"trimesh"`.
+    #[getter]
+    fn kind(&self) -> &'static str {
+        self.inner.kind()
+    }
+
+    /// Signed clearance (m) of the capsule of `link_radius` around segment `a -> b` to this
+    /// obstacle (negative inside where the shape has an inside).
+    ///
+    /// Args:
+    ///     a (array_like): segment start, shape (3,), m.
+    ///     b (array_like): segment end, shape (3,), m.
+    ///     link_radius (float): capsule radius, m, >= 0.
+    ///
+    /// Returns:
+    ///     float: the clearance, m.
+    #[pyo3(signature = (a, b, link_radius = 0.0))]
+    fn clearance(&self, a: &Bound<'_, PyAny>, b: &Bound<'_, PyAny>, link_radius: f64) -> PyResult<f64> {
+        let (a, b) = (convert::point(a, "a")?, convert::point(b, "b")?);
+        if !(link_radius.is_finite() && link_radius >= 0.0) {
+            let e = InputError::OutOfRange {
+                name: "link_radius",
+                value: link_radius,
+                requirement: "must be finite and >= 0 (m)",
+            };
+            return Err(BindingError::from(e).into());
+        }
+        Ok(self.inner.proximity(&a, &b, link_radius).clearance)
+    }
+
+    fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
+        match other.cast::<PyObstacle>() {
+            Ok(other) => self.inner == other.get().inner,
+            Err(_) => false,
+        }
+    }
+
+    fn __hash__(&self) -> u64 {
+        // Equal obstacles have equal bounding spheres and names (0.0 and -0.0 folded together).
+        let (center, radius) = self.inner.bounding_sphere();
+        let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+        let name = self.inner.name().unwrap_or("").bytes().map(u64::from);
+        let kind = self.inner.kind().bytes().map(u64::from);
+        let numbers = [center.x, center.y, center.z, radius].map(|v| if v == 0.0 { 0 } else { v.to_bits() });
+        for v in name.chain(kind).chain(numbers) {
+            h = (h ^ v).wrapping_mul(0x0100_0000_01b3);
+        }
+        h
+    }
+
+    fn __repr__(&self) -> String {
+        obstacle_repr(&self.inner)
+    }
+
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
+        let py = slf.py();
+        let constructor = py.get_type::<PyObstacle>().getattr("_from_bytes")?;
+        let bytes = PyBytes::new(py, &rnnik_core::format::to_bytes("obstacle", &slf.get().inner));
+        Ok((constructor, PyTuple::new(py, [bytes])?))
+    }
+
+    /// Rebuilds an obstacle of the right class from `__reduce__`'s bytes (for pickle).
+    #[staticmethod]
+    #[pyo3(signature = (data))]
+    fn _from_bytes<'py>(py: Python<'py>, data: &[u8]) -> PyResult<Bound<'py, PyAny>> {
+        let obstacle: Obstacle = rnnik_core::format::from_bytes("obstacle", data).map_err(BindingError::from)?;
+        to_python(py, &obstacle)
+    }
+}
+
+/// The shape of a subclass instance, through its (frozen) base.
+fn shape_of<'a>(base: &'a Bound<'_, PyObstacle>) -> &'a Shape {
+    base.get().inner.shape()
+}
+
+/// A sphere obstacle: centre (m, world frame) and radius (m).
+///
+/// Args:
+///     center (array_like): centre, shape (3,), m.
+///     radius (float): radius, m, finite and >= 0.
+///     name (str | None): a name for messages and scenes.
+///
+/// Raises:
+///     InputError: the centre is not 3 finite values or the radius is negative or not finite.
+#[pyclass(extends = PyObstacle, frozen, module = "rnnik", name = "Sphere")]
+pub(crate) struct PySphere;
+
+#[pymethods]
+impl PySphere {
+    #[new]
+    #[pyo3(signature = (center, radius, name = None))]
+    fn new(center: &Bound<'_, PyAny>, radius: f64, name: Option<String>) -> PyResult<PyClassInitializer<Self>> {
+        let center = convert::point(center, "center")?;
+        if !(radius.is_finite() && radius >= 0.0) {
+            let e =
+                InputError::OutOfRange { name: "radius", value: radius, requirement: "must be finite and >= 0 (m)" };
+            return Err(BindingError::from(e).into());
+        }
+        Ok(checked(Sphere { center, radius }.into(), name)?.add_subclass(Self))
+    }
+
+    /// Centre, shape (3,), m.
+    #[getter]
+    fn center<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyAny>> {
+        match shape_of(slf.as_super()) {
+            Shape::Sphere(s) => Ok(convert::array1(slf.py(), s.center.coords.as_slice()).into_any()),
+            _ => Err(pyo3::exceptions::PyTypeError::new_err("not a sphere")),
+        }
+    }
+
+    /// Radius (float), m.
+    #[getter]
+    fn radius(slf: &Bound<'_, Self>) -> f64 {
+        match shape_of(slf.as_super()) {
+            Shape::Sphere(s) => s.radius,
+            _ => f64::NAN,
+        }
+    }
+}
+
+/// A capsule obstacle: the points within `radius` of segment `a -> b` (m, world frame).
+///
+/// Args:
+///     a (array_like): first end of the axis, shape (3,), m.
+///     b (array_like): second end of the axis, shape (3,), m.
+///     radius (float): radius, m, >= 0.
+///     name (str | None): a name for messages and scenes.
+///
+/// Raises:
+///     InputError: a point is not 3 finite values or the radius is negative or not finite.
+#[pyclass(extends = PyObstacle, frozen, module = "rnnik", name = "Capsule")]
+pub(crate) struct PyCapsule;
+
+#[pymethods]
+impl PyCapsule {
+    #[new]
+    #[pyo3(signature = (a, b, radius, name = None))]
+    fn new(
+        a: &Bound<'_, PyAny>,
+        b: &Bound<'_, PyAny>,
+        radius: f64,
+        name: Option<String>,
+    ) -> PyResult<PyClassInitializer<Self>> {
+        let capsule = Capsule { a: convert::point(a, "a")?, b: convert::point(b, "b")?, radius };
+        Ok(checked(capsule.into(), name)?.add_subclass(Self))
+    }
+
+    /// First end of the axis, shape (3,), m.
+    #[getter]
+    fn a<'py>(slf: &Bound<'py, Self>) -> Option<Bound<'py, PyAny>> {
+        match shape_of(slf.as_super()) {
+            Shape::Capsule(c) => Some(convert::array1(slf.py(), c.a.coords.as_slice()).into_any()),
+            _ => None,
+        }
+    }
+
+    /// Second end of the axis, shape (3,), m.
+    #[getter]
+    fn b<'py>(slf: &Bound<'py, Self>) -> Option<Bound<'py, PyAny>> {
+        match shape_of(slf.as_super()) {
+            Shape::Capsule(c) => Some(convert::array1(slf.py(), c.b.coords.as_slice()).into_any()),
+            _ => None,
+        }
+    }
+
+    /// Radius (float), m.
+    #[getter]
+    fn radius(slf: &Bound<'_, Self>) -> f64 {
+        match shape_of(slf.as_super()) {
+            Shape::Capsule(c) => c.radius,
+            _ => f64::NAN,
+        }
+    }
+}
+
+/// A half-space obstacle (a floor, a wall): the solid lies on the side of the plane through
+/// `point` opposite `normal`. The normal is normalised.
+///
+/// Args:
+///     point (array_like): a point on the boundary plane, shape (3,), m.
+///     normal (array_like): outward normal, shape (3,), non-zero.
+///     name (str | None): a name for messages and scenes.
+///
+/// Raises:
+///     InputError: a value is not finite or the normal is zero.
+#[pyclass(extends = PyObstacle, frozen, module = "rnnik", name = "HalfSpace")]
+pub(crate) struct PyHalfSpace;
+
+#[pymethods]
+impl PyHalfSpace {
+    #[new]
+    #[pyo3(signature = (point, normal, name = None))]
+    fn new(
+        point: &Bound<'_, PyAny>,
+        normal: &Bound<'_, PyAny>,
+        name: Option<String>,
+    ) -> PyResult<PyClassInitializer<Self>> {
+        let normal = vector(&convert::vector(normal, "normal", 3)?);
+        let half_space = HalfSpace { point: convert::point(point, "point")?, normal };
+        Ok(checked(half_space.into(), name)?.add_subclass(Self))
+    }
+
+    /// A point on the boundary plane, shape (3,), m.
+    #[getter]
+    fn point<'py>(slf: &Bound<'py, Self>) -> Option<Bound<'py, PyAny>> {
+        match shape_of(slf.as_super()) {
+            Shape::HalfSpace(h) => Some(convert::array1(slf.py(), h.point.coords.as_slice()).into_any()),
+            _ => None,
+        }
+    }
+
+    /// Unit outward normal, shape (3,).
+    #[getter]
+    fn normal<'py>(slf: &Bound<'py, Self>) -> Option<Bound<'py, PyAny>> {
+        match shape_of(slf.as_super()) {
+            Shape::HalfSpace(h) => Some(convert::array1(slf.py(), h.normal.as_slice()).into_any()),
+            _ => None,
+        }
+    }
+}
+
+/// A box obstacle: `|x_i| <= half_extents[i]` in its own frame, placed by `pose`.
+///
+/// Args:
+///     half_extents (array_like): half side lengths along the box's x, y, z, shape (3,), m, > 0.
+///     pose (array_like | None): world from box frame, a (4, 4) rigid transform; None = identity.
+///     name (str | None): a name for messages and scenes.
+///
+/// Raises:
+///     InputError: a size is not finite and > 0, or the pose is not a rigid transform.
+#[pyclass(extends = PyObstacle, frozen, module = "rnnik", name = "Box")]
+pub(crate) struct PyBox;
+
+#[pymethods]
+impl PyBox {
+    #[new]
+    #[pyo3(signature = (half_extents, pose = None, name = None))]
+    fn new(
+        half_extents: &Bound<'_, PyAny>,
+        pose: Option<&Bound<'_, PyAny>>,
+        name: Option<String>,
+    ) -> PyResult<PyClassInitializer<Self>> {
+        let half_extents = vector(&convert::vector(half_extents, "half_extents", 3)?);
+        let cuboid = Cuboid { half_extents, pose: self::pose(pose)? };
+        Ok(checked(cuboid.into(), name)?.add_subclass(Self))
+    }
+
+    /// Half side lengths, shape (3,), m.
+    #[getter]
+    fn half_extents<'py>(slf: &Bound<'py, Self>) -> Option<Bound<'py, PyAny>> {
+        match shape_of(slf.as_super()) {
+            Shape::Box(b) => Some(convert::array1(slf.py(), b.half_extents.as_slice()).into_any()),
+            _ => None,
+        }
+    }
+
+    /// World from box frame, shape (4, 4).
+    #[getter]
+    fn pose<'py>(slf: &Bound<'py, Self>) -> PyResult<Option<Bound<'py, PyAny>>> {
+        match shape_of(slf.as_super()) {
+            Shape::Box(b) => pose_array(slf.py(), &b.pose).map(Some),
+            _ => Ok(None),
+        }
+    }
+}
+
+/// A solid cylinder obstacle whose axis is the z axis of its pose.
+///
+/// Args:
+///     radius (float): radius, m, > 0.
+///     half_height (float): half the length along the axis, m, > 0.
+///     pose (array_like | None): world from cylinder frame, (4, 4); None = identity.
+///     name (str | None): a name for messages and scenes.
+///
+/// Raises:
+///     InputError: a size is not finite and > 0, or the pose is not a rigid transform.
+#[pyclass(extends = PyObstacle, frozen, module = "rnnik", name = "Cylinder")]
+pub(crate) struct PyCylinder;
+
+#[pymethods]
+impl PyCylinder {
+    #[new]
+    #[pyo3(signature = (radius, half_height, pose = None, name = None))]
+    fn new(
+        radius: f64,
+        half_height: f64,
+        pose: Option<&Bound<'_, PyAny>>,
+        name: Option<String>,
+    ) -> PyResult<PyClassInitializer<Self>> {
+        let cylinder = Cylinder { radius, half_height, pose: self::pose(pose)? };
+        Ok(checked(cylinder.into(), name)?.add_subclass(Self))
+    }
+
+    /// Radius (float), m.
+    #[getter]
+    fn radius(slf: &Bound<'_, Self>) -> f64 {
+        match shape_of(slf.as_super()) {
+            Shape::Cylinder(c) => c.radius,
+            _ => f64::NAN,
+        }
+    }
+
+    /// Half the length along the axis (float), m.
+    #[getter]
+    fn half_height(slf: &Bound<'_, Self>) -> f64 {
+        match shape_of(slf.as_super()) {
+            Shape::Cylinder(c) => c.half_height,
+            _ => f64::NAN,
+        }
+    }
+
+    /// World from cylinder frame, shape (4, 4) (the axis is its third column).
+    #[getter]
+    fn pose<'py>(slf: &Bound<'py, Self>) -> PyResult<Option<Bound<'py, PyAny>>> {
+        match shape_of(slf.as_super()) {
+            Shape::Cylinder(c) => pose_array(slf.py(), &c.pose).map(Some),
+            _ => Ok(None),
+        }
+    }
+}
+
+/// A convex-hull obstacle: the hull of at least four non-coplanar points, placed by `pose`.
+///
+/// Args:
+///     points (array_like): shape (N, 3), m, in the hull's frame; N >= 4, not all coplanar.
+///     pose (array_like | None): world from hull frame, (4, 4); None = identity.
+///     name (str | None): a name for messages and scenes.
+///
+/// Raises:
+///     InputError: fewer than four non-coplanar points, a non-finite value, or a bad pose.
+#[pyclass(extends = PyObstacle, frozen, module = "rnnik", name = "ConvexHull")]
+pub(crate) struct PyConvexHull;
+
+#[pymethods]
+impl PyConvexHull {
+    #[new]
+    #[pyo3(signature = (points, pose = None, name = None))]
+    fn new(
+        points: &Bound<'_, PyAny>,
+        pose: Option<&Bound<'_, PyAny>>,
+        name: Option<String>,
+    ) -> PyResult<PyClassInitializer<Self>> {
+        let hull = ConvexHull::new(convert::points(points, "points")?, self::pose(pose)?);
+        Ok(checked(hull.into(), name)?.add_subclass(Self))
+    }
+
+    /// The points, shape (N, 3), m, hull frame.
+    #[getter]
+    fn points<'py>(slf: &Bound<'py, Self>) -> PyResult<Option<Bound<'py, PyAny>>> {
+        match shape_of(slf.as_super()) {
+            Shape::ConvexHull(h) => points_array(slf.py(), &h.points).map(Some),
+            _ => Ok(None),
+        }
+    }
+
+    /// World from hull frame, shape (4, 4).
+    #[getter]
+    fn pose<'py>(slf: &Bound<'py, Self>) -> PyResult<Option<Bound<'py, PyAny>>> {
+        match shape_of(slf.as_super()) {
+            Shape::ConvexHull(h) => pose_array(slf.py(), &h.pose).map(Some),
+            _ => Ok(None),
+        }
+    }
+}
+
+/// A triangle-mesh obstacle, placed by `pose`.
+///
+/// With `solid=True` (the default) the mesh must be closed and consistently oriented with
+/// outward normals; clearances are then signed (negative inside). With `solid=False` any mesh is
+/// accepted and the clearance is to its surface only: a link wholly inside is not detected.
+///
+/// Args:
+///     vertices (array_like): shape (V, 3), m, mesh frame.
+///     faces (array_like): vertex indices, shape (M, 3), counter-clockwise seen from outside.
+///     pose (array_like | None): world from mesh frame, (4, 4); None = identity.
+///     solid (bool): whether the mesh bounds a solid.
+///     name (str | None): a name for messages and scenes.
+///
+/// Raises:
+///     InputError: a face indexing past the vertices, a non-finite value, a bad pose, or an
+///         open or inconsistently oriented mesh with `solid=True`.
+#[pyclass(extends = PyObstacle, frozen, module = "rnnik", name = "TriMesh")]
+pub(crate) struct PyTriMesh;
+
+#[pymethods]
+impl PyTriMesh {
+    #[new]
+    #[pyo3(signature = (vertices, faces, pose = None, solid = true, name = None))]
+    fn new(
+        vertices: &Bound<'_, PyAny>,
+        faces: &Bound<'_, PyAny>,
+        pose: Option<&Bound<'_, PyAny>>,
+        solid: bool,
+        name: Option<String>,
+    ) -> PyResult<PyClassInitializer<Self>> {
+        let mesh = TriMesh::new(convert::points(vertices, "vertices")?, self::faces(faces)?, self::pose(pose)?, solid);
+        Ok(checked(mesh.into(), name)?.add_subclass(Self))
+    }
+
+    /// Reads a mesh from an STL or OBJ file.
+    ///
+    /// Args:
+    ///     path (str | os.PathLike): the `.stl` or `.obj` file.
+    ///     pose (array_like | None): world from mesh frame, (4, 4); None = identity.
+    ///     solid (bool): whether the mesh bounds a solid (see the class).
+    ///     name (str | None): a name for messages and scenes.
+    ///     scale (float): factor applied to the file's coordinates (0.001 for millimetres), > 0.
+    ///
+    /// Returns:
+    ///     TriMesh: the mesh.
+    ///
+    /// Raises:
+    ///     InputError: the file cannot be read or parsed, or the mesh is invalid.
+    #[staticmethod]
+    #[pyo3(signature = (path, pose = None, solid = true, name = None, scale = 1.0))]
+    fn from_file<'py>(
+        py: Python<'py>,
+        path: PathBuf,
+        pose: Option<&Bound<'_, PyAny>>,
+        solid: bool,
+        name: Option<String>,
+        scale: f64,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let pose = self::pose(pose)?;
+        let mesh = guarded(|| {
+            TriMesh::from_file(&path, pose, solid, scale).map_err(|problem| {
+                let obstacle = Obstacle::from(TriMesh::new(Vec::new(), Vec::new(), pose, solid));
+                let obstacle = match &name {
+                    Some(n) => obstacle.with_name(n.clone()),
+                    None => obstacle,
+                };
+                BindingError::from(obstacle.error(None, problem))
+            })
+        })?;
+        let base = checked(mesh.into(), name)?;
+        Ok(Bound::new(py, base.add_subclass(Self))?.into_any())
+    }
+
+    /// Vertex positions, shape (V, 3), m, mesh frame.
+    #[getter]
+    fn vertices<'py>(slf: &Bound<'py, Self>) -> PyResult<Option<Bound<'py, PyAny>>> {
+        match shape_of(slf.as_super()) {
+            Shape::TriMesh(m) => points_array(slf.py(), &m.vertices).map(Some),
+            _ => Ok(None),
+        }
+    }
+
+    /// Triangles, shape (M, 3), int64 vertex indices.
+    #[getter]
+    fn faces<'py>(slf: &Bound<'py, Self>) -> PyResult<Option<Bound<'py, PyAny>>> {
+        match shape_of(slf.as_super()) {
+            Shape::TriMesh(m) => {
+                let values: Vec<i64> = m.faces.iter().flatten().map(|&i| i64::from(i)).collect();
+                let array = numpy::ndarray::Array2::from_shape_vec((m.faces.len(), 3), values)
+                    .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(format!("internal shape error: {e}")))?;
+                Ok(Some(numpy::IntoPyArray::into_pyarray(array, slf.py()).into_any()))
+            }
+            _ => Ok(None),
+        }
+    }
+
+    /// World from mesh frame, shape (4, 4).
+    #[getter]
+    fn pose<'py>(slf: &Bound<'py, Self>) -> PyResult<Option<Bound<'py, PyAny>>> {
+        match shape_of(slf.as_super()) {
+            Shape::TriMesh(m) => pose_array(slf.py(), &m.pose).map(Some),
+            _ => Ok(None),
+        }
+    }
+
+    /// Whether the mesh bounds a solid (bool).
+    #[getter]
+    fn solid(slf: &Bound<'_, Self>) -> bool {
+        matches!(shape_of(slf.as_super()), Shape::TriMesh(m) if m.solid)
+    }
+}
+
+/// A list of obstacles, with the JSON scene format (`to_json`, `from_json`, `load_scene`).
+///
+/// Args:
+///     obstacles (Iterable[Obstacle]): the obstacles, in order.
+///
+/// Raises:
+///     InputError: an item is not an Obstacle.
+#[pyclass(frozen, module = "rnnik", name = "Scene")]
+pub(crate) struct PyScene {
+    inner: Scene,
+}
+
+#[pymethods]
+impl PyScene {
+    #[new]
+    #[pyo3(signature = (obstacles = None))]
+    fn new(obstacles: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
+        let obstacles = match obstacles {
+            Some(o) => from_python(o, "obstacles")?,
+            None => Vec::new(),
+        };
+        let inner = Scene::new(obstacles).map_err(BindingError::from)?;
+        Ok(Self { inner })
+    }
+
+    /// The obstacles (list of Obstacle), in order.
+    #[getter]
+    fn obstacles<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyAny>>> {
+        self.inner.obstacles.iter().map(|o| to_python(py, o)).collect()
+    }
+
+    /// The scene as JSON text (meshes inline).
+    ///
+    /// Returns:
+    ///     str: the document (`{"format": "rnnik-scene", "version": 1, "obstacles": [...]}`).
+    #[pyo3(signature = ())]
+    fn to_json(&self) -> String {
+        self.inner.to_json()
+    }
+
+    /// Reads a scene from JSON text.
+    ///
+    /// Args:
+    ///     text (str): the document.
+    ///     base_dir (str | os.PathLike | None): folder that mesh `file` entries are relative to
+    ///         (None: the current directory).
+    ///
+    /// Returns:
+    ///     Scene: the scene.
+    ///
+    /// Raises:
+    ///     InputError: not a scene, or an obstacle with an unknown type or field, a bad value or
+    ///         an unreadable mesh file (naming the obstacle and the field).
+    #[staticmethod]
+    #[pyo3(signature = (text, base_dir = None))]
+    fn from_json(text: &str, base_dir: Option<PathBuf>) -> PyResult<Self> {
+        let base_dir = base_dir.unwrap_or_else(|| PathBuf::from("."));
+        let inner = guarded(|| Scene::from_json(text, &base_dir).map_err(BindingError::from))?;
+        Ok(Self { inner })
+    }
+
+    fn __len__(&self) -> usize {
+        self.inner.obstacles.len()
+    }
+
+    fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
+        match other.cast::<PyScene>() {
+            Ok(other) => self.inner == other.get().inner,
+            Err(_) => false,
+        }
+    }
+
+    fn __repr__(&self) -> String {
+        let items: Vec<String> = self.inner.obstacles.iter().map(obstacle_repr).collect();
+        format!("Scene(obstacles=[{}])", items.join(", "))
+    }
+
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
+        let py = slf.py();
+        let obstacles = slf.get().obstacles(py)?;
+        Ok((slf.get_type().into_any(), PyTuple::new(py, [pyo3::types::PyList::new(py, obstacles)?])?))
+    }
+}
+
+/// Reads a scene file (mesh files named in it are found next to it).
+///
+/// Args:
+///     path (str | os.PathLike): the JSON scene file.
+///
+/// Returns:
+///     Scene: the scene.
+///
+/// Raises:
+///     InputError: the file cannot be read or is not a valid scene.
+#[pyfunction]
+#[pyo3(signature = (path))]
+pub(crate) fn load_scene(path: PathBuf) -> PyResult<PyScene> {
+    let inner = guarded(|| Scene::load(&path).map_err(BindingError::from))?;
+    Ok(PyScene { inner })
+}
