@@ -10,6 +10,7 @@ from typing import Any, ClassVar, Iterable, Literal, Optional, Union, final
 
 import numpy as np
 import numpy.typing as npt
+from typing_extensions import disjoint_base
 
 _Status = Literal["converged", "target_not_reached", "step_cap", "stalled", "infeasible"]
 _StopReason = Literal["converged", "equilibrium", "step_cap", "evaluation_cap", "stalled"]
@@ -19,21 +20,30 @@ _IntArray = npt.NDArray[np.int64]
 _BoolArray = npt.NDArray[np.bool_]
 
 __all__ = [
+    "Box",
+    "Capsule",
+    "ConvexHull",
+    "Cylinder",
+    "HalfSpace",
     "INTEGRATORS",
     "InputError",
     "ModelError",
+    "Obstacle",
     "PA10_URDF",
     "RnnikError",
     "Robot",
     "STATUSES",
+    "Scene",
     "SettingsError",
     "Solution",
     "Solver",
     "Sphere",
+    "TriMesh",
     "Trajectory",
     "UrdfError",
     "__version__",
     "_paper_scenario",
+    "load_scene",
 ]
 
 PA10_URDF: str
@@ -185,28 +195,260 @@ class Robot:
     def __eq__(self, other: object, /) -> bool: ...
     def __reduce__(self) -> tuple[Any, ...]: ...
 
+_Pose = Optional[npt.ArrayLike]
+_Path = Union[str, "os.PathLike[str]"]
+
+@disjoint_base
+class Obstacle:
+    """The base class of every obstacle shape (it cannot be made directly).
+
+    Every shape has a ``name`` (None unless given), compares equal to a shape with the same
+    fields, hashes, pickles, and prints as its constructor call. World (base) frame, m.
+    """
+
+    @property
+    def name(self) -> Optional[str]:
+        """The name given, or None."""
+    @property
+    def kind(self) -> str:
+        """The shape's kind as scenes spell it (``"sphere"``, ``"box"``, ``"trimesh"``...)."""
+    def clearance(self, a: npt.ArrayLike, b: npt.ArrayLike, link_radius: float = 0.0) -> float:
+        """Signed clearance (m) of the capsule of ``link_radius`` around segment ``a -> b``.
+
+        Args:
+            a: segment start, shape (3,), m.
+            b: segment end, shape (3,), m.
+            link_radius: capsule radius, m, >= 0.
+
+        Returns:
+            The clearance, m (negative inside where the shape has an inside).
+        """
+    def __eq__(self, other: object, /) -> bool: ...
+    def __hash__(self) -> int: ...
+    def __reduce__(self) -> tuple[Any, ...]: ...
+
 @final
-class Sphere:
-    """A sphere obstacle: centre in the base frame (m) and radius (m). Picklable, hashable.
+class Sphere(Obstacle):
+    """A sphere obstacle: centre (m, world frame) and radius (m).
 
     Args:
-        center: centre, shape (3,), m, base frame.
+        center: centre, shape (3,), m.
         radius: radius, m, finite and >= 0.
+        name: a name for messages and scenes.
 
     Raises:
         InputError: the centre is not 3 finite values or the radius is negative or not finite.
     """
 
-    def __new__(cls, center: npt.ArrayLike, radius: float) -> Sphere: ...
+    def __new__(cls, center: npt.ArrayLike, radius: float, name: Optional[str] = None) -> Sphere: ...
     @property
     def center(self) -> _FloatArray:
-        """Centre, shape (3,), m, base frame."""
+        """Centre, shape (3,), m."""
     @property
     def radius(self) -> float:
         """Radius, m."""
+
+@final
+class Capsule(Obstacle):
+    """A capsule obstacle: the points within ``radius`` of segment ``a -> b`` (m, world frame).
+
+    Args:
+        a: first end of the axis, shape (3,), m.
+        b: second end of the axis, shape (3,), m.
+        radius: radius, m, >= 0.
+        name: a name for messages and scenes.
+
+    Raises:
+        InputError: a point is not 3 finite values or the radius is negative or not finite.
+    """
+
+    def __new__(cls, a: npt.ArrayLike, b: npt.ArrayLike, radius: float, name: Optional[str] = None) -> Capsule: ...
+    @property
+    def a(self) -> Optional[_FloatArray]:
+        """First end of the axis, shape (3,), m."""
+    @property
+    def b(self) -> Optional[_FloatArray]:
+        """Second end of the axis, shape (3,), m."""
+    @property
+    def radius(self) -> float:
+        """Radius, m."""
+
+@final
+class HalfSpace(Obstacle):
+    """A half-space obstacle: the solid lies on the side of the plane through ``point``
+    opposite ``normal`` (normalised).
+
+    Args:
+        point: a point on the boundary plane, shape (3,), m.
+        normal: outward normal, shape (3,), non-zero.
+        name: a name for messages and scenes.
+
+    Raises:
+        InputError: a value is not finite or the normal is zero.
+    """
+
+    def __new__(cls, point: npt.ArrayLike, normal: npt.ArrayLike, name: Optional[str] = None) -> HalfSpace: ...
+    @property
+    def point(self) -> Optional[_FloatArray]:
+        """A point on the boundary plane, shape (3,), m."""
+    @property
+    def normal(self) -> Optional[_FloatArray]:
+        """Unit outward normal, shape (3,)."""
+
+@final
+class Box(Obstacle):
+    """A box obstacle: ``|x_i| <= half_extents[i]`` in its own frame, placed by ``pose``.
+
+    Args:
+        half_extents: half side lengths, shape (3,), m, > 0.
+        pose: world from box frame, a (4, 4) rigid transform; None = identity.
+        name: a name for messages and scenes.
+
+    Raises:
+        InputError: a size is not finite and > 0, or the pose is not a rigid transform.
+    """
+
+    def __new__(cls, half_extents: npt.ArrayLike, pose: _Pose = None, name: Optional[str] = None) -> Box: ...
+    @property
+    def half_extents(self) -> Optional[_FloatArray]:
+        """Half side lengths, shape (3,), m."""
+    @property
+    def pose(self) -> Optional[_FloatArray]:
+        """World from box frame, shape (4, 4)."""
+
+@final
+class Cylinder(Obstacle):
+    """A solid cylinder obstacle whose axis is the z axis of its pose.
+
+    Args:
+        radius: radius, m, > 0.
+        half_height: half the length along the axis, m, > 0.
+        pose: world from cylinder frame, (4, 4); None = identity.
+        name: a name for messages and scenes.
+
+    Raises:
+        InputError: a size is not finite and > 0, or the pose is not a rigid transform.
+    """
+
+    def __new__(
+        cls, radius: float, half_height: float, pose: _Pose = None, name: Optional[str] = None
+    ) -> Cylinder: ...
+    @property
+    def radius(self) -> float:
+        """Radius, m."""
+    @property
+    def half_height(self) -> float:
+        """Half the length along the axis, m."""
+    @property
+    def pose(self) -> Optional[_FloatArray]:
+        """World from cylinder frame, shape (4, 4) (the axis is its third column)."""
+
+@final
+class ConvexHull(Obstacle):
+    """A convex-hull obstacle: the hull of at least four non-coplanar points, placed by ``pose``.
+
+    Args:
+        points: shape (N, 3), m, hull frame; N >= 4, not all coplanar.
+        pose: world from hull frame, (4, 4); None = identity.
+        name: a name for messages and scenes.
+
+    Raises:
+        InputError: fewer than four non-coplanar points, a non-finite value, or a bad pose.
+    """
+
+    def __new__(cls, points: npt.ArrayLike, pose: _Pose = None, name: Optional[str] = None) -> ConvexHull: ...
+    @property
+    def points(self) -> Optional[_FloatArray]:
+        """The points, shape (N, 3), m, hull frame."""
+    @property
+    def pose(self) -> Optional[_FloatArray]:
+        """World from hull frame, shape (4, 4)."""
+
+@final
+class TriMesh(Obstacle):
+    """A triangle-mesh obstacle, placed by ``pose``.
+
+    With ``solid=True`` the mesh must be closed and consistently oriented with outward normals;
+    clearances are then signed. With ``solid=False`` the clearance is to its surface only (a link
+    wholly inside is not detected).
+
+    Args:
+        vertices: shape (V, 3), m, mesh frame.
+        faces: vertex indices, shape (M, 3), counter-clockwise seen from outside.
+        pose: world from mesh frame, (4, 4); None = identity.
+        solid: whether the mesh bounds a solid.
+        name: a name for messages and scenes.
+
+    Raises:
+        InputError: a face past the vertices, a non-finite value, a bad pose, or an open or
+            inconsistently oriented mesh with ``solid=True``.
+    """
+
+    def __new__(
+        cls,
+        vertices: npt.ArrayLike,
+        faces: npt.ArrayLike,
+        pose: _Pose = None,
+        solid: bool = True,
+        name: Optional[str] = None,
+    ) -> TriMesh: ...
+    @staticmethod
+    def from_file(
+        path: _Path, pose: _Pose = None, solid: bool = True, name: Optional[str] = None, scale: float = 1.0
+    ) -> TriMesh:
+        """Reads a mesh from an STL or OBJ file (``scale`` multiplies its coordinates).
+
+        Raises:
+            InputError: the file cannot be read or parsed, or the mesh is invalid.
+        """
+    @property
+    def vertices(self) -> Optional[_FloatArray]:
+        """Vertex positions, shape (V, 3), m, mesh frame."""
+    @property
+    def faces(self) -> Optional[_IntArray]:
+        """Triangles, shape (M, 3), int64 vertex indices."""
+    @property
+    def pose(self) -> Optional[_FloatArray]:
+        """World from mesh frame, shape (4, 4)."""
+    @property
+    def solid(self) -> bool:
+        """Whether the mesh bounds a solid."""
+
+@final
+class Scene:
+    """A list of obstacles, with the JSON scene format.
+
+    Args:
+        obstacles: the obstacles, in order.
+
+    Raises:
+        InputError: an item is not an Obstacle.
+    """
+
+    def __new__(cls, obstacles: Optional[Iterable[Obstacle]] = None) -> Scene: ...
+    @property
+    def obstacles(self) -> list[Obstacle]:
+        """The obstacles, in order."""
+    def to_json(self) -> str:
+        """The scene as JSON text (meshes inline)."""
+    @staticmethod
+    def from_json(text: str, base_dir: Optional[_Path] = None) -> Scene:
+        """Reads a scene from JSON text; mesh ``file`` entries are relative to ``base_dir``.
+
+        Raises:
+            InputError: not a scene, or an obstacle with an unknown type or field, a bad value
+                or an unreadable mesh file.
+        """
+    def __len__(self) -> int: ...
     def __eq__(self, other: object, /) -> bool: ...
-    def __hash__(self) -> int: ...
     def __reduce__(self) -> tuple[Any, ...]: ...
+
+def load_scene(path: _Path) -> Scene:
+    """Reads a scene file (mesh files named in it are found next to it).
+
+    Raises:
+        InputError: the file cannot be read or is not a valid scene.
+    """
 
 @final
 class Solution:
@@ -378,7 +620,7 @@ class Solver:
     def __new__(
         cls,
         robot: Robot,
-        obstacles: Optional[Iterable[Sphere]] = None,
+        obstacles: Optional[Iterable[Obstacle]] = None,
         safety_margin: float = 0.01,
         link_radius: float = 0.0,
         integrator: str = "rosenbrock",
@@ -445,7 +687,7 @@ class Solver:
     def robot(self) -> Robot:
         """The robot solved for, with ``link_radius`` applied."""
     @property
-    def obstacles(self) -> list[Sphere]:
+    def obstacles(self) -> list[Obstacle]:
         """The obstacles."""
     @property
     def safety_margin(self) -> float:

@@ -87,7 +87,7 @@ def test_solver_bad_settings(kwargs, error, message: str) -> None:
 
 
 def test_solver_obstacles_must_be_iterable() -> None:
-    with pytest.raises(TypeError):
+    with pytest.raises(rnnik.InputError, match=r"`obstacles` is invalid: expected an iterable"):
         rnnik.Solver(rnnik.Robot.pa10(), obstacles=3)  # type: ignore[arg-type]
     with pytest.raises(TypeError):
         rnnik.Solver("pa10")  # type: ignore[arg-type]
