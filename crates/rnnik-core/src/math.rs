@@ -120,6 +120,31 @@ pub fn pose_from_row_major(values: &[Real; 16]) -> Result<Isometry3<Real>, Rotat
     pose_from_matrix(&Matrix4::from_row_slice(values))
 }
 
+/// The radical inverse of `index` in `base`: its digits mirrored behind the point, in [0, 1).
+pub(crate) fn radical_inverse(mut index: u64, base: u64) -> Real {
+    let (mut value, mut scale) = (0.0, 1.0);
+    let inverse = 1.0 / base as Real;
+    while index > 0 {
+        scale *= inverse;
+        value += (index % base) as Real * scale;
+        index /= base;
+    }
+    value
+}
+
+/// SplitMix64: a well-mixed 64-bit value from `state` (Steele, Lea & Flood 2014).
+pub(crate) fn splitmix64(state: u64) -> u64 {
+    let mut z = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+/// A uniform value in [0, 1) from `state`.
+pub(crate) fn unit(state: u64) -> Real {
+    (splitmix64(state) >> 11) as Real / (1u64 << 53) as Real
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

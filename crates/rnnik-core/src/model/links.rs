@@ -94,9 +94,18 @@ fn samples(joints: &[Joint]) -> Vec<Vec<Real>> {
         .collect()
 }
 
-/// Derives the link segments of a chain (see the module doc). `names` gives each point a label
+/// The name of the fixed base column (see [`derive_segments`]).
+pub const BASE_COLUMN: &str = "base";
+
+/// Derives the link segments of a chain (see the module doc), and the base column: the part of
+/// the chain from the base that no joint moves (the PA-10's pedestal from the mounting plate to
+/// the shoulder), named [`BASE_COLUMN`], when it has length. `names` gives each point a label
 /// (`points.len() == joints.len() + 1`: joint origins, then the tip).
-pub(crate) fn derive_segments(joints: &[Joint], tip: &IsometryMatrix3<Real>, names: &[String]) -> Vec<LinkSegment> {
+pub(crate) fn derive_segments(
+    joints: &[Joint],
+    tip: &IsometryMatrix3<Real>,
+    names: &[String],
+) -> (Vec<LinkSegment>, Option<LinkSegment>) {
     let mut points: Vec<(LinkPoint, &str)> = joints
         .iter()
         .enumerate()
@@ -125,9 +134,17 @@ pub(crate) fn derive_segments(joints: &[Joint], tip: &IsometryMatrix3<Real>, nam
     let is_static = |p: &LinkPoint| {
         frames.iter().all(|f| point_mobility(joints, f, &point_position(f, p), p.carried_by) <= MERGE_DISTANCE)
     };
-    merged
+    let static_prefix = merged.iter().take_while(|p| is_static(&p.0)).count();
+    let base_column = (static_prefix >= 2).then(|| LinkSegment {
+        name: BASE_COLUMN.to_string(),
+        start: merged[0].0,
+        end: merged[static_prefix - 1].0,
+        radius: 0.0,
+    });
+    let segments = merged
         .windows(2)
         .filter(|w| !(is_static(&w[0].0) && is_static(&w[1].0)))
         .map(|w| LinkSegment { name: format!("{}->{}", w[0].1, w[1].1), start: w[0].0, end: w[1].0, radius: 0.0 })
-        .collect()
+        .collect();
+    (segments, base_column)
 }

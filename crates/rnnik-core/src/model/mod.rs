@@ -7,6 +7,6 @@ mod robot;
 mod urdf;
 
 pub use joint::{Joint, JointKind};
-pub use links::{LinkPoint, LinkSegment};
+pub use links::{BASE_COLUMN, LinkPoint, LinkSegment};
 pub use robot::Robot;
 pub use urdf::PA10_URDF;

@@ -23,6 +23,8 @@ pub struct Robot {
     pub(crate) joints: Vec<Joint>,
     pub(crate) tip: IsometryMatrix3<Real>,
     pub(crate) segments: Vec<LinkSegment>,
+    /// The fixed column from the base to the first moving link, if the chain has one.
+    pub(crate) base_column: Option<LinkSegment>,
     /// World from base.
     pub(crate) base: IsometryMatrix3<Real>,
     /// Whether `base` is the identity (forward kinematics skips it).
@@ -40,13 +42,22 @@ struct RobotParts {
     joints: Vec<Joint>,
     tip: IsometryMatrix3<Real>,
     segments: Vec<LinkSegment>,
+    base_column: Option<LinkSegment>,
     base: IsometryMatrix3<Real>,
     tool: IsometryMatrix3<Real>,
 }
 
 impl From<Robot> for RobotParts {
     fn from(r: Robot) -> Self {
-        Self { name: r.name, joints: r.joints, tip: r.tip, segments: r.segments, base: r.base, tool: r.tool }
+        Self {
+            name: r.name,
+            joints: r.joints,
+            tip: r.tip,
+            segments: r.segments,
+            base_column: r.base_column,
+            base: r.base,
+            tool: r.tool,
+        }
     }
 }
 
@@ -54,7 +65,11 @@ impl TryFrom<RobotParts> for Robot {
     type Error = ModelError;
 
     fn try_from(p: RobotParts) -> Result<Self, ModelError> {
-        Robot::from_parts(p.name, p.joints, p.tip, p.segments)?.with_base(p.base)?.with_tool(p.tool)
+        let mut robot = Robot::from_parts(p.name, p.joints, p.tip, p.segments)?.with_base(p.base)?.with_tool(p.tool)?;
+        if let Some(column) = p.base_column {
+            robot.set_base_column(column)?;
+        }
+        Ok(robot)
     }
 }
 
@@ -103,9 +118,9 @@ impl Robot {
             fallback = joints.iter().map(|j| j.name.clone()).chain(std::iter::once("tip".to_string())).collect();
             &fallback
         };
-        let segments = derive_segments(&joints, &tip, names);
+        let (segments, base_column) = derive_segments(&joints, &tip, names);
         let identity = IsometryMatrix3::identity();
-        Ok(Self { name, joints, tip, segments, base: identity, placed: false, tool: identity, tcp: tip })
+        Ok(Self { name, joints, tip, segments, base_column, base: identity, placed: false, tool: identity, tcp: tip })
     }
 
     /// Rebuilds a robot from the parts a [`Robot`] reports (joints, tip, segments), e.g. after
@@ -216,6 +231,33 @@ impl Robot {
         &self.segments
     }
 
+    /// The fixed column from the base to the first moving link (named `base`), if the chain has
+    /// one: it never moves, so it takes part in self-collision only.
+    pub fn base_column(&self) -> Option<&LinkSegment> {
+        self.base_column.as_ref()
+    }
+
+    /// Replaces the base column (when rebuilding a robot from its parts).
+    ///
+    /// # Errors
+    /// [`ModelError::InvalidGeometry`] when its points move with a joint or are not finite, or
+    /// [`ModelError::InvalidLinkRadius`].
+    pub fn set_base_column(&mut self, column: LinkSegment) -> Result<(), ModelError> {
+        let finite = column.start.offset.iter().chain(column.end.offset.iter()).all(|v| v.is_finite());
+        if column.start.carried_by != 0 || column.end.carried_by > self.dof() || !finite {
+            return Err(ModelError::InvalidGeometry {
+                joint: column.name.clone(),
+                field: "origin",
+                reason: "the base column must start on the base and have finite points".into(),
+            });
+        }
+        if !column.radius.is_finite() || column.radius < 0.0 {
+            return Err(ModelError::InvalidLinkRadius { segment: column.name.clone(), radius: column.radius });
+        }
+        self.base_column = Some(column);
+        Ok(())
+    }
+
     /// Renames the link segments (for built-in models whose links have familiar names).
     pub(crate) fn rename_segments(&mut self, names: &[&str]) {
         for (segment, name) in self.segments.iter_mut().zip(names) {
@@ -231,15 +273,24 @@ impl Robot {
         Ok(())
     }
 
-    /// Sets the capsule radius (m) of the named link segment.
+    /// Sets the capsule radius (m) of the named link segment (`base` names the base column).
     pub fn set_segment_radius(&mut self, name: &str, radius: Real) -> Result<(), ModelError> {
+        if let Some(column) = self.base_column.as_mut().filter(|c| c.name == name) {
+            if !radius.is_finite() || radius < 0.0 {
+                return Err(ModelError::InvalidLinkRadius { segment: column.name.clone(), radius });
+            }
+            column.radius = radius;
+            return Ok(());
+        }
         match self.segments.iter().position(|s| s.name == name) {
             Some(i) => self.set_segment_radius_at(i, radius),
-            None => Err(ModelError::UnknownSegment {
-                name: name.to_string(),
-                available: self.segments.iter().map(|s| s.name.as_str()).collect::<Vec<_>>().join(", "),
-            }),
+            None => Err(ModelError::UnknownSegment { name: name.to_string(), available: self.link_name_list() }),
         }
+    }
+
+    /// Every link name, comma separated (for messages): the segments, then `base` if present.
+    pub(crate) fn link_name_list(&self) -> String {
+        self.segments.iter().chain(self.base_column.iter()).map(|s| s.name.as_str()).collect::<Vec<_>>().join(", ")
     }
 
     fn set_segment_radius_at(&mut self, i: usize, radius: Real) -> Result<(), ModelError> {

@@ -43,8 +43,11 @@ pub struct Evaluation {
     /// Column `j` is `grad g_j` (dof x m): the transposed constraint Jacobian, filled when
     /// derivatives are asked for.
     pub(crate) constraint_gradients: DMatrix<Real>,
-    /// End points of every link segment at the configuration (world frame, m).
+    /// End points of every link segment (and the base column, last) at the configuration
+    /// (world frame, m).
     pub(crate) segment_points: Vec<(Point3<Real>, Point3<Real>)>,
+    /// How many of the pairs are link-obstacle pairs (the first ones); the rest are link-link.
+    pub(crate) obstacle_pairs: usize,
 }
 
 /// What an [`Evaluation`] currently holds.
@@ -60,7 +63,13 @@ pub(crate) enum EvaluationState {
 
 impl Evaluation {
     /// A workspace for `dof` joints, `segments` link segments and `constraints` pairs.
-    pub(crate) fn new(kinematics: KinematicsData, dof: usize, segments: usize, constraints: usize) -> Self {
+    pub(crate) fn new(
+        kinematics: KinematicsData,
+        dof: usize,
+        segments: usize,
+        constraints: usize,
+        obstacle_pairs: usize,
+    ) -> Self {
         Self {
             kinematics,
             position: Point3::origin(),
@@ -78,6 +87,7 @@ impl Evaluation {
             evaluated_at: DVector::zeros(dof),
             state: EvaluationState::Empty,
             segment_points: vec![(Point3::origin(), Point3::origin()); segments],
+            obstacle_pairs,
         }
     }
 
@@ -150,9 +160,14 @@ impl Evaluation {
         self.orientation_error
     }
 
-    /// Smallest signed clearance of any pair (m); `inf` without pairs.
+    /// Smallest signed link-obstacle clearance (m); `inf` without obstacles.
     pub fn min_clearance(&self) -> Real {
-        self.clearances.iter().copied().fold(Real::INFINITY, Real::min)
+        self.clearances.as_slice()[..self.obstacle_pairs].iter().copied().fold(Real::INFINITY, Real::min)
+    }
+
+    /// Smallest signed link-link clearance (m); `inf` without self-collision pairs.
+    pub fn min_self_clearance(&self) -> Real {
+        self.clearances.as_slice()[self.obstacle_pairs..].iter().copied().fold(Real::INFINITY, Real::min)
     }
 
     /// Largest constraint value `max_j g_j`, clipped at 0 (m): how far a constraint is violated.

@@ -10,7 +10,7 @@ pub mod tasks;
 
 pub use bounds::Bounds;
 pub use evaluation::Evaluation;
-pub use pairs::Pair;
-pub use planning::Problem;
+pub use pairs::{Exclusion, Pair, SELF_COLLISION_SAMPLES, SelfCollision};
+pub use planning::{CULL_DISTANCE, Problem};
 pub use target::{Goal, Target};
 pub use tasks::OrientationWeights;

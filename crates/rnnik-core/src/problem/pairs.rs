@@ -1,4 +1,12 @@
-//! The clearance constraints as an explicit list of named pairs.
+//! The clearance constraints as an explicit list of named pairs: each link segment against each
+//! obstacle, then the self-collision pairs of links (and the base column) that can come apart.
+
+use crate::Real;
+use crate::collision::capsule_capsule;
+use crate::error::ModelError;
+use crate::kinematics::{KinematicsData, forward_kinematics, point_position};
+use crate::math::{radical_inverse, splitmix64, unit};
+use crate::model::{BASE_COLUMN, LinkSegment, Robot};
 
 /// One clearance constraint `clearance(q) >= margin`: which two bodies it keeps apart.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
@@ -11,10 +19,135 @@ pub enum Pair {
         /// The obstacle.
         obstacle: usize,
     },
+    /// Two links of the arm: indices into the robot's segments, where the index
+    /// `segments.len()` is the base column. `a < b`.
+    LinkLink {
+        /// The first link.
+        a: usize,
+        /// The second link.
+        b: usize,
+    },
 }
 
-/// The pairs of every link segment against every obstacle, link-major: for each link, every
-/// obstacle in order.
+/// Self-collision: keep every pair of the arm's links that can come apart at least `margin` (m)
+/// apart, except the pairs in `ignore` (unordered pairs of link names; `base` is the base
+/// column).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct SelfCollision {
+    /// Clearance kept between links (m), >= 0.
+    pub margin: Real,
+    /// Pairs of link names left out.
+    pub ignore: Vec<(String, String)>,
+}
+
+/// Why a link pair is not a constraint.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[non_exhaustive]
+pub enum Exclusion {
+    /// The two links share an end point on the chain (a joint).
+    Adjacent,
+    /// Closer than the margin at every sampled configuration: they can never separate.
+    NeverApart,
+    /// Named in the ignore list.
+    Ignored,
+}
+
+impl Exclusion {
+    /// `adjacent`, `never_apart` or `ignored`.
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            Exclusion::Adjacent => "adjacent",
+            Exclusion::NeverApart => "never_apart",
+            Exclusion::Ignored => "ignored",
+        }
+    }
+}
+
+/// How many configurations decide [`Exclusion::NeverApart`]: a Halton set over the limits,
+/// seeded, the same for every solver of the same robot.
+pub const SELF_COLLISION_SAMPLES: usize = 256;
+
+/// The pairs of every link segment against every obstacle, link-major.
 pub(crate) fn link_obstacle_pairs(links: usize, obstacles: usize) -> Vec<Pair> {
     (0..links).flat_map(|link| (0..obstacles).map(move |obstacle| Pair::LinkObstacle { link, obstacle })).collect()
+}
+
+/// The link bodies of the arm: the segments, then the base column.
+pub(crate) fn bodies(robot: &Robot) -> Vec<&LinkSegment> {
+    robot.segments().iter().chain(robot.base_column()).collect()
+}
+
+/// The self-collision pairs of `robot` under `rule`, and the excluded ones with the reason.
+pub(crate) fn link_link_pairs(
+    robot: &Robot,
+    rule: &SelfCollision,
+) -> Result<(Vec<Pair>, Vec<(Pair, Exclusion)>), ModelError> {
+    let bodies = bodies(robot);
+    let index_of = |name: &str| {
+        bodies
+            .iter()
+            .position(|b| b.name == name)
+            .ok_or_else(|| ModelError::UnknownSegment { name: name.to_string(), available: robot.link_name_list() })
+    };
+    let mut ignored = Vec::with_capacity(rule.ignore.len());
+    for (a, b) in &rule.ignore {
+        let (i, j) = (index_of(a)?, index_of(b)?);
+        ignored.push((i.min(j), i.max(j)));
+    }
+    let samples = sample_configurations(robot);
+    let mut data = KinematicsData::new(robot);
+    let mut active = Vec::new();
+    let mut excluded = Vec::new();
+    for a in 0..bodies.len() {
+        for b in a + 1..bodies.len() {
+            let pair = Pair::LinkLink { a, b };
+            let (x, y) = (bodies[a], bodies[b]);
+            let adjacent = [x.start, x.end].iter().any(|p| *p == y.start || *p == y.end);
+            if adjacent {
+                excluded.push((pair, Exclusion::Adjacent));
+            } else if ignored.contains(&(a, b)) {
+                excluded.push((pair, Exclusion::Ignored));
+            } else {
+                let apart = samples.iter().any(|q| {
+                    forward_kinematics(robot, &mut data, q);
+                    let (x0, x1) = (point_position(&data, &x.start), point_position(&data, &x.end));
+                    let (y0, y1) = (point_position(&data, &y.start), point_position(&data, &y.end));
+                    capsule_capsule(&x0, &x1, x.radius, &y0, &y1, y.radius).clearance >= rule.margin
+                });
+                if apart {
+                    active.push(pair);
+                } else {
+                    excluded.push((pair, Exclusion::NeverApart));
+                }
+            }
+        }
+    }
+    Ok((active, excluded))
+}
+
+/// The sampled configurations: a Halton set over the limits (continuous joints over [-pi, pi]).
+fn sample_configurations(robot: &Robot) -> Vec<Vec<Real>> {
+    const BASES: [u64; 8] = [2, 3, 5, 7, 11, 13, 17, 19];
+    (1..=SELF_COLLISION_SAMPLES)
+        .map(|k| {
+            robot
+                .joints()
+                .iter()
+                .enumerate()
+                .map(|(j, joint)| {
+                    let shift = unit(splitmix64(0x5e1f ^ j as u64));
+                    let u = (radical_inverse(k as u64, BASES[j % BASES.len()]) + shift).fract();
+                    let pi = std::f64::consts::PI;
+                    let (lo, hi) = (joint.lower.max(-pi), joint.upper.min(pi));
+                    let (lo, hi) = if lo <= hi { (lo, hi) } else { (joint.lower, joint.lower) };
+                    lo + u * (hi - lo)
+                })
+                .collect()
+        })
+        .collect()
+}
+
+/// The name of body `index` (a segment, or the base column).
+pub(crate) fn body_name(robot: &Robot, index: usize) -> &str {
+    robot.segments().get(index).map_or(BASE_COLUMN, |s| s.name.as_str())
 }

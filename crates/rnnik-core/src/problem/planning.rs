@@ -4,20 +4,26 @@
 use nalgebra::DVector;
 
 use super::evaluation::{Evaluation, EvaluationState};
-use super::pairs::{Pair, link_obstacle_pairs};
+use super::pairs::{Exclusion, Pair, SelfCollision, bodies, body_name, link_link_pairs, link_obstacle_pairs};
 use super::target::Goal;
 use super::tasks::{OrientationWeights, orientation_task, position_task};
 use crate::Real;
-use crate::collision::Obstacle;
-use crate::error::InputError;
+use crate::collision::{Obstacle, Shape, capsule_capsule};
+use crate::error::{InputError, ModelError};
 use crate::kinematics::{
     KinematicsData, add_point_hessian_along, add_point_jacobian_transpose, for_each_linear_column, forward_kinematics,
     jacobian, point_position,
 };
 use crate::model::Robot;
 
-/// `min 1/2 |r(q)|^2` (the stacked task residuals) subject to the box and `g_j(q) = ds -
-/// clearance_j(q) <= 0` for every pair `j`.
+/// Link-obstacle pairs whose clearance is provably (by the obstacle's bounding sphere) more than
+/// this beyond the safety margin are not queried exactly (m): their constraint is inactive with a
+/// wide gap, and the bound stands in for their clearance (see [`Problem::evaluate`]).
+pub const CULL_DISTANCE: Real = 0.05;
+
+/// `min 1/2 |r(q)|^2` (the stacked task residuals) subject to the box and `g_j(q) = margin_j -
+/// clearance_j(q) <= 0` for every pair `j`: the link-obstacle pairs (margin `safety_margin`), then
+/// the self-collision pairs (margin `self_margin`).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Problem {
     robot: Robot,
@@ -25,6 +31,10 @@ pub struct Problem {
     safety_margin: Real,
     orientation: OrientationWeights,
     pairs: Vec<Pair>,
+    /// How many of `pairs` are link-obstacle pairs (they come first).
+    obstacle_pairs: usize,
+    self_collision: Option<SelfCollision>,
+    excluded: Vec<(Pair, Exclusion)>,
 }
 
 impl Problem {
@@ -45,7 +55,65 @@ impl Problem {
             obstacle.validate(index)?;
         }
         let pairs = link_obstacle_pairs(robot.segments().len(), obstacles.len());
-        Ok(Self { robot, obstacles, safety_margin, orientation: OrientationWeights::default(), pairs })
+        let obstacle_pairs = pairs.len();
+        Ok(Self {
+            robot,
+            obstacles,
+            safety_margin,
+            orientation: OrientationWeights::default(),
+            pairs,
+            obstacle_pairs,
+            self_collision: None,
+            excluded: Vec::new(),
+        })
+    }
+
+    /// This problem with self-collision constraints: every pair of the arm's links (segments and
+    /// the base column) that shares no joint, is not in `rule.ignore` and is at least
+    /// `rule.margin` apart at some configuration of a fixed sample set; the others are listed by
+    /// [`Problem::excluded_pairs`] with the reason.
+    ///
+    /// # Errors
+    /// [`ModelError::UnknownSegment`] for a name in `rule.ignore` that the robot does not have,
+    /// [`ModelError::InvalidLinkRadius`] for a negative or non-finite margin.
+    pub fn with_self_collision(mut self, rule: SelfCollision) -> Result<Self, ModelError> {
+        if !rule.margin.is_finite() || rule.margin < 0.0 {
+            return Err(ModelError::InvalidLinkRadius { segment: "self_margin".into(), radius: rule.margin });
+        }
+        let (active, excluded) = link_link_pairs(&self.robot, &rule)?;
+        self.pairs.truncate(self.obstacle_pairs);
+        self.pairs.extend(active);
+        self.excluded = excluded;
+        self.self_collision = Some(rule);
+        Ok(self)
+    }
+
+    /// The self-collision rule, if self-collision is on.
+    pub fn self_collision(&self) -> Option<&SelfCollision> {
+        self.self_collision.as_ref()
+    }
+
+    /// How many pairs are link-obstacle pairs (the first ones of [`Problem::pairs`]).
+    pub fn obstacle_pair_count(&self) -> usize {
+        self.obstacle_pairs
+    }
+
+    /// The link pairs left out of self-collision, with the reason.
+    pub fn excluded_pairs(&self) -> &[(Pair, Exclusion)] {
+        &self.excluded
+    }
+
+    /// The names of a pair's two bodies: a link segment (or `base`) and an obstacle
+    /// (its name, or `obstacle<i>`) or another link.
+    pub fn pair_name(&self, pair: &Pair) -> (String, String) {
+        match *pair {
+            Pair::LinkObstacle { link, obstacle } => {
+                let name =
+                    self.obstacles[obstacle].name().map_or_else(|| format!("obstacle{obstacle}"), str::to_string);
+                (body_name(&self.robot, link).to_string(), name)
+            }
+            Pair::LinkLink { a, b } => (body_name(&self.robot, a).to_string(), body_name(&self.robot, b).to_string()),
+        }
     }
 
     /// This problem with pose targets weighed by `orientation`.
@@ -85,17 +153,9 @@ impl Problem {
         &self.pairs
     }
 
-    /// The names of the two bodies of every pair, in [`Problem::pairs`] order: the link segment's
-    /// name and the obstacle's (`obstacle<i>` for obstacle `i`).
+    /// The names of the two bodies of every pair, in [`Problem::pairs`] order.
     pub fn pair_names(&self) -> Vec<(String, String)> {
-        self.pairs
-            .iter()
-            .map(|pair| match *pair {
-                Pair::LinkObstacle { link, obstacle } => {
-                    (self.robot.segments()[link].name.clone(), format!("obstacle{obstacle}"))
-                }
-            })
-            .collect()
+        self.pairs.iter().map(|pair| self.pair_name(pair)).collect()
     }
 
     /// Number of constraints (pairs).
@@ -105,11 +165,13 @@ impl Problem {
 
     /// A workspace for [`Problem::evaluate`].
     pub fn evaluation(&self) -> Evaluation {
+        let segments = self.robot.segments().len() + usize::from(self.robot.base_column().is_some());
         Evaluation::new(
             KinematicsData::new(&self.robot),
             self.dof(),
-            self.robot.segments().len(),
+            segments,
             self.constraint_count(),
+            self.obstacle_pairs,
         )
     }
 
@@ -174,27 +236,46 @@ impl Problem {
     }
 
     /// Constraint values, clearances and (with `derivatives`) gradients of every pair.
+    ///
+    /// A link-obstacle pair whose cheap lower bound ([`Obstacle::clearance_lower_bound`]) is more
+    /// than [`CULL_DISTANCE`] beyond the margin is not queried: its clearance is reported as that
+    /// bound (never above the truth), its constraint is inactive and its gradient zero. Spheres,
+    /// capsules and half-spaces are queried exactly, as their exact query costs what the bound does.
     fn evaluate_constraints(&self, out: &mut Evaluation, derivatives: bool) {
         if self.pairs.is_empty() {
             return;
         }
         let robot = &self.robot;
         let kin = &out.kinematics;
-        for (points, segment) in out.segment_points.iter_mut().zip(robot.segments()) {
-            *points = (point_position(kin, &segment.start), point_position(kin, &segment.end));
+        let bodies = bodies(robot);
+        for (points, body) in out.segment_points.iter_mut().zip(&bodies) {
+            *points = (point_position(kin, &body.start), point_position(kin, &body.end));
         }
         let dof = robot.dof();
+        let self_margin = self.self_collision.as_ref().map_or(0.0, |s| s.margin);
         for (j, pair) in self.pairs.iter().enumerate() {
+            let slots = &mut out.constraint_gradients.as_mut_slice()[j * dof..(j + 1) * dof];
             match *pair {
                 Pair::LinkObstacle { link, obstacle } => {
                     let segment = &robot.segments()[link];
                     let (a, b) = &out.segment_points[link];
-                    let proximity = self.obstacles[obstacle].proximity(a, b, segment.radius);
+                    let obstacle = &self.obstacles[obstacle];
+                    if !matches!(obstacle.shape(), Shape::Sphere(_) | Shape::Capsule(_) | Shape::HalfSpace(_)) {
+                        let bound = obstacle.clearance_lower_bound(a, b, segment.radius);
+                        if bound > self.safety_margin + CULL_DISTANCE {
+                            out.clearances[j] = bound;
+                            out.constraints[j] = self.safety_margin - bound;
+                            if derivatives {
+                                slots.fill(0.0);
+                            }
+                            continue;
+                        }
+                    }
+                    let proximity = obstacle.proximity(a, b, segment.radius);
                     out.clearances[j] = proximity.clearance;
                     out.constraints[j] = self.safety_margin - proximity.clearance;
                     if derivatives {
                         // grad g = -J_{m*}^T n with J_{m*} = (1 - t) J_a + t J_b at fixed t.
-                        let slots = &mut out.constraint_gradients.as_mut_slice()[j * dof..(j + 1) * dof];
                         slots.fill(0.0);
                         let (t, normal) = (proximity.t, proximity.normal);
                         add_point_jacobian_transpose(
@@ -207,6 +288,23 @@ impl Problem {
                             slots,
                         );
                         add_point_jacobian_transpose(robot, kin, b, segment.end.carried_by, &normal, -t, slots);
+                    }
+                }
+                Pair::LinkLink { a, b } => {
+                    let (x, y) = (bodies[a], bodies[b]);
+                    let (x0, x1) = &out.segment_points[a];
+                    let (y0, y1) = &out.segment_points[b];
+                    let p = capsule_capsule(x0, x1, x.radius, y0, y1, y.radius);
+                    out.clearances[j] = p.clearance;
+                    out.constraints[j] = self_margin - p.clearance;
+                    if derivatives {
+                        // Both links move: grad g = -(J_a(t_a) - J_b(t_b))^T n.
+                        slots.fill(0.0);
+                        let n = p.normal;
+                        add_point_jacobian_transpose(robot, kin, x0, x.start.carried_by, &n, -(1.0 - p.t_a), slots);
+                        add_point_jacobian_transpose(robot, kin, x1, x.end.carried_by, &n, -p.t_a, slots);
+                        add_point_jacobian_transpose(robot, kin, y0, y.start.carried_by, &n, 1.0 - p.t_b, slots);
+                        add_point_jacobian_transpose(robot, kin, y1, y.end.carried_by, &n, p.t_b, slots);
                     }
                 }
             }
@@ -223,20 +321,24 @@ impl Problem {
         add_point_hessian_along(&self.robot, &eval.kinematics, &eval.position, dof, &residual, -1.0, hessian);
     }
 
-    /// Signed clearances of every pair at `q` (m), into `out` (length `constraint_count`). Used
-    /// to measure a path against obstacles it was not planned with.
+    /// Signed clearances of every pair at `q` (m), into `out` (length `constraint_count`), exact
+    /// (no pair is culled). Used to measure a path against obstacles it was not planned with.
     pub fn clearances(&self, kinematics: &mut KinematicsData, q: &[Real], out: &mut DVector<Real>) {
         forward_kinematics(&self.robot, kinematics, q);
-        let segments = self.robot.segments();
+        let bodies = bodies(&self.robot);
+        let ends =
+            |i: usize| (point_position(kinematics, &bodies[i].start), point_position(kinematics, &bodies[i].end));
         for (j, pair) in self.pairs.iter().enumerate() {
-            match *pair {
+            out[j] = match *pair {
                 Pair::LinkObstacle { link, obstacle } => {
-                    let segment = &segments[link];
-                    let a = point_position(kinematics, &segment.start);
-                    let b = point_position(kinematics, &segment.end);
-                    out[j] = self.obstacles[obstacle].proximity(&a, &b, segment.radius).clearance;
+                    let (a, b) = ends(link);
+                    self.obstacles[obstacle].proximity(&a, &b, bodies[link].radius).clearance
                 }
-            }
+                Pair::LinkLink { a, b } => {
+                    let ((x0, x1), (y0, y1)) = (ends(a), ends(b));
+                    capsule_capsule(&x0, &x1, bodies[a].radius, &y0, &y1, bodies[b].radius).clearance
+                }
+            };
         }
     }
 }

@@ -21,6 +21,9 @@ pub struct Diagnostics {
     /// Smallest signed clearance of any link to any obstacle (m); `inf` without obstacles. The
     /// constraints hold when it is >= the safety margin.
     pub min_clearance: Real,
+    /// Smallest signed clearance between two of the arm's links (m); `inf` without
+    /// self-collision.
+    pub min_self_clearance: Real,
     /// The network residual at the end: `|| [P(x - alpha F) - x ; (y + alpha g)^+ - y] || / alpha`.
     pub residual: Real,
     /// KKT stationarity: `|| x - P_Omega(x - grad L) ||` with `grad L = grad f + G^T y` (m^2 scale).
@@ -47,6 +50,7 @@ impl Default for Diagnostics {
             position_error: Real::INFINITY,
             orientation_error: Real::INFINITY,
             min_clearance: Real::INFINITY,
+            min_self_clearance: Real::INFINITY,
             residual: Real::INFINITY,
             stationarity: Real::INFINITY,
             max_violation: 0.0,

@@ -3,35 +3,11 @@
 //! same for every target and thread, and never depend on the clock.
 
 use crate::Real;
+use crate::math::{radical_inverse, splitmix64, unit};
 use crate::model::Robot;
 
 /// The first primes: the Halton bases of the first joints (later joints reuse them, shifted).
 const PRIMES: [u64; 16] = [2, 3, 5, 7, 11, 13, 17, 19, 23, 29, 31, 37, 41, 43, 47, 53];
-
-/// The radical inverse of `index` in `base`: its digits mirrored behind the point, in [0, 1).
-fn radical_inverse(mut index: u64, base: u64) -> Real {
-    let (mut value, mut scale) = (0.0, 1.0);
-    let inverse = 1.0 / base as Real;
-    while index > 0 {
-        scale *= inverse;
-        value += (index % base) as Real * scale;
-        index /= base;
-    }
-    value
-}
-
-/// SplitMix64: a well-mixed 64-bit value from `state` (Steele, Lea & Flood 2014).
-fn splitmix64(state: u64) -> u64 {
-    let mut z = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^ (z >> 31)
-}
-
-/// A uniform value in [0, 1) from `state`.
-fn unit(state: u64) -> Real {
-    (splitmix64(state) >> 11) as Real / (1u64 << 53) as Real
-}
 
 /// Writes restart start `k` (k >= 1) for `robot` and `seed` into `out` (length `dof`): point `k`
 /// of the shifted Halton sequence mapped into each joint's limits (a continuous joint's into
@@ -68,8 +44,8 @@ mod tests {
         restart_start(&robot, 8, 3, &mut c);
         assert_eq!(a, b);
         assert_ne!(a, c);
-        assert!((radical_inverse(5, 2) - 0.625).abs() < 1e-15);
-        assert!((radical_inverse(7, 3) - (1.0 / 3.0 + 2.0 / 9.0)).abs() < 1e-15);
+        assert!((crate::math::radical_inverse(5, 2) - 0.625).abs() < 1e-15);
+        assert!((crate::math::radical_inverse(7, 3) - (1.0 / 3.0 + 2.0 / 9.0)).abs() < 1e-15);
         // 64 starts fill every joint's range: each quarter of each range is visited.
         let mut visited = [[false; 4]; 7];
         for k in 1..=64 {

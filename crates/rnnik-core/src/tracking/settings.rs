@@ -29,6 +29,10 @@ pub struct SolverSettings {
     pub restarts: usize,
     /// Scrambles the restart sequence (any value; the same seed gives the same starts).
     pub seed: u64,
+    /// Keep the arm's own links apart (pairs chosen as [`Problem::with_self_collision`](crate::problem::Problem::with_self_collision) says).
+    pub self_collision: bool,
+    /// Clearance kept between the arm's links when `self_collision` is on (m).
+    pub self_margin: Real,
     /// Integrator choice, stop criteria and caps.
     pub integrator: IntegratorSettings,
 }
@@ -44,6 +48,8 @@ impl Default for SolverSettings {
             orientation_weights: OrientationWeights::default(),
             restarts: 0,
             seed: 0,
+            self_collision: false,
+            self_margin: 0.01,
             integrator: IntegratorSettings::default(),
         }
     }
@@ -80,6 +86,13 @@ impl SolverSettings {
             }
         }
         self.orientation_weights.validate()?;
+        if !(self.self_margin.is_finite() && self.self_margin >= 0.0) {
+            return Err(SettingsError::Invalid {
+                field: "self_margin",
+                value: self.self_margin,
+                requirement: "must be finite and >= 0 (m)",
+            });
+        }
         if self.restarts > MAX_RESTARTS {
             return Err(SettingsError::Invalid {
                 field: "restarts",

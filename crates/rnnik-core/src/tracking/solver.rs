@@ -18,7 +18,7 @@ use crate::error::{Error, InputError, Result};
 use crate::integrate::{Statistics, StopReason};
 use crate::model::Robot;
 use crate::network::Network;
-use crate::problem::{Bounds, Evaluation, Goal, Pair, Problem, Target};
+use crate::problem::{Bounds, Evaluation, Goal, Pair, Problem, SelfCollision, Target};
 
 /// Plans joint values for tool targets (positions or poses) with the projection network: joint
 /// position limits, speed limits (when tracking with a time step) and link-obstacle clearance are
@@ -40,11 +40,18 @@ struct SolverParts {
     robot: Robot,
     obstacles: Vec<Obstacle>,
     settings: SolverSettings,
+    ignore_pairs: Vec<(String, String)>,
 }
 
 impl From<Solver> for SolverParts {
     fn from(s: Solver) -> Self {
-        Self { robot: s.problem.robot().clone(), obstacles: s.problem.obstacles().to_vec(), settings: s.settings }
+        let ignore_pairs = s.problem.self_collision().map(|r| r.ignore.clone()).unwrap_or_default();
+        Self {
+            robot: s.problem.robot().clone(),
+            obstacles: s.problem.obstacles().to_vec(),
+            settings: s.settings,
+            ignore_pairs,
+        }
     }
 }
 
@@ -52,7 +59,7 @@ impl TryFrom<SolverParts> for Solver {
     type Error = crate::Error;
 
     fn try_from(p: SolverParts) -> Result<Self> {
-        Solver::new(p.robot, p.obstacles, p.settings)
+        Solver::with_ignored_pairs(p.robot, p.obstacles, p.settings, p.ignore_pairs)
     }
 }
 
@@ -62,9 +69,27 @@ impl Solver {
     /// # Errors
     /// [`crate::SettingsError`] for a bad setting, [`InputError`] for a bad obstacle.
     pub fn new(robot: Robot, obstacles: Vec<Obstacle>, settings: SolverSettings) -> Result<Self> {
+        Self::with_ignored_pairs(robot, obstacles, settings, Vec::new())
+    }
+
+    /// [`Solver::new`] whose self-collision (when `settings.self_collision` is on) leaves out the
+    /// unordered link pairs in `ignore_pairs` (names from the robot's segments, or `base`).
+    ///
+    /// # Errors
+    /// As [`Solver::new`], and [`crate::ModelError::UnknownSegment`] for an unknown link name.
+    pub fn with_ignored_pairs(
+        robot: Robot,
+        obstacles: Vec<Obstacle>,
+        settings: SolverSettings,
+        ignore_pairs: Vec<(String, String)>,
+    ) -> Result<Self> {
         settings.validate()?;
-        let problem = Problem::new(robot, obstacles, settings.safety_margin)?
+        let mut problem = Problem::new(robot, obstacles, settings.safety_margin)?
             .with_orientation_weights(settings.orientation_weights);
+        if settings.self_collision {
+            problem =
+                problem.with_self_collision(SelfCollision { margin: settings.self_margin, ignore: ignore_pairs })?;
+        }
         Ok(Self { problem, settings })
     }
 
@@ -409,6 +434,7 @@ impl Solver {
         d.position_error = eval.position_error();
         d.orientation_error = eval.orientation_error();
         d.min_clearance = eval.min_clearance();
+        d.min_self_clearance = eval.min_self_clearance();
         d.residual = network.residual(dz);
         d.max_violation = eval.max_violation();
         self.kkt_measures(eval, bounds, z, d);

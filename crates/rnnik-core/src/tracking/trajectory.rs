@@ -64,6 +64,11 @@ impl Trajectory {
         self.waypoints.iter().map(|w| w.orientation_error).fold(0.0, Real::max)
     }
 
+    /// Smallest link-link clearance over the path (m), `inf` without self-collision.
+    pub fn min_self_clearance(&self) -> Real {
+        self.waypoints.iter().map(|w| w.min_self_clearance).fold(Real::INFINITY, Real::min)
+    }
+
     /// Smallest clearance over the path (m), `inf` without obstacles.
     pub fn min_clearance(&self) -> Real {
         self.waypoints.iter().map(|w| w.min_clearance).fold(Real::INFINITY, Real::min)
