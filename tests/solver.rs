@@ -232,7 +232,7 @@ fn bad_input_is_an_error_that_names_it() {
     let e = solver.solve_many(&[target], &[0.0; 5], None).unwrap_err();
     assert!(matches!(e, Error::Input(InputError::SizeMismatch { name: "q0s", .. })), "{e:?}");
     let e = solver.solve_many(&[target], &q0, Some(0)).unwrap_err();
-    assert!(matches!(e, Error::Input(InputError::OutOfRange { name: "threads", .. })), "{e:?}");
+    assert!(matches!(e, Error::Settings(SettingsError::Invalid { field: "threads", .. })), "{e:?}");
 }
 
 #[test]

@@ -368,6 +368,10 @@ class Solver:
         position_tol: ... and the flange is within position_tol of the target, m, > 0.
         max_steps: cap on integrator steps per waypoint, >= 1.
         max_rhs_evals: cap on right-hand-side evaluations per waypoint, >= 1.
+        pair_clearances: whether a trajectory keeps the clearance and multiplier of every
+            link-obstacle pair at every waypoint (two (N, m) arrays, 16 m bytes a waypoint);
+            False keeps only each waypoint's smallest clearance (the arrays have 0 columns), so
+            huge scenes tracked along long paths fit in memory. Solves are the same either way.
 
     Raises:
         SettingsError: a setting is out of range or the integrator is unknown.
@@ -388,6 +392,7 @@ class Solver:
         position_tol: float = 1e-9,
         max_steps: int = 20000,
         max_rhs_evals: int = 200000,
+        pair_clearances: bool = True,
     ) -> Solver: ...
     def solve(self, target: npt.ArrayLike, q0: npt.ArrayLike) -> Solution:
         """Solves for one flange target from ``q0``, with the joint limits as the box.
@@ -426,10 +431,12 @@ class Solver:
         Args:
             targets: flange targets, shape (N, 3), m, base frame.
             q0s: one start for all, shape (dof,), or one per target, shape (N, dof).
-            threads: worker threads, >= 1; None: one per core.
+            threads: worker threads, 1 to 1024 (never more are started than there are
+                targets); None: one per core.
 
         Raises:
-            InputError: a wrong shape, a non-finite value, a start outside the limits, threads < 1.
+            InputError: a wrong shape, a non-finite value, a start outside the limits.
+            SettingsError: threads is not an int in 1..=1024.
         """
     def clearances(self, q: npt.ArrayLike) -> _FloatArray:
         """Signed clearance of every link-obstacle pair at a configuration, e.g. to measure a path
@@ -474,6 +481,9 @@ class Solver:
     @property
     def max_rhs_evals(self) -> int:
         """Cap on right-hand-side evaluations per waypoint."""
+    @property
+    def pair_clearances(self) -> bool:
+        """Whether trajectories keep the clearance and multiplier of every link-obstacle pair."""
     @property
     def constraint_count(self) -> int:
         """Number of constraints, m = link segments x obstacles."""

@@ -205,6 +205,16 @@ pub enum SettingsError {
     },
 }
 
+/// A result buffer could not be allocated: the memory asked for is not to be had.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("cannot allocate {bytes} bytes for {what}")]
+pub struct AllocationError {
+    /// The buffer: `trajectory clearances (20000 x 30000)`, say.
+    pub what: String,
+    /// Its size in bytes (beyond `usize` when the size itself overflows).
+    pub bytes: u128,
+}
+
 /// Every error rnnik returns.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
@@ -218,6 +228,9 @@ pub enum Error {
     /// A problem with settings.
     #[error(transparent)]
     Settings(#[from] SettingsError),
+    /// A result too large for the memory available.
+    #[error(transparent)]
+    Allocation(#[from] AllocationError),
 }
 
 /// `Result` with rnnik's [`Error`].

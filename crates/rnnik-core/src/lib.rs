@@ -15,7 +15,7 @@ pub mod tracking;
 pub use math::Real;
 
 pub use collision::{Obstacle, Sphere};
-pub use error::{Error, InputError, ModelError, Result, SettingsError};
+pub use error::{AllocationError, Error, InputError, ModelError, Result, SettingsError};
 pub use integrate::{IntegratorKind, IntegratorSettings, Statistics, StopReason};
 pub use model::{Joint, JointKind, LinkPoint, LinkSegment, Robot};
 pub use scenarios::{Scenario, paper_circle, paper_rectangle};

@@ -122,11 +122,63 @@ pub(crate) fn array1<'py>(py: Python<'py>, values: &[f64]) -> Bound<'py, numpy::
     numpy::PyArray1::from_slice(py, values)
 }
 
-/// A 2-D float64 numpy array from an nalgebra matrix (which is column-major).
+/// A 2-D float64 numpy array from an nalgebra matrix (which is column-major). The row-major copy
+/// is allocated fallibly: a trajectory's per-pair matrices can be larger than the memory left.
 pub(crate) fn matrix<'py>(py: Python<'py>, m: &nalgebra::DMatrix<f64>) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
     let (rows, cols) = m.shape();
-    let values = (0..rows).flat_map(|i| (0..cols).map(move |j| m[(i, j)])).collect();
+    let mut values = Vec::new();
+    values.try_reserve_exact(m.len()).map_err(|_| {
+        pyo3::exceptions::PyMemoryError::new_err(format!(
+            "cannot allocate {} bytes for a {rows} x {cols} array",
+            m.len() as u128 * std::mem::size_of::<f64>() as u128
+        ))
+    })?;
+    values.extend((0..rows).flat_map(|i| (0..cols).map(move |j| m[(i, j)])));
     array(py, &[rows, cols], values)
+}
+
+/// The name of `obj`'s Python type, for error messages.
+fn type_name(obj: &Bound<'_, PyAny>) -> String {
+    obj.get_type().name().map_or_else(|_| "an object of unknown type".to_string(), |n| n.to_string())
+}
+
+/// A real-number argument: anything `float()` takes except text. `setting` picks the error class
+/// (`SettingsError` or `InputError`).
+pub(crate) fn real(obj: &Bound<'_, PyAny>, name: &'static str, setting: bool) -> PyResult<f64> {
+    obj.extract::<f64>()
+        .map_err(|_| ArgumentError::Type { name, expected: "a real number", got: type_name(obj), setting }.into())
+}
+
+/// A text argument.
+pub(crate) fn text(obj: &Bound<'_, PyAny>, name: &'static str, setting: bool) -> PyResult<String> {
+    obj.extract::<String>()
+        .map_err(|_| ArgumentError::Type { name, expected: "a str", got: type_name(obj), setting }.into())
+}
+
+/// A count setting in `1..=max` (an int, or anything with `__index__`; a bool is refused). Ints
+/// of any size are read, so `2**64` is a range error naming the setting, not an `OverflowError`.
+pub(crate) fn count(obj: &Bound<'_, PyAny>, name: &'static str, max: usize) -> PyResult<usize> {
+    let out_of_range = |requirement: String| -> PyErr {
+        let value = obj.str().map_or_else(|_| "?".to_string(), |s| s.to_string());
+        ArgumentError::Setting { name, value, requirement }.into()
+    };
+    if obj.is_instance_of::<pyo3::types::PyBool>() {
+        return Err(ArgumentError::Type { name, expected: "an int", got: "bool".into(), setting: true }.into());
+    }
+    let value = match obj.extract::<i64>() {
+        Ok(v) => i128::from(v),
+        Err(e) if e.is_instance_of::<pyo3::exceptions::PyOverflowError>(obj.py()) => match obj.extract::<u64>() {
+            Ok(v) => i128::from(v),
+            Err(_) => return Err(out_of_range(format!("must be <= {max}"))),
+        },
+        Err(_) => {
+            return Err(ArgumentError::Type { name, expected: "an int", got: type_name(obj), setting: true }.into());
+        }
+    };
+    if value < 1 {
+        return Err(out_of_range("must be >= 1".into()));
+    }
+    usize::try_from(value).ok().filter(|&v| v <= max).ok_or_else(|| out_of_range(format!("must be <= {max}")))
 }
 
 /// `s` as Python's `repr` writes a str (single quotes unless the text holds one), for `__repr__`.
@@ -142,4 +194,41 @@ pub(crate) fn py_repr(s: &str) -> String {
 pub(crate) fn py_repr_list<S: AsRef<str>>(items: &[S]) -> String {
     let items: Vec<String> = items.iter().map(|s| py_repr(s.as_ref())).collect();
     format!("[{}]", items.join(", "))
+}
+
+/// An optional text argument (`None` reads as `None`).
+pub(crate) fn optional_text(obj: &Bound<'_, PyAny>, name: &'static str) -> PyResult<Option<String>> {
+    if obj.is_none() { Ok(None) } else { text(obj, name, false).map(Some) }
+}
+
+/// A file-system path argument: a str or an `os.PathLike`.
+pub(crate) fn path(obj: &Bound<'_, PyAny>, name: &'static str) -> PyResult<std::path::PathBuf> {
+    obj.extract::<std::path::PathBuf>().map_err(|_| {
+        ArgumentError::Type { name, expected: "a str or os.PathLike", got: type_name(obj), setting: false }.into()
+    })
+}
+
+/// Readers of arguments that name the argument in the `InputError` a wrong type raises (pyo3's
+/// own extraction raises a `TypeError` that does not), for `#[pyo3(from_py_with = ...)]`.
+pub(crate) mod argument {
+    use pyo3::prelude::*;
+
+    pub(crate) fn path(obj: &Bound<'_, PyAny>) -> PyResult<std::path::PathBuf> {
+        super::path(obj, "path")
+    }
+    pub(crate) fn xml(obj: &Bound<'_, PyAny>) -> PyResult<String> {
+        super::text(obj, "xml", false)
+    }
+    pub(crate) fn tip_link(obj: &Bound<'_, PyAny>) -> PyResult<String> {
+        super::text(obj, "tip_link", false)
+    }
+    pub(crate) fn base_link(obj: &Bound<'_, PyAny>) -> PyResult<Option<String>> {
+        super::optional_text(obj, "base_link")
+    }
+    pub(crate) fn link(obj: &Bound<'_, PyAny>) -> PyResult<Option<String>> {
+        super::optional_text(obj, "link")
+    }
+    pub(crate) fn radius(obj: &Bound<'_, PyAny>) -> PyResult<f64> {
+        super::real(obj, "radius", false)
+    }
 }

@@ -8,13 +8,15 @@
 //! └── ModelError(RnnikError, ValueError)     robot descriptions
 //!     └── UrdfError(ModelError)              a URDF that cannot be loaded
 //! ```
+//! A result too large for the memory available raises Python's own `MemoryError`, naming the
+//! buffer and its size in bytes.
 //! The classes are made at module import with `type(...)`, since `create_exception!` takes one
 //! base and `InputError` needs two (callers catching `ValueError` keep working).
 
 use std::any::Any;
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
-use pyo3::exceptions::{PyException, PyRuntimeError, PyValueError};
+use pyo3::exceptions::{PyException, PyMemoryError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
 use pyo3::types::{PyDict, PyTuple, PyType};
@@ -121,6 +123,12 @@ pub(crate) enum ArgumentError {
     NotReal { name: &'static str, reason: String },
     /// Any other invalid value (an unknown name in a pickled state, a wrong type in a list).
     Invalid { name: &'static str, reason: String },
+    /// A value of the wrong Python type: `got` is its type's name. Raised as `SettingsError` for
+    /// a setting, `InputError` otherwise.
+    Type { name: &'static str, expected: &'static str, got: String, setting: bool },
+    /// A setting outside its range, given as its Python text (an int too large for any machine
+    /// integer, say).
+    Setting { name: &'static str, value: String, requirement: String },
 }
 
 impl std::fmt::Display for ArgumentError {
@@ -133,6 +141,10 @@ impl std::fmt::Display for ArgumentError {
             }
             ArgumentError::NotReal { name, reason } => write!(f, "`{name}` must be an array of real numbers: {reason}"),
             ArgumentError::Invalid { name, reason } => write!(f, "`{name}` is invalid: {reason}"),
+            ArgumentError::Type { name, expected, got, .. } => write!(f, "`{name}` must be {expected}, got {got}"),
+            ArgumentError::Setting { name, value, requirement } => {
+                write!(f, "setting `{name}` = {value} is invalid: {requirement}")
+            }
         }
     }
 }
@@ -192,8 +204,12 @@ impl From<BindingError> for PyErr {
             BindingError::Core(Error::Input(e)) => raise(Kind::Input, e.to_string()),
             BindingError::Core(Error::Settings(e)) => raise(Kind::Settings, e.to_string()),
             BindingError::Core(Error::Model(e)) => raise(Kind::Model, e.to_string()),
+            BindingError::Core(Error::Allocation(e)) => PyMemoryError::new_err(e.to_string()),
             BindingError::Core(other) => raise(Kind::Rnnik, other.to_string()),
             BindingError::Urdf(e) => raise(Kind::Urdf, e.to_string()),
+            BindingError::Argument(e @ (ArgumentError::Type { setting: true, .. } | ArgumentError::Setting { .. })) => {
+                raise(Kind::Settings, e.to_string())
+            }
             BindingError::Argument(e) => raise(Kind::Input, e.to_string()),
             BindingError::Panic(message) => {
                 raise(Kind::Rnnik, format!("internal error in rnnik (a bug, please report it): {message}"))

@@ -203,8 +203,13 @@ impl PyRobot {
     ///         is unsupported or lacks limits.
     #[staticmethod]
     #[pyo3(signature = (path, tip_link, base_link = None))]
-    fn from_urdf(path: PathBuf, tip_link: &str, base_link: Option<&str>) -> PyResult<Self> {
-        let robot = guarded(|| Robot::from_urdf_file(&path, base_link, tip_link).map_err(BindingError::Urdf))?;
+    fn from_urdf(
+        #[pyo3(from_py_with = convert::argument::path)] path: PathBuf,
+        #[pyo3(from_py_with = convert::argument::tip_link)] tip_link: String,
+        #[pyo3(from_py_with = convert::argument::base_link)] base_link: Option<String>,
+    ) -> PyResult<Self> {
+        let robot =
+            guarded(|| Robot::from_urdf_file(&path, base_link.as_deref(), &tip_link).map_err(BindingError::Urdf))?;
         Ok(Self { inner: robot })
     }
 
@@ -223,8 +228,13 @@ impl PyRobot {
     ///     UrdfError: malformed text, an unknown link, an unsupported joint, missing limits.
     #[staticmethod]
     #[pyo3(signature = (xml, tip_link, base_link = None))]
-    fn from_urdf_string(xml: &str, tip_link: &str, base_link: Option<&str>) -> PyResult<Self> {
-        let robot = guarded(|| Robot::from_urdf_str(xml, base_link, tip_link).map_err(BindingError::Urdf))?;
+    fn from_urdf_string(
+        #[pyo3(from_py_with = convert::argument::xml)] xml: String,
+        #[pyo3(from_py_with = convert::argument::tip_link)] tip_link: String,
+        #[pyo3(from_py_with = convert::argument::base_link)] base_link: Option<String>,
+    ) -> PyResult<Self> {
+        let robot =
+            guarded(|| Robot::from_urdf_str(&xml, base_link.as_deref(), &tip_link).map_err(BindingError::Urdf))?;
         Ok(Self { inner: robot })
     }
 
@@ -356,9 +366,13 @@ impl PyRobot {
     /// Raises:
     ///     ModelError: the radius is negative or not finite, or the robot has no such link.
     #[pyo3(signature = (radius, link = None))]
-    fn with_link_radius(&self, radius: f64, link: Option<&str>) -> PyResult<Self> {
+    fn with_link_radius(
+        &self,
+        #[pyo3(from_py_with = convert::argument::radius)] radius: f64,
+        #[pyo3(from_py_with = convert::argument::link)] link: Option<String>,
+    ) -> PyResult<Self> {
         let mut robot = self.inner.clone();
-        match link {
+        match link.as_deref() {
             None => robot.set_link_radius(radius),
             Some(name) => robot.set_segment_radius(name, radius),
         }

@@ -8,8 +8,8 @@ use pyo3::types::{PyList, PyTuple};
 
 use rnnik_core::kinematics::KinematicsData;
 use rnnik_core::{
-    IntegratorKind, IntegratorSettings, Obstacle, Robot, SettingsError, Solution, Solver, SolverSettings, Sphere,
-    Trajectory, Workspace,
+    IntegratorKind, IntegratorSettings, Obstacle, Robot, Solution, Solver, SolverSettings, Sphere, Trajectory,
+    Workspace,
 };
 
 use crate::convert;
@@ -39,6 +39,10 @@ use crate::sphere::{PySphere, sphere_repr};
 ///     position_tol (float): ... and the flange is within position_tol of the target, m, > 0.
 ///     max_steps (int): cap on integrator steps per waypoint, >= 1.
 ///     max_rhs_evals (int): cap on right-hand-side evaluations per waypoint, >= 1.
+///     pair_clearances (bool): whether a trajectory keeps the clearance and multiplier of every
+///         link-obstacle pair at every waypoint (two (N, m) arrays, 16 m bytes a waypoint);
+///         False keeps only each waypoint's smallest clearance (the arrays have 0 columns), so
+///         huge scenes tracked along long paths fit in memory. Solves are the same either way.
 ///
 /// Raises:
 ///     SettingsError: a setting is out of range or the integrator is unknown.
@@ -55,9 +59,59 @@ pub(crate) struct PySolver {
     cache: Mutex<(Workspace, Solution)>,
 }
 
-fn count(name: &'static str, value: i64) -> Result<usize, BindingError> {
-    usize::try_from(value)
-        .map_err(|_| SettingsError::Invalid { field: name, value: value as f64, requirement: "must be >= 1" }.into())
+/// Readers of the constructor's settings, each naming its argument in the `SettingsError` that a
+/// wrong type or an absurd value raises (pyo3's own extraction raises a `TypeError` or an
+/// `OverflowError` that names nothing).
+mod setting {
+    use pyo3::prelude::*;
+
+    use crate::convert;
+
+    pub(super) fn safety_margin(obj: &Bound<'_, PyAny>) -> PyResult<f64> {
+        convert::real(obj, "safety_margin", true)
+    }
+    pub(super) fn link_radius(obj: &Bound<'_, PyAny>) -> PyResult<f64> {
+        convert::real(obj, "link_radius", true)
+    }
+    /// The integrator's own spelling of its name (a `&'static str`, so that the signature can
+    /// keep its literal default).
+    pub(super) fn integrator(obj: &Bound<'_, PyAny>) -> PyResult<&'static str> {
+        let name = convert::text(obj, "integrator", true)?;
+        let kind = rnnik_core::IntegratorKind::from_name(&name).map_err(crate::errors::BindingError::from)?;
+        Ok(kind.as_str())
+    }
+    pub(super) fn gain(obj: &Bound<'_, PyAny>) -> PyResult<f64> {
+        convert::real(obj, "gain", true)
+    }
+    pub(super) fn alpha(obj: &Bound<'_, PyAny>) -> PyResult<f64> {
+        convert::real(obj, "alpha", true)
+    }
+    pub(super) fn tol(obj: &Bound<'_, PyAny>) -> PyResult<f64> {
+        convert::real(obj, "tol", true)
+    }
+    pub(super) fn position_tol(obj: &Bound<'_, PyAny>) -> PyResult<f64> {
+        convert::real(obj, "position_tol", true)
+    }
+    pub(super) fn max_steps(obj: &Bound<'_, PyAny>) -> PyResult<usize> {
+        convert::count(obj, "max_steps", usize::MAX)
+    }
+    pub(super) fn max_rhs_evals(obj: &Bound<'_, PyAny>) -> PyResult<usize> {
+        convert::count(obj, "max_rhs_evals", usize::MAX)
+    }
+    pub(super) fn pair_clearances(obj: &Bound<'_, PyAny>) -> PyResult<bool> {
+        obj.extract::<bool>().map_err(|_| {
+            let got = obj.get_type().name().map_or_else(|_| "?".to_string(), |n| n.to_string());
+            crate::errors::ArgumentError::Type { name: "pair_clearances", expected: "a bool", got, setting: true }
+                .into()
+        })
+    }
+    /// `None` (one per core) or a count in `1..=MAX_THREADS`.
+    pub(super) fn threads(obj: &Bound<'_, PyAny>) -> PyResult<Option<usize>> {
+        if obj.is_none() {
+            return Ok(None);
+        }
+        convert::count(obj, "threads", rnnik_core::tracking::MAX_THREADS).map(Some)
+    }
 }
 
 impl PySolver {
@@ -87,22 +141,24 @@ impl PySolver {
         tol = 1e-12,
         position_tol = 1e-9,
         max_steps = 20000,
-        max_rhs_evals = 200000
+        max_rhs_evals = 200000,
+        pair_clearances = true
     ))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
-        robot: &Bound<'_, PyRobot>,
+        robot: &Bound<'_, PyAny>,
         obstacles: Option<&Bound<'_, PyAny>>,
-        safety_margin: f64,
-        link_radius: f64,
-        integrator: &str,
-        gain: f64,
-        alpha: f64,
-        tol: f64,
-        position_tol: f64,
-        max_steps: i64,
-        max_rhs_evals: i64,
+        #[pyo3(from_py_with = setting::safety_margin)] safety_margin: f64,
+        #[pyo3(from_py_with = setting::link_radius)] link_radius: f64,
+        #[pyo3(from_py_with = setting::integrator)] integrator: &'static str,
+        #[pyo3(from_py_with = setting::gain)] gain: f64,
+        #[pyo3(from_py_with = setting::alpha)] alpha: f64,
+        #[pyo3(from_py_with = setting::tol)] tol: f64,
+        #[pyo3(from_py_with = setting::position_tol)] position_tol: f64,
+        #[pyo3(from_py_with = setting::max_steps)] max_steps: usize,
+        #[pyo3(from_py_with = setting::max_rhs_evals)] max_rhs_evals: usize,
+        #[pyo3(from_py_with = setting::pair_clearances)] pair_clearances: bool,
     ) -> PyResult<Self> {
         let mut spheres = Vec::new();
         if let Some(obstacles) = obstacles {
@@ -127,12 +183,17 @@ impl PySolver {
                 kind,
                 tol,
                 position_tol,
-                max_steps: count("max_steps", max_steps)?,
-                max_rhs_evals: count("max_rhs_evals", max_rhs_evals)?,
+                max_steps,
+                max_rhs_evals,
                 ..IntegratorSettings::default()
             },
+            pair_clearances,
             ..SolverSettings::default()
         };
+        let robot = robot.cast::<PyRobot>().map_err(|_| {
+            let got = robot.get_type().name().map_or_else(|_| "?".to_string(), |n| n.to_string());
+            ArgumentError::Type { name: "robot", expected: "an rnnik.Robot", got, setting: false }
+        })?;
         let mut model: Robot = robot.get().inner.clone();
         // 0 keeps the robot's own radii (set with Robot.with_link_radius, say); a negative or
         // NaN value goes to the core, which names it.
@@ -201,8 +262,8 @@ impl PySolver {
         let trajectory = py.detach(|| {
             guarded(|| {
                 self.with_workspace(|solver, workspace, _| {
-                    let problem = solver.problem();
-                    let mut out = Trajectory::with_capacity(waypoints.len(), problem.dof(), problem.constraint_count());
+                    // Empty: `track_with` sizes it, fallibly (a `MemoryError` rather than an abort).
+                    let mut out = Trajectory::with_capacity(0, 0, 0);
                     solver.track_with(workspace, &waypoints, &q0, dt, &mut out)?;
                     Ok(out)
                 })
@@ -219,20 +280,22 @@ impl PySolver {
     /// Args:
     ///     targets (array_like): flange targets, shape (N, 3), m, base frame.
     ///     q0s (array_like): one start for all, shape (dof,), or one per target, shape (N, dof).
-    ///     threads (int | None): worker threads, >= 1; None: one per core.
+    ///     threads (int | None): worker threads, 1 to 1024 (never more are started than there
+    ///         are targets); None: one per core.
     ///
     /// Returns:
     ///     list of Solution: one per target.
     ///
     /// Raises:
-    ///     InputError: a wrong shape, a non-finite value, a start outside the limits, threads < 1.
+    ///     InputError: a wrong shape, a non-finite value, a start outside the limits.
+    ///     SettingsError: threads is not an int in 1..=1024.
     #[pyo3(signature = (targets, q0s, threads = None))]
     fn solve_many(
         &self,
         py: Python<'_>,
         targets: &Bound<'_, PyAny>,
         q0s: &Bound<'_, PyAny>,
-        threads: Option<i64>,
+        #[pyo3(from_py_with = setting::threads)] threads: Option<usize>,
     ) -> PyResult<Vec<PySolution>> {
         let targets = convert::points(targets, "targets")?;
         let dof = self.solver.robot().dof();
@@ -243,18 +306,6 @@ impl PySolver {
             let expected = format!("({dof},) or ({}, {dof})", targets.len());
             return Err(ArgumentError::Shape { name: "q0s", expected, got: vec![rows, dof] }.into());
         }
-        let threads = match threads {
-            None => None,
-            Some(t) if t >= 1 => Some(usize::try_from(t).unwrap_or(usize::MAX)),
-            Some(t) => {
-                let e = rnnik_core::InputError::OutOfRange {
-                    name: "threads",
-                    value: t as f64,
-                    requirement: "must be >= 1",
-                };
-                return Err(BindingError::from(e).into());
-            }
-        };
         let solutions =
             py.detach(|| guarded(|| self.solver.solve_many(&targets, &q0s, threads).map_err(BindingError::from)))?;
         Ok(solutions.into_iter().map(|inner| PySolution { inner }).collect())
@@ -358,6 +409,12 @@ impl PySolver {
         self.solver.settings().integrator.max_rhs_evals
     }
 
+    /// Whether trajectories keep the clearance and multiplier of every link-obstacle pair (bool).
+    #[getter]
+    fn pair_clearances(&self) -> bool {
+        self.solver.settings().pair_clearances
+    }
+
     /// Number of constraints, m = link segments x obstacles (int).
     #[getter]
     fn constraint_count(&self) -> usize {
@@ -396,6 +453,7 @@ impl PySolver {
             s.integrator.position_tol,
             s.integrator.max_steps,
             s.integrator.max_rhs_evals,
+            s.pair_clearances,
         )
             .into_pyobject(py)?;
         Ok((slf.get_type().into_any(), args))

@@ -1,5 +1,6 @@
 //! Solving one waypoint and tracking a path of them: the public solver.
 
+mod parallel;
 mod settings;
 mod solution;
 mod solver;
@@ -7,6 +8,7 @@ mod status;
 mod trajectory;
 mod workspace;
 
+pub use parallel::{MAX_THREADS, thread_count};
 pub use settings::SolverSettings;
 pub use solution::Solution;
 pub use solver::Solver;

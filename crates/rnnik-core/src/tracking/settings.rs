@@ -19,6 +19,11 @@ pub struct SolverSettings {
     pub active_tol: Real,
     /// Integrator choice, stop criteria and caps.
     pub integrator: IntegratorSettings,
+    /// Whether a [`Trajectory`](super::Trajectory) keeps the clearance and multiplier of every
+    /// link-obstacle pair at every waypoint (`N x m` each, 16 m bytes a waypoint), or only the
+    /// smallest clearance in each waypoint's report. Solves and their results are the same
+    /// either way; off, huge scenes tracked along long paths fit in memory.
+    pub pair_clearances: bool,
 }
 
 impl Default for SolverSettings {
@@ -30,6 +35,7 @@ impl Default for SolverSettings {
             constraint_tol: 1e-9,
             active_tol: 1e-6,
             integrator: IntegratorSettings::default(),
+            pair_clearances: true,
         }
     }
 }

@@ -97,8 +97,7 @@ impl Solver {
     /// waypoints) the box also holds the speed limits: `|q_k - q_{k-1}| <= v_max dt`.
     pub fn track(&self, waypoints: &[Point3<Real>], q0: &[Real], dt: Option<Real>) -> Result<Trajectory> {
         let mut workspace = self.workspace();
-        let mut trajectory =
-            Trajectory::with_capacity(waypoints.len(), self.problem.dof(), self.problem.constraint_count());
+        let mut trajectory = Trajectory::try_with_capacity(waypoints.len(), self.problem.dof(), self.pair_columns())?;
         self.track_with(&mut workspace, waypoints, q0, dt, &mut trajectory)?;
         Ok(trajectory)
     }
@@ -128,13 +127,15 @@ impl Solver {
                 InputError::OutOfRange { name: "dt", value: dt, requirement: "must be finite and > 0 (s)" }.into()
             );
         }
-        let (n, m) = (self.problem.dof(), self.problem.constraint_count());
+        let (n, m) = (self.problem.dof(), self.pair_columns());
         let len = waypoints.len();
-        if out.q.shape() != (len, n) || out.multipliers.shape() != (len, m) {
-            *out = Trajectory::with_capacity(len, n, m);
+        if out.q.shape() != (len, n) || out.multipliers.shape() != (len, m) || out.clearances.shape() != (len, m) {
+            *out = Trajectory::try_with_capacity(len, n, m)?;
         }
         out.waypoints.clear();
-        out.waypoints.reserve(len);
+        if out.waypoints.capacity() < len {
+            *out = Trajectory::try_with_capacity(len, n, m)?;
+        }
         // The per-waypoint solution lives in the workspace, so tracking allocates nothing per call.
         let mut solution = std::mem::replace(&mut workspace.solution, Solution::new(0, 0));
         self.prepare(workspace, &mut solution);
@@ -150,8 +151,10 @@ impl Solver {
             }
             self.run(workspace, target, &mut solution);
             out.q.row_mut(k).tr_copy_from(&solution.q);
-            out.multipliers.row_mut(k).tr_copy_from(&solution.multipliers);
-            out.clearances.row_mut(k).tr_copy_from(&solution.clearances);
+            if m > 0 {
+                out.multipliers.row_mut(k).tr_copy_from(&solution.multipliers);
+                out.clearances.row_mut(k).tr_copy_from(&solution.clearances);
+            }
             out.waypoints.push(WaypointReport::of(&solution));
         }
         workspace.solution = solution;
@@ -159,12 +162,12 @@ impl Solver {
     }
 
     /// Solves every target (base frame, m) independently, in parallel across `threads` worker
-    /// threads (`None`: rayon's global pool, one per core). `q0s` is either one configuration
+    /// threads (`None`: one per core; at most [`MAX_THREADS`](super::MAX_THREADS), and never more
+    /// than there are targets), on a pool that a process forked after a batch rebuilds for itself. `q0s` is either one configuration
     /// (`dof` values, the seed of every solve) or one per target (`targets.len() * dof` values,
     /// row-major). Results come in input order and are bit-identical to solving one by one,
     /// whatever the thread count.
     pub fn solve_many(&self, targets: &[Point3<Real>], q0s: &[Real], threads: Option<usize>) -> Result<Vec<Solution>> {
-        use rayon::prelude::*;
         let n = self.problem.dof();
         let shared_seed = q0s.len() == n;
         if !shared_seed && q0s.len() != targets.len() * n {
@@ -175,41 +178,21 @@ impl Solver {
             self.check_target("targets", target)?;
             self.robot().check_configuration("q0s", seed(k))?;
         }
-        let work = || {
-            targets
-                .par_iter()
-                .enumerate()
-                .map_init(
-                    || (self.workspace(), self.empty_solution()),
-                    |(workspace, solution), (k, target)| {
-                        self.solve_with(workspace, target, seed(k), solution).map(|()| solution.clone())
-                    },
-                )
-                .collect::<Result<Vec<_>>>()
-        };
-        match threads {
-            None => work(),
-            Some(count) => {
-                if count == 0 {
-                    return Err(
-                        InputError::OutOfRange { name: "threads", value: 0.0, requirement: "must be >= 1" }.into()
-                    );
-                }
-                match rayon::ThreadPoolBuilder::new().num_threads(count).build() {
-                    Ok(pool) => pool.install(work),
-                    // No threads could be started: solve on this one, with the same results.
-                    Err(_) => {
-                        let (mut workspace, mut solution) = (self.workspace(), self.empty_solution());
-                        (0..targets.len())
-                            .map(|k| {
-                                self.solve_with(&mut workspace, &targets[k], seed(k), &mut solution)
-                                    .map(|()| solution.clone())
-                            })
-                            .collect()
-                    }
-                }
-            }
-        }
+        let solutions = super::parallel::map_init(
+            targets.len(),
+            threads,
+            || (self.workspace(), self.empty_solution()),
+            |(workspace, solution), k| {
+                self.solve_with(workspace, &targets[k], seed(k), solution).map(|()| solution.clone())
+            },
+        )?;
+        solutions.into_iter().collect()
+    }
+
+    /// Columns of a trajectory's per-pair matrices: every pair, or none (see
+    /// [`SolverSettings::pair_clearances`]).
+    fn pair_columns(&self) -> usize {
+        if self.settings.pair_clearances { self.problem.constraint_count() } else { 0 }
     }
 
     fn check_target(&self, name: &'static str, target: &Point3<Real>) -> Result<(), InputError> {

@@ -5,6 +5,7 @@ use nalgebra::DMatrix;
 use super::solution::Solution;
 use super::status::Status;
 use crate::Real;
+use crate::error::AllocationError;
 use crate::integrate::{Statistics, StopReason};
 
 /// The diagnostics of one waypoint of a [`Trajectory`] (the fields of [`Solution`] that are not vectors).
@@ -54,20 +55,30 @@ impl WaypointReport {
 }
 
 /// A tracked path: row `k` of `q` is the solution at waypoint `k`, reached at time `(k + 1) dt`.
+///
+/// Memory per waypoint: `8 (dof + 2 m)` bytes for the three matrices plus
+/// `size_of::<WaypointReport>()` (184 bytes) for the report, with `m` the number of
+/// link-obstacle pairs. With [`SolverSettings::pair_clearances`](super::SolverSettings) off the
+/// two `N x m` matrices have no columns (`8 dof + 184` bytes a waypoint) and each report keeps
+/// the smallest clearance only: 10,000 spheres around the PA-10's 3 links take 480 kB a waypoint
+/// with pairs and 240 bytes without.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Trajectory {
     /// Joint values, `N x dof` (rad or m).
     pub q: DMatrix<Real>,
-    /// Multipliers, `N x m`.
+    /// Multipliers, `N x m` (`N x 0` without per-pair results).
     pub multipliers: DMatrix<Real>,
-    /// Signed clearances of every link-obstacle pair, `N x m` (m).
+    /// Signed clearances of every link-obstacle pair, `N x m` (m) (`N x 0` without per-pair
+    /// results).
     pub clearances: DMatrix<Real>,
     /// Diagnostics per waypoint.
     pub waypoints: Vec<WaypointReport>,
 }
 
 impl Trajectory {
-    /// An empty trajectory with room for `len` waypoints.
+    /// An empty trajectory with room for `len` waypoints. Aborts the process when the memory is
+    /// not to be had, as any `Vec` does: for sizes that come from a user, use
+    /// [`Trajectory::try_with_capacity`].
     pub fn with_capacity(len: usize, dof: usize, constraints: usize) -> Self {
         Self {
             q: DMatrix::zeros(len, dof),
@@ -75,6 +86,25 @@ impl Trajectory {
             clearances: DMatrix::zeros(len, constraints),
             waypoints: Vec::with_capacity(len),
         }
+    }
+
+    /// [`Trajectory::with_capacity`], allocated fallibly: `pairs` columns of multipliers and
+    /// clearances (the constraint count, or 0 to keep no per-pair results).
+    ///
+    /// # Errors
+    /// [`AllocationError`] naming the buffer and its size in bytes when it cannot be allocated.
+    pub fn try_with_capacity(len: usize, dof: usize, pairs: usize) -> Result<Self, AllocationError> {
+        let mut waypoints = Vec::new();
+        waypoints.try_reserve_exact(len).map_err(|_| AllocationError {
+            what: format!("trajectory reports ({len} waypoints)"),
+            bytes: len as u128 * std::mem::size_of::<WaypointReport>() as u128,
+        })?;
+        Ok(Self {
+            q: try_zeros("trajectory q", len, dof)?,
+            multipliers: try_zeros("trajectory multipliers", len, pairs)?,
+            clearances: try_zeros("trajectory clearances", len, pairs)?,
+            waypoints,
+        })
     }
 
     /// Number of waypoints.
@@ -111,4 +141,17 @@ impl Trajectory {
     pub fn statuses(&self) -> impl Iterator<Item = Status> + '_ {
         self.waypoints.iter().map(|w| w.status)
     }
+}
+
+/// A `rows x cols` matrix of zeros, or the error naming `what` when it cannot be allocated.
+fn try_zeros(what: &str, rows: usize, cols: usize) -> Result<DMatrix<Real>, AllocationError> {
+    let too_large = || AllocationError {
+        what: format!("{what} ({rows} x {cols})"),
+        bytes: rows as u128 * cols as u128 * std::mem::size_of::<Real>() as u128,
+    };
+    let count = rows.checked_mul(cols).ok_or_else(too_large)?;
+    let mut values = Vec::new();
+    values.try_reserve_exact(count).map_err(|_| too_large())?;
+    values.resize(count, 0.0);
+    Ok(DMatrix::from_vec(rows, cols, values))
 }
