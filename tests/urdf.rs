@@ -421,10 +421,65 @@ fn malformed_xml_is_malformed_urdf() {
     for xml in ["", "garbage", "<robot", "<robot name=\"x\"><link name=\"a\"></robot>", "\u{0}\u{1}<<>>"] {
         assert!(matches!(err(xml, None, "a"), ModelError::MalformedUrdf { .. }), "{xml:?}");
     }
-    // A vector with the wrong number of values.
+    // Text that is not XML: the reader's message with its line and column.
+    let e = err("<robot name=\"x\">\n  <link name=\"a\">\n</robot>", None, "a");
+    assert!(matches!(&e, ModelError::MalformedUrdf { reason } if reason.contains("at 3:1")), "{e:?}");
+}
+
+#[test]
+fn unreadable_numbers_name_the_element_joint_attribute_and_line() {
+    // A vector with the wrong number of values (line 4 of the document).
     let xml =
         two_joint_urdf(REVOLUTE, ("revolute", r#"<origin xyz="0 0"/><limit lower="-1" upper="1" velocity="1"/>"#));
-    assert!(matches!(err(&xml, None, "b"), ModelError::MalformedUrdf { .. }));
+    let e = err(&xml, None, "b");
+    let expected = ModelError::InvalidUrdfValue {
+        line: 4,
+        element: "origin".into(),
+        owner: "joint `j2`".into(),
+        attribute: "xyz".into(),
+        value: "0 0".into(),
+        expected: "3 numbers".into(),
+    };
+    assert_eq!(e, expected);
+    assert_eq!(e.to_string(), r#"URDF line 4: <origin> of joint `j2` has xyz="0 0", which is not 3 numbers"#);
+    // A limit that is no number, in the first joint.
+    let j1 = ("revolute", r#"<axis xyz="0 0 1"/><limit lower="-1.0x" upper="1" velocity="1"/>"#);
+    let e = err(&two_joint_urdf(j1, REVOLUTE), None, "b");
+    assert!(
+        matches!(&e, ModelError::InvalidUrdfValue { line: 3, element, owner, attribute, value, .. }
+            if element == "limit" && owner == "joint `j1`" && attribute == "lower" && value == "-1.0x"),
+        "{e:?}"
+    );
+    // In a link, on a later line of a multi-line document.
+    let xml = PA10_URDF.replacen(r#"<cylinder radius="0.07""#, r#"<cylinder radius="0.07m""#, 1);
+    let e = err(&xml, None, "flange");
+    let ModelError::InvalidUrdfValue { line, owner, attribute, .. } = &e else { panic!("{e:?}") };
+    let expected_line = PA10_URDF[..PA10_URDF.find(r#"<cylinder radius="0.07""#).unwrap()].lines().count() as u32;
+    assert_eq!((*line, owner.as_str(), attribute.as_str()), (expected_line, "link `link2`", "radius"), "{e}");
+}
+
+#[test]
+fn an_explicit_zero_limit_is_reported_as_such_not_as_missing() {
+    let zero = ("revolute", r#"<axis xyz="0 1 0"/><limit lower="0" upper="0" effort="0" velocity="0"/>"#);
+    let e = err(&two_joint_urdf(REVOLUTE, zero), None, "b");
+    assert_eq!(e, ModelError::ZeroRangeLimits { joint: "j2".into(), kind: "revolute".into(), line: 4 });
+    assert!(e.to_string().contains("lower = upper = 0") && e.to_string().contains("`j2`"), "{e}");
+    // Without lower and upper the limits are still missing.
+    let bare = ("prismatic", r#"<axis xyz="0 1 0"/><limit effort="0" velocity="0"/>"#);
+    let e = err(&two_joint_urdf(REVOLUTE, bare), None, "b");
+    assert_eq!(e, ModelError::MissingLimits { joint: "j2".into(), kind: "prismatic".into() });
+}
+
+#[test]
+fn a_tip_without_a_joint_above_it_says_so() {
+    let xml = r#"<robot name="t"><link name="base"/><link name="a"/><link name="island"/>
+  <joint name="j" type="revolute"><parent link="base"/><child link="a"/><limit lower="-1" upper="1" velocity="1"/></joint></robot>"#;
+    let e = err(xml, None, "island");
+    assert_eq!(e, ModelError::TipWithoutChain { tip: "island".into(), isolated: true });
+    assert!(e.to_string().contains("`island` is connected to no joint"), "{e}");
+    let e = err(xml, None, "base");
+    assert_eq!(e, ModelError::TipWithoutChain { tip: "base".into(), isolated: false });
+    assert!(e.to_string().contains("root of the URDF tree"), "{e}");
 }
 
 #[test]

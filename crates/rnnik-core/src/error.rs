@@ -101,6 +101,52 @@ pub enum ModelError {
         /// The radius given (m).
         radius: Real,
     },
+    /// A URDF attribute holds text that is not the number (or the count of numbers) it must be.
+    #[error("URDF line {line}: <{element}> of {owner} has {attribute}=\"{value}\", which is not {expected}")]
+    InvalidUrdfValue {
+        /// Line of the attribute in the document (1-based).
+        line: u32,
+        /// The element holding it (`limit`, `origin`, ...).
+        element: String,
+        /// The joint, link or material it belongs to (``joint `j2` ``).
+        owner: String,
+        /// The attribute's name.
+        attribute: String,
+        /// The text found.
+        value: String,
+        /// What it must be (`a number`, `3 numbers`).
+        expected: String,
+    },
+    /// A revolute or prismatic joint on the chain has a `<limit>` that gives lower = upper = 0 (and
+    /// no speed limit), so it cannot move.
+    #[error(
+        "joint `{joint}` of type `{kind}` has an explicit <limit> with lower = upper = 0 (line {line}), so it cannot move: give it a range, or make it `fixed`"
+    )]
+    ZeroRangeLimits {
+        /// The joint's name.
+        joint: String,
+        /// Its URDF type.
+        kind: String,
+        /// Line of its `<limit>` element (1-based).
+        line: u32,
+    },
+    /// No base link was named and the tip link has no joint above it: it is the root of its
+    /// tree, or a link no joint connects, so no chain leads to it.
+    #[error("{}", tip_without_chain(.tip, *.isolated))]
+    TipWithoutChain {
+        /// The tip link.
+        tip: String,
+        /// Whether no joint at all connects it (rather than it being the root of a tree).
+        isolated: bool,
+    },
+}
+
+fn tip_without_chain(tip: &str, isolated: bool) -> String {
+    if isolated {
+        format!("tip link `{tip}` is connected to no joint (an isolated link), so no chain leads to it")
+    } else {
+        format!("tip link `{tip}` is the root of the URDF tree: no joint lies above it, so no chain leads to it")
+    }
 }
 
 /// Problems in the data a user passes to a solve: targets, configurations, obstacles, settings.

@@ -49,8 +49,11 @@ impl Robot {
                 reason: format!("elements nest deeper than {MAX_NESTING} levels (a URDF needs about 6)"),
             });
         }
-        let urdf = urdf_rs::read_from_string(xml).map_err(|e| ModelError::MalformedUrdf { reason: e.to_string() })?;
-        from_urdf_robot(&urdf, base_link, tip_link)
+        let urdf = urdf_rs::read_from_string(xml).map_err(|e| {
+            // urdf-rs names neither the element nor the line ("invalid float literal"): find them.
+            locate_bad_value(xml).unwrap_or_else(|| ModelError::MalformedUrdf { reason: e.to_string() })
+        })?;
+        from_urdf_robot(&urdf, &limit_lines(xml), base_link, tip_link)
     }
 
     /// Reads a URDF file and loads its chain from `base_link` to `tip_link`, as
@@ -89,8 +92,14 @@ impl Robot {
     }
 }
 
-/// Converts a parsed URDF into the chain from `base_link` (or the root) to `tip_link`.
-fn from_urdf_robot(urdf: &urdf_rs::Robot, base_link: Option<&str>, tip_link: &str) -> Result<Robot, ModelError> {
+/// Converts a parsed URDF into the chain from `base_link` (or the root) to `tip_link`;
+/// `limit_lines` has the line of each joint's `<limit>` that gives `lower` and `upper`.
+fn from_urdf_robot(
+    urdf: &urdf_rs::Robot,
+    limit_lines: &HashMap<String, u32>,
+    base_link: Option<&str>,
+    tip_link: &str,
+) -> Result<Robot, ModelError> {
     let parent_joint = parent_joints(urdf)?;
     let link_exists = |name: &str| urdf.links.iter().any(|l| l.name == name);
     let unknown = |name: &str| ModelError::UnknownLink {
@@ -133,7 +142,7 @@ fn from_urdf_robot(urdf: &urdf_rs::Robot, base_link: Option<&str>, tip_link: &st
                 kind: format!("{} mimicking `{}`", type_name(&joint.joint_type), mimic.joint),
             });
         }
-        let (lower, upper, velocity) = limits(joint)?;
+        let (lower, upper, velocity) = limits(joint, limit_lines.get(&joint.name).copied())?;
         joints.push(Joint { name: joint.name.clone(), kind, origin, axis: axis(joint)?, lower, upper, velocity });
         pending = IsometryMatrix3::identity();
     }
@@ -209,6 +218,11 @@ fn chain_path<'a>(
                 Some(base) => {
                     return Err(ModelError::TipNotBelowBase { base: base.to_string(), tip: tip_link.to_string() });
                 }
+                // The tip itself is the root: no chain ends at it.
+                None if path.is_empty() => {
+                    let isolated = !urdf.joints.iter().any(|j| j.parent.link == tip_link);
+                    return Err(ModelError::TipWithoutChain { tip: tip_link.to_string(), isolated });
+                }
                 None => break,
             },
         }
@@ -245,16 +259,121 @@ fn axis(joint: &urdf_rs::Joint) -> Result<Unit<Vector3<Real>>, ModelError> {
 
 /// Position limits (rad or m) and speed limit (rad/s or m/s, `inf` for none) of a movable joint.
 /// Their consistency is checked by [`Joint::validate`], so NaN and inverted values pass through.
-fn limits(joint: &urdf_rs::Joint) -> Result<(Real, Real, Real), ModelError> {
+/// `explicit_limit` is the line of the joint's `<limit>` when it gives `lower` and `upper`: urdf-rs
+/// reads an absent `<limit>` as all zeros, so only the text tells the two apart.
+fn limits(joint: &urdf_rs::Joint, explicit_limit: Option<u32>) -> Result<(Real, Real, Real), ModelError> {
     let limit = &joint.limit;
     let velocity = if limit.velocity == 0.0 { Real::INFINITY } else { limit.velocity };
+    let kind = || type_name(&joint.joint_type).to_string();
     match joint.joint_type {
         urdf_rs::JointType::Continuous => Ok((Real::NEG_INFINITY, Real::INFINITY, velocity)),
-        _ if *limit == urdf_rs::JointLimit::default() => {
-            Err(ModelError::MissingLimits { joint: joint.name.clone(), kind: type_name(&joint.joint_type).to_string() })
-        }
+        _ if *limit == urdf_rs::JointLimit::default() => match explicit_limit {
+            Some(line) => Err(ModelError::ZeroRangeLimits { joint: joint.name.clone(), kind: kind(), line }),
+            None => Err(ModelError::MissingLimits { joint: joint.name.clone(), kind: kind() }),
+        },
         _ => Ok((limit.lower, limit.upper, velocity)),
     }
+}
+
+/// The numeric attributes of URDF elements, by element name, with the count of numbers each
+/// holds (as urdf-rs reads them).
+const NUMERIC_ATTRIBUTES: &[(&str, &[(&str, usize)])] = &[
+    ("origin", &[("xyz", 3), ("rpy", 3)]),
+    ("axis", &[("xyz", 3)]),
+    (
+        "limit",
+        &[
+            ("lower", 1),
+            ("upper", 1),
+            ("effort", 1),
+            ("velocity", 1),
+            ("acceleration", 1),
+            ("deceleration", 1),
+            ("jerk", 1),
+        ],
+    ),
+    ("dynamics", &[("damping", 1), ("friction", 1)]),
+    ("mimic", &[("multiplier", 1), ("offset", 1)]),
+    ("safety_controller", &[("soft_lower_limit", 1), ("soft_upper_limit", 1), ("k_position", 1), ("k_velocity", 1)]),
+    ("calibration", &[("rising", 1), ("falling", 1)]),
+    ("mass", &[("value", 1)]),
+    ("inertia", &[("ixx", 1), ("ixy", 1), ("ixz", 1), ("iyy", 1), ("iyz", 1), ("izz", 1)]),
+    ("box", &[("size", 3)]),
+    ("cylinder", &[("radius", 1), ("length", 1)]),
+    ("capsule", &[("radius", 1), ("length", 1)]),
+    ("sphere", &[("radius", 1)]),
+    ("mesh", &[("scale", 3)]),
+    ("color", &[("rgba", 4)]),
+];
+
+/// The document as roxmltree reads it (with line numbers), DTDs allowed as urdf-rs allows them.
+fn parse_xml(xml: &str) -> Result<roxmltree::Document<'_>, roxmltree::Error> {
+    roxmltree::Document::parse_with_options(xml, roxmltree::ParsingOptions { allow_dtd: true, ..Default::default() })
+}
+
+/// The first attribute that urdf-rs cannot read as its numbers, named with its element, joint or
+/// link and line; or the XML error with its line and column. `None` when neither is found (the
+/// caller then reports urdf-rs's own message).
+fn locate_bad_value(xml: &str) -> Option<ModelError> {
+    let document = match parse_xml(xml) {
+        Ok(document) => document,
+        Err(e) => return Some(ModelError::MalformedUrdf { reason: format!("not well-formed XML: {e}") }),
+    };
+    for node in document.descendants().filter(roxmltree::Node::is_element) {
+        let element = node.tag_name().name();
+        let Some((_, attributes)) = NUMERIC_ATTRIBUTES.iter().find(|(name, _)| *name == element) else {
+            continue;
+        };
+        for &(attribute, count) in *attributes {
+            let Some(value) = node.attribute(attribute) else { continue };
+            let readable = if count == 1 {
+                value.trim().parse::<Real>().is_ok()
+            } else {
+                // urdf-rs drops the words that are no number and then counts what is left.
+                value.split_whitespace().filter(|w| w.parse::<Real>().is_ok()).count() == count
+            };
+            if readable {
+                continue;
+            }
+            let line = node
+                .attribute_node(attribute)
+                .map_or_else(|| document.text_pos_at(node.range().start), |a| document.text_pos_at(a.range().start))
+                .row;
+            // Only the elements urdf-rs reads count: those in a joint, a link or a material.
+            let Some(holder) =
+                node.ancestors().find(|a| ["joint", "link", "material"].iter().any(|t| a.has_tag_name(*t)))
+            else {
+                continue;
+            };
+            let owner = format!("{} `{}`", holder.tag_name().name(), holder.attribute("name").unwrap_or("?"));
+            let expected = if count == 1 { "a number".to_string() } else { format!("{count} numbers") };
+            return Some(ModelError::InvalidUrdfValue {
+                line,
+                element: element.to_string(),
+                owner,
+                attribute: attribute.to_string(),
+                value: value.to_string(),
+                expected,
+            });
+        }
+    }
+    None
+}
+
+/// The line of each joint's `<limit>` element that gives both `lower` and `upper`, by joint name
+/// (empty when the text is not XML roxmltree reads; urdf-rs has read it by then).
+fn limit_lines(xml: &str) -> HashMap<String, u32> {
+    let Ok(document) = parse_xml(xml) else { return HashMap::new() };
+    document
+        .descendants()
+        .filter(|n| n.has_tag_name("joint"))
+        .filter_map(|joint| {
+            let limit = joint.children().find(|c| c.has_tag_name("limit"))?;
+            (limit.has_attribute("lower") && limit.has_attribute("upper")).then(|| {
+                (joint.attribute("name").unwrap_or_default().to_string(), document.text_pos_at(limit.range().start).row)
+            })
+        })
+        .collect()
 }
 
 /// The URDF spelling of a joint type.
