@@ -57,11 +57,11 @@ impl WaypointReport {
 /// A tracked path: row `k` of `q` is the solution at waypoint `k`, reached at time `(k + 1) dt`.
 ///
 /// Memory per waypoint: `8 (dof + 2 m)` bytes for the three matrices plus
-/// `size_of::<WaypointReport>()` (184 bytes) for the report, with `m` the number of
+/// `size_of::<WaypointReport>()` (120 bytes) for the report, with `m` the number of
 /// link-obstacle pairs. With [`SolverSettings::pair_clearances`](super::SolverSettings) off the
-/// two `N x m` matrices have no columns (`8 dof + 184` bytes a waypoint) and each report keeps
+/// two `N x m` matrices have no columns (`8 dof + 120` bytes a waypoint) and each report keeps
 /// the smallest clearance only: 10,000 spheres around the PA-10's 3 links take 480 kB a waypoint
-/// with pairs and 240 bytes without.
+/// with pairs and 176 bytes without.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Trajectory {
     /// Joint values, `N x dof` (rad or m).
