@@ -89,8 +89,83 @@ def test_solver_bad_settings(kwargs, error, message: str) -> None:
 def test_solver_obstacles_must_be_iterable() -> None:
     with pytest.raises(TypeError):
         rnnik.Solver(rnnik.Robot.pa10(), obstacles=3)  # type: ignore[arg-type]
-    with pytest.raises(TypeError):
+    with pytest.raises(rnnik.InputError, match=r"`robot` must be an rnnik.Robot, got str"):
         rnnik.Solver("pa10")  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize(
+    "kwargs, message",
+    [
+        (dict(max_steps=2**64), r"setting `max_steps` = 18446744073709551616 is invalid: must be <= 18446744073709551615"),
+        (dict(max_rhs_evals=2**70), r"setting `max_rhs_evals` = 1180591620717411303424 is invalid"),
+        (dict(max_steps=-(2**70)), r"setting `max_steps` = -1180591620717411303424 is invalid: must be >= 1"),
+        (dict(max_steps=1.5), r"`max_steps` must be an int, got float"),
+        (dict(max_steps="5"), r"`max_steps` must be an int, got str"),
+        (dict(max_rhs_evals=True), r"`max_rhs_evals` must be an int, got bool"),
+        (dict(safety_margin="a"), r"`safety_margin` must be a real number, got str"),
+        (dict(link_radius=None), r"`link_radius` must be a real number, got NoneType"),
+        (dict(integrator=3), r"`integrator` must be a str, got int"),
+        (dict(gain="x"), r"`gain` must be a real number, got str"),
+        (dict(alpha=[1.0]), r"`alpha` must be a real number, got list"),
+        (dict(tol=None), r"`tol` must be a real number, got NoneType"),
+        (dict(position_tol="1e-9"), r"`position_tol` must be a real number, got str"),
+        (dict(pair_clearances="yes"), r"`pair_clearances` must be a bool, got str"),
+    ],
+)
+def test_solver_settings_of_the_wrong_type_or_size_name_the_argument(kwargs, message: str) -> None:
+    with pytest.raises(rnnik.SettingsError, match=message):
+        rnnik.Solver(rnnik.Robot.pa10(), **kwargs)
+
+
+def test_integer_settings_accept_numpy_integers_and_the_largest_count() -> None:
+    solver = rnnik.Solver(rnnik.Robot.pa10(), max_steps=np.int64(500), max_rhs_evals=2**64 - 1)
+    assert (solver.max_steps, solver.max_rhs_evals) == (500, 2**64 - 1)
+
+
+@pytest.mark.parametrize(
+    "threads, message",
+    [
+        (0, r"setting `threads` = 0 is invalid: must be >= 1"),
+        (-2, r"setting `threads` = -2 is invalid: must be >= 1"),
+        (1025, r"setting `threads` = 1025 is invalid: must be <= 1024"),
+        (10**6, r"setting `threads` = 1000000 is invalid: must be <= 1024"),
+        (2**63, r"setting `threads` = 9223372036854775808 is invalid: must be <= 1024"),
+        (2**64, r"setting `threads` = 18446744073709551616 is invalid"),
+        (1.5, r"`threads` must be an int, got float"),
+        ("2", r"`threads` must be an int, got str"),
+    ],
+)
+def test_threads_out_of_range_or_of_the_wrong_type_is_a_settings_error(solver: rnnik.Solver, threads, message: str) -> None:
+    with pytest.raises(rnnik.SettingsError, match=message):
+        solver.solve_many(np.zeros((3, 3)), CIRCLE_Q0, threads=threads)
+
+
+def test_the_thread_cap_itself_is_allowed_and_quick(solver: rnnik.Solver) -> None:
+    """1024 threads for three targets starts three workers, not 1024: the same results at once."""
+    import time
+
+    targets = np.array([[0.5, 0.0, 0.5], [0.4, 0.1, 0.6], [0.3, -0.2, 0.7]])
+    started = time.perf_counter()
+    many = solver.solve_many(targets, CIRCLE_Q0, threads=1024)
+    assert time.perf_counter() - started < 5.0
+    one = solver.solve_many(targets, CIRCLE_Q0, threads=1)
+    assert [s.q.tobytes() for s in many] == [s.q.tobytes() for s in one]
+
+
+@pytest.mark.parametrize(
+    "call, message",
+    [
+        (lambda: rnnik.Robot.from_urdf(5, "flange"), r"`path` must be a str or os.PathLike, got int"),  # type: ignore[arg-type]
+        (lambda: rnnik.Robot.from_urdf("robot.urdf", 5), r"`tip_link` must be a str, got int"),  # type: ignore[arg-type]
+        (lambda: rnnik.Robot.from_urdf_string(5, "flange"), r"`xml` must be a str, got int"),  # type: ignore[arg-type]
+        (lambda: rnnik.Robot.from_urdf_string(rnnik.PA10_URDF, "flange", 5), r"`base_link` must be a str, got int"),  # type: ignore[arg-type]
+        (lambda: rnnik.Robot.pa10().with_link_radius("a"), r"`radius` must be a real number, got str"),  # type: ignore[arg-type]
+        (lambda: rnnik.Robot.pa10().with_link_radius(0.1, link=5), r"`link` must be a str, got int"),  # type: ignore[arg-type]
+    ],
+)
+def test_robot_arguments_of_the_wrong_type_name_the_argument(call, message: str) -> None:
+    with pytest.raises(rnnik.InputError, match=message):
+        call()
 
 
 Q_OUT = CIRCLE_Q0.copy()
@@ -118,8 +193,6 @@ Q_OUT[1] = 2.0  # joint2's limit is 91 deg = 1.588 rad
         (lambda s: s.solve_many(np.zeros((3, 3)), np.zeros((2, 7))), r"`q0s` must have shape \(7,\) or \(3, 7\)"),
         (lambda s: s.solve_many(np.zeros((3, 3)), np.zeros(6)), r"`q0s` has length 6, expected 7"),
         (lambda s: s.solve_many(np.zeros((2, 3)), np.stack([CIRCLE_Q0, Q_OUT])), r"`q0s`\[1\] \(joint `joint2`\)"),
-        (lambda s: s.solve_many(np.zeros((2, 3)), CIRCLE_Q0, threads=0), r"`threads` = 0 is invalid"),
-        (lambda s: s.solve_many(np.zeros((2, 3)), CIRCLE_Q0, threads=-2), r"`threads` = -2 is invalid"),
         (lambda s: s.clearances(np.zeros(5)), r"`q` has length 5, expected 7"),
     ],
 )
@@ -173,6 +246,29 @@ def test_minimal_urdf_loads() -> None:
 def test_bad_urdf(xml: str, kwargs, message: str) -> None:
     with pytest.raises(rnnik.UrdfError, match=message):
         rnnik.Robot.from_urdf_string(xml, **kwargs)
+
+
+def test_urdf_value_errors_name_the_element_joint_attribute_and_line() -> None:
+    bad_lower = MINIMAL_URDF.format(kind="revolute", limit='<limit lower="-1.0x" upper="1" velocity="1" effort="1"/>')
+    with pytest.raises(rnnik.UrdfError) as caught:
+        rnnik.Robot.from_urdf_string(bad_lower, tip_link="b")
+    assert str(caught.value) == 'URDF line 6: <limit> of joint `j1` has lower="-1.0x", which is not a number'
+    short_xyz = MINIMAL_URDF.format(kind="revolute", limit=LIMIT).replace('xyz="0 0 0.5"', 'xyz="0 0.5"')
+    with pytest.raises(rnnik.UrdfError, match=r'line 9: <origin> of joint `j2` has xyz="0 0.5", which is not 3 numbers'):
+        rnnik.Robot.from_urdf_string(short_xyz, tip_link="b")
+    with pytest.raises(rnnik.UrdfError, match=r"not well-formed XML: .* at 2:\d+"):
+        rnnik.Robot.from_urdf_string("<robot name='x'>\n<link name='a'></robot>", tip_link="a")
+
+
+def test_an_explicit_zero_limit_and_an_isolated_tip_say_what_they_are() -> None:
+    zero = MINIMAL_URDF.format(kind="revolute", limit='<limit lower="0" upper="0" velocity="0" effort="0"/>')
+    with pytest.raises(rnnik.UrdfError, match=r"joint `j1` of type `revolute` has an explicit <limit> with lower = upper = 0 \(line 6\)"):
+        rnnik.Robot.from_urdf_string(zero, tip_link="b")
+    island = MINIMAL_URDF.format(kind="revolute", limit=LIMIT).replace('<link name="b"/>', '<link name="b"/><link name="island"/>')
+    with pytest.raises(rnnik.UrdfError, match=r"tip link `island` is connected to no joint \(an isolated link\)"):
+        rnnik.Robot.from_urdf_string(island, tip_link="island")
+    with pytest.raises(rnnik.UrdfError, match=r"tip link `base` is the root of the URDF tree"):
+        rnnik.Robot.from_urdf_string(island, tip_link="base")
 
 
 def test_missing_urdf_file(tmp_path) -> None:

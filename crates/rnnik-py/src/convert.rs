@@ -169,6 +169,7 @@ pub(crate) fn count(obj: &Bound<'_, PyAny>, name: &'static str, max: usize) -> P
         Ok(v) => i128::from(v),
         Err(e) if e.is_instance_of::<pyo3::exceptions::PyOverflowError>(obj.py()) => match obj.extract::<u64>() {
             Ok(v) => i128::from(v),
+            Err(_) if obj.lt(0).unwrap_or(false) => return Err(out_of_range("must be >= 1".into())),
             Err(_) => return Err(out_of_range(format!("must be <= {max}"))),
         },
         Err(_) => {
