@@ -39,7 +39,11 @@ for threads in (None, 2):
     queue = ctx.Queue()
     process = ctx.Process(target=child, args=(queue, threads))
     process.start()
-    got = queue.get(timeout=60)
+    try:
+        got = queue.get(timeout=60)
+    except Exception:
+        process.kill()  # a hung child must not outlive the test
+        raise AssertionError(f"threads={threads}: the forked child hung in solve_many")
     process.join(60)
     assert process.exitcode == 0, process.exitcode
     assert got == expected, f"threads={threads}: the child's batch differs"
