@@ -8,9 +8,10 @@
 //! leaves that pool untouched (not even dropped: dropping signals the parent's threads through
 //! locks that may have been copied mid-use) and builds its own.
 //!
-//! Caching matters for small batches: building a pool costs a thread start per worker (measured
-//! on two cores: about 60 µs for one thread and 0.15 ms for two, against some 20 µs for a warm
-//! solve), which a per-call pool would pay on every call.
+//! Caching matters for small batches. Measured from Python on a loaded 2-core machine (best of
+//! 30 x 50 calls, 8 PA-10 targets): 24 µs a call on one thread, 34 µs on the cached pool of 2,
+//! 66 µs when the pool is rebuilt on every call (thread counts alternating 2 and 3). A per-call
+//! pool would double the cost of a small batch; the cache keeps one pool, for the last count.
 
 use std::sync::{Arc, Mutex, TryLockError};
 
