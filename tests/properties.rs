@@ -145,7 +145,12 @@ fn case() -> impl Strategy<Value = Case> {
 }
 
 fn configuration(robot: &Robot, fractions: &[f64]) -> Vec<f64> {
-    robot.joints().iter().zip(fractions).map(|(j, f)| (j.lower + f * (j.upper - j.lower)).clamp(j.lower, j.upper)).collect()
+    robot
+        .joints()
+        .iter()
+        .zip(fractions)
+        .map(|(j, f)| (j.lower + f * (j.upper - j.lower)).clamp(j.lower, j.upper))
+        .collect()
 }
 
 fn flange(robot: &Robot, q: &[f64]) -> Point3<f64> {

@@ -434,11 +434,11 @@ fn unreadable_numbers_name_the_element_joint_attribute_and_line() {
     let e = err(&xml, None, "b");
     let expected = ModelError::InvalidUrdfValue {
         line: 4,
-        element: "origin".into(),
+        element: "origin",
         owner: "joint `j2`".into(),
-        attribute: "xyz".into(),
+        attribute: "xyz",
         value: "0 0".into(),
-        expected: "3 numbers".into(),
+        expected: "3 numbers",
     };
     assert_eq!(e, expected);
     assert_eq!(e.to_string(), r#"URDF line 4: <origin> of joint `j2` has xyz="0 0", which is not 3 numbers"#);
@@ -447,7 +447,7 @@ fn unreadable_numbers_name_the_element_joint_attribute_and_line() {
     let e = err(&two_joint_urdf(j1, REVOLUTE), None, "b");
     assert!(
         matches!(&e, ModelError::InvalidUrdfValue { line: 3, element, owner, attribute, value, .. }
-            if element == "limit" && owner == "joint `j1`" && attribute == "lower" && value == "-1.0x"),
+            if *element == "limit" && owner == "joint `j1`" && *attribute == "lower" && value == "-1.0x"),
         "{e:?}"
     );
     // In a link, on a later line of a multi-line document.
@@ -455,7 +455,7 @@ fn unreadable_numbers_name_the_element_joint_attribute_and_line() {
     let e = err(&xml, None, "flange");
     let ModelError::InvalidUrdfValue { line, owner, attribute, .. } = &e else { panic!("{e:?}") };
     let expected_line = PA10_URDF[..PA10_URDF.find(r#"<cylinder radius="0.07""#).unwrap()].lines().count() as u32;
-    assert_eq!((*line, owner.as_str(), attribute.as_str()), (expected_line, "link `link2`", "radius"), "{e}");
+    assert_eq!((*line, owner.as_str(), *attribute), (expected_line, "link `link2`", "radius"), "{e}");
 }
 
 #[test]

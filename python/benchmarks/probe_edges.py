@@ -32,8 +32,11 @@ CIRCLE_Q0 = np.radians([10.96, 22.43, 9.04, 87.85, 1.06, 60.47, 0.0])
 SEED = 11
 
 
-def ctrl_c_delay(call: str, size: int) -> tuple[float, float]:
-    """Seconds from SIGINT to the child's exit, and the child's own time in the native call."""
+def ctrl_c_delay(call: str, size: int) -> tuple[float, float, str]:
+    """Seconds from SIGINT to the child's exit, the child's time from the call's start to its end
+    or to the KeyboardInterrupt, and how it ended: `INTERRUPTED` (KeyboardInterrupt raised by the
+    call, or just after it returned: the delay tells which) or `RETURNED` (the call finished
+    before the signal arrived)."""
     code = textwrap.dedent(
         f"""
         import sys, time
@@ -62,20 +65,22 @@ def ctrl_c_delay(call: str, size: int) -> tuple[float, float]:
     out, _ = child.communicate(timeout=600)
     delay = time.perf_counter() - sent
     words = out.split()
-    return delay, float(words[1]) if len(words) > 1 else float("nan")
+    if len(words) < 2:
+        return delay, float("nan"), "KILLED"
+    return delay, float(words[1]), words[0]
 
 
 def probe_ctrl_c(quick: bool) -> None:
     print("== Ctrl-C: SIGINT sent 0.5 s into the native call")
-    print(f"{'call':<40} {'delay after SIGINT (s)':>24} {'time in the call (s)':>22}")
+    print(f"{'call':<40} {'delay after SIGINT (s)':>24} {'time in the call (s)':>22}  ended")
     n_track = 400_000 if quick else 2_000_000
     n_batch = 120_000 if quick else 600_000
     for label, call, size in [
         (f"track, {n_track} waypoints", "solver.track(points, q0)", n_track),
         (f"solve_many, {n_batch} targets", "solver.solve_many(points, q0)", n_batch),
     ]:
-        delay, inside = ctrl_c_delay(call, size)
-        print(f"{label:<40} {delay:>24.2f} {inside:>22.2f}")
+        delay, inside, ended = ctrl_c_delay(call, size)
+        print(f"{label:<40} {delay:>24.2f} {inside:>22.2f}  {ended}")
 
 
 def stretched_targets(robot: rnnik.Robot, count: int, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray, float]:
@@ -126,6 +131,11 @@ def probe_alpha(quick: bool) -> None:
         text = ", ".join(f"{k} {v}" for k, v in sorted(statuses.items()))
         errors = np.array([s.position_error for s in batch])
         print(f"{alpha:>8g} {text:<60} {np.median(errors):>17.2e}")
+    # The explicit integrator on the same interior targets, for comparison with the boundary.
+    batch = rnnik.Solver(robot, integrator="dopri5").solve_many(targets, CIRCLE_Q0)
+    statuses = collections.Counter(s.status for s in batch)
+    text = ", ".join(f"{k} {v}" for k, v in sorted(statuses.items()))
+    print(f"{'dopri5, alpha 1':>8} {text:<52} {np.median([s.position_error for s in batch]):>17.2e}")
 
 
 def main() -> None:

@@ -107,15 +107,15 @@ pub enum ModelError {
         /// Line of the attribute in the document (1-based).
         line: u32,
         /// The element holding it (`limit`, `origin`, ...).
-        element: String,
+        element: &'static str,
         /// The joint, link or material it belongs to (``joint `j2` ``).
         owner: String,
         /// The attribute's name.
-        attribute: String,
+        attribute: &'static str,
         /// The text found.
         value: String,
         /// What it must be (`a number`, `3 numbers`).
-        expected: String,
+        expected: &'static str,
     },
     /// A revolute or prismatic joint on the chain has a `<limit>` that gives lower = upper = 0 (and
     /// no speed limit), so it cannot move.

@@ -321,10 +321,10 @@ fn locate_bad_value(xml: &str) -> Option<ModelError> {
     };
     for node in document.descendants().filter(roxmltree::Node::is_element) {
         let element = node.tag_name().name();
-        let Some((_, attributes)) = NUMERIC_ATTRIBUTES.iter().find(|(name, _)| *name == element) else {
+        let Some(&(element, attributes)) = NUMERIC_ATTRIBUTES.iter().find(|(name, _)| *name == element) else {
             continue;
         };
-        for &(attribute, count) in *attributes {
+        for &(attribute, count) in attributes {
             let Some(value) = node.attribute(attribute) else { continue };
             let readable = if count == 1 {
                 value.trim().parse::<Real>().is_ok()
@@ -346,12 +346,16 @@ fn locate_bad_value(xml: &str) -> Option<ModelError> {
                 continue;
             };
             let owner = format!("{} `{}`", holder.tag_name().name(), holder.attribute("name").unwrap_or("?"));
-            let expected = if count == 1 { "a number".to_string() } else { format!("{count} numbers") };
+            let expected = match count {
+                1 => "a number",
+                3 => "3 numbers",
+                _ => "4 numbers",
+            };
             return Some(ModelError::InvalidUrdfValue {
                 line,
-                element: element.to_string(),
+                element,
                 owner,
-                attribute: attribute.to_string(),
+                attribute,
                 value: value.to_string(),
                 expected,
             });
