@@ -421,6 +421,8 @@ class Solver:
 
         Raises:
             InputError: a wrong shape, a non-finite value, q0 outside the limits, or dt <= 0.
+            MemoryError: the trajectory's arrays do not fit in memory (the message names their
+                size in bytes; ``pair_clearances=False`` drops the two (N, m) ones).
         """
     def solve_many(
         self, targets: npt.ArrayLike, q0s: npt.ArrayLike, threads: Optional[int] = None
