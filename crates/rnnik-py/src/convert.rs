@@ -55,10 +55,19 @@ fn read(array: &Bound<'_, PyArrayDyn<f64>>, name: &'static str) -> PyResult<Floa
     // so the fast path is taken only for C-contiguous arrays; every other layout (Fortran order,
     // negative or zero strides, slices) is read through the strided view, which iterates in
     // logical order.
-    let values = match readonly.as_slice() {
-        Ok(slice) if array.is_c_contiguous() => slice.to_vec(),
-        _ => readonly.as_array().iter().copied().collect(),
-    };
+    // The copy is as large as the input, which may have taken most of the memory: allocated
+    // fallibly, so that it is a `MemoryError` rather than an abort.
+    let mut values = Vec::new();
+    values.try_reserve_exact(readonly.len()).map_err(|_| {
+        pyo3::exceptions::PyMemoryError::new_err(format!(
+            "cannot allocate {} bytes to read `{name}`",
+            readonly.len() as u128 * std::mem::size_of::<f64>() as u128
+        ))
+    })?;
+    match readonly.as_slice() {
+        Ok(slice) if array.is_c_contiguous() => values.extend_from_slice(slice),
+        _ => values.extend(readonly.as_array().iter().copied()),
+    }
     if let Some(index) = values.iter().position(|v| !v.is_finite()) {
         return Err(BindingError::from(InputError::NonFinite { name, index, value: values[index] }).into());
     }
@@ -85,7 +94,17 @@ pub(crate) fn point(obj: &Bound<'_, PyAny>, name: &'static str) -> PyResult<Poin
 pub(crate) fn points(obj: &Bound<'_, PyAny>, name: &'static str) -> PyResult<Vec<Point3<f64>>> {
     let floats = floats(obj, name)?;
     match floats.shape.as_slice() {
-        [_, 3] => Ok(floats.values.chunks_exact(3).map(|c| Point3::new(c[0], c[1], c[2])).collect()),
+        [rows, 3] => {
+            let mut points = Vec::new();
+            points.try_reserve_exact(*rows).map_err(|_| {
+                pyo3::exceptions::PyMemoryError::new_err(format!(
+                    "cannot allocate {} bytes to read `{name}`",
+                    *rows as u128 * std::mem::size_of::<Point3<f64>>() as u128
+                ))
+            })?;
+            points.extend(floats.values.chunks_exact(3).map(|c| Point3::new(c[0], c[1], c[2])));
+            Ok(points)
+        }
         // An empty list reads as shape (0,): no points.
         [0] => Ok(Vec::new()),
         shape => Err(ArgumentError::Shape { name, expected: "(N, 3)".into(), got: shape.to_vec() }.into()),
