@@ -163,9 +163,9 @@ impl Solver {
 
     /// Solves every target (base frame, m) independently, in parallel across `threads` worker
     /// threads (`None`: one per core; at most [`MAX_THREADS`](super::MAX_THREADS), and never more
-    /// than there are targets), on a pool that a process forked after a batch rebuilds for itself. `q0s` is either one configuration
-    /// (`dof` values, the seed of every solve) or one per target (`targets.len() * dof` values,
-    /// row-major). Results come in input order and are bit-identical to solving one by one,
+    /// than there are targets), on a pool that a process forked after a batch rebuilds for
+    /// itself. `q0s` is either one configuration (`dof` values, the seed of every solve) or one
+    /// per target (`targets.len() * dof` values, row-major). Results come in input order and are bit-identical to solving one by one,
     /// whatever the thread count.
     pub fn solve_many(&self, targets: &[Point3<Real>], q0s: &[Real], threads: Option<usize>) -> Result<Vec<Solution>> {
         let n = self.problem.dof();
