@@ -670,12 +670,21 @@ class Solver:
         position_tol: ... and the tool is within position_tol of the target position, m, > 0.
         max_steps: cap on integrator steps per waypoint, >= 1.
         max_rhs_evals: cap on right-hand-side evaluations per waypoint, >= 1.
+        pair_clearances: whether a trajectory keeps the clearance and multiplier of every
+            link-obstacle pair at every waypoint (two (N, m) arrays, 16 m bytes a waypoint);
+            False keeps only each waypoint's smallest clearance (the arrays have 0 columns), so
+            huge scenes tracked along long paths fit in memory. Solves are the same either way.
         orientation_weights: for pose targets, the weights of the orientation error about the
             tool's x, y, z axes, m/rad, >= 0 (None: 1, 1, 1); one weight 0 frees that axis.
         orientation_tol: a pose converges only with an orientation error <= this, rad, > 0.
         restarts: restarts of a cold solve (``solve``, ``solve_many``; never ``track``) that
             ends unconverged, from a seeded low-discrepancy sequence over the joint limits.
         seed: scrambles the restart sequence (>= 0).
+        self_collision: keep the arm's own links (and the base column) at least ``self_margin``
+            apart; the pairs are listed by ``pairs`` and ``excluded_pairs``.
+        self_margin: clearance kept between links, m, >= 0.
+        ignore_pairs: unordered pairs of link names (``Robot.link_names`` or ``"base"``) left
+            out of self-collision.
 
     Raises:
         SettingsError: a setting is out of range or the integrator is unknown.
@@ -696,10 +705,14 @@ class Solver:
         position_tol: float = 1e-9,
         max_steps: int = 20000,
         max_rhs_evals: int = 200000,
+        pair_clearances: bool = True,
         orientation_weights: Optional[tuple[float, float, float]] = None,
         orientation_tol: float = 1e-9,
         restarts: int = 0,
         seed: int = 0,
+        self_collision: bool = False,
+        self_margin: float = 0.01,
+        ignore_pairs: Optional[Iterable[tuple[str, str]]] = None,
     ) -> Solver: ...
     def solve(self, target: npt.ArrayLike, q0: npt.ArrayLike) -> Solution:
         """Solves for one flange target from ``q0``, with the joint limits as the box.
@@ -732,6 +745,8 @@ class Solver:
 
         Raises:
             InputError: a wrong shape, a non-finite value, q0 outside the limits, or dt <= 0.
+            MemoryError: the trajectory's arrays do not fit in memory (the message names their
+                size in bytes; ``pair_clearances=False`` drops the two (N, m) ones).
             KeyboardInterrupt: Ctrl-C during the call (it stops within a waypoint).
         """
     def solve_many(
@@ -747,12 +762,14 @@ class Solver:
         Args:
             targets: shape (N, 3), positions (m, world frame), or (N, 4, 4), poses.
             q0s: one start for all, shape (dof,), or one per target, shape (N, dof).
-            threads: worker threads, >= 1; None: one per core.
+            threads: worker threads, 1 to 1024 (never more are started than there are
+                targets); None: one per core.
             progress: draw a progress bar on stderr while it runs (only on a terminal).
 
         Raises:
+            InputError: a wrong shape, a non-finite value, a start outside the limits.
+            SettingsError: threads is not an int in 1..=1024.
             KeyboardInterrupt: Ctrl-C during the call (every worker stops within a solve).
-            InputError: a wrong shape, a non-finite value, a start outside the limits, threads < 1.
         """
     def clearances(self, q: npt.ArrayLike) -> _FloatArray:
         """Signed clearance of every link-obstacle pair at a configuration, e.g. to measure a path
@@ -797,6 +814,9 @@ class Solver:
     @property
     def max_rhs_evals(self) -> int:
         """Cap on right-hand-side evaluations per waypoint."""
+    @property
+    def pair_clearances(self) -> bool:
+        """Whether trajectories keep the clearance and multiplier of every link-obstacle pair."""
     @property
     def constraint_count(self) -> int:
         """Number of constraints, one per pair."""

@@ -8,8 +8,8 @@ use pyo3::types::PyTuple;
 
 use rnnik_core::kinematics::KinematicsData;
 use rnnik_core::{
-    CancelToken, IntegratorKind, IntegratorSettings, Obstacle, OrientationWeights, Robot, SettingsError, Solution,
-    Solver, SolverSettings, Trajectory, Workspace,
+    CancelToken, IntegratorKind, IntegratorSettings, Obstacle, OrientationWeights, Robot, Solution, Solver,
+    SolverSettings, Trajectory, Workspace,
 };
 
 use crate::convert;
@@ -50,6 +50,10 @@ use crate::targets;
 ///     seed (int): scrambles the restart sequence (>= 0); the same seed gives the same results.
 ///     max_steps (int): cap on integrator steps per waypoint, >= 1.
 ///     max_rhs_evals (int): cap on right-hand-side evaluations per waypoint, >= 1.
+///     pair_clearances (bool): whether a trajectory keeps the clearance and multiplier of every
+///         link-obstacle pair at every waypoint (two (N, m) arrays, 16 m bytes a waypoint);
+///         False keeps only each waypoint's smallest clearance (the arrays have 0 columns), so
+///         huge scenes tracked along long paths fit in memory. Solves are the same either way.
 ///
 /// Raises:
 ///     SettingsError: a setting is out of range or the integrator is unknown.
@@ -66,9 +70,129 @@ pub(crate) struct PySolver {
     cache: Mutex<(Workspace, Solution)>,
 }
 
-fn count(name: &'static str, value: i64) -> Result<usize, BindingError> {
-    usize::try_from(value)
-        .map_err(|_| SettingsError::Invalid { field: name, value: value as f64, requirement: "must be >= 1" }.into())
+/// Readers of the constructor's settings, each naming its argument in the `SettingsError` that a
+/// wrong type or an absurd value raises (pyo3's own extraction raises a `TypeError` or an
+/// `OverflowError` that names nothing).
+mod setting {
+    use pyo3::prelude::*;
+
+    use crate::convert;
+
+    pub(super) fn safety_margin(obj: &Bound<'_, PyAny>) -> PyResult<f64> {
+        convert::real(obj, "safety_margin", true)
+    }
+    pub(super) fn link_radius(obj: &Bound<'_, PyAny>) -> PyResult<f64> {
+        convert::real(obj, "link_radius", true)
+    }
+    /// The integrator's own spelling of its name (a `&'static str`, so that the signature can
+    /// keep its literal default).
+    pub(super) fn integrator(obj: &Bound<'_, PyAny>) -> PyResult<&'static str> {
+        let name = convert::text(obj, "integrator", true)?;
+        let kind = rnnik_core::IntegratorKind::from_name(&name).map_err(crate::errors::BindingError::from)?;
+        Ok(kind.as_str())
+    }
+    pub(super) fn gain(obj: &Bound<'_, PyAny>) -> PyResult<f64> {
+        convert::real(obj, "gain", true)
+    }
+    pub(super) fn alpha(obj: &Bound<'_, PyAny>) -> PyResult<f64> {
+        convert::real(obj, "alpha", true)
+    }
+    pub(super) fn tol(obj: &Bound<'_, PyAny>) -> PyResult<f64> {
+        convert::real(obj, "tol", true)
+    }
+    pub(super) fn position_tol(obj: &Bound<'_, PyAny>) -> PyResult<f64> {
+        convert::real(obj, "position_tol", true)
+    }
+    pub(super) fn max_steps(obj: &Bound<'_, PyAny>) -> PyResult<usize> {
+        convert::count(obj, "max_steps", usize::MAX)
+    }
+    pub(super) fn max_rhs_evals(obj: &Bound<'_, PyAny>) -> PyResult<usize> {
+        convert::count(obj, "max_rhs_evals", usize::MAX)
+    }
+    pub(super) fn pair_clearances(obj: &Bound<'_, PyAny>) -> PyResult<bool> {
+        obj.extract::<bool>().map_err(|_| {
+            let got = obj.get_type().name().map_or_else(|_| "?".to_string(), |n| n.to_string());
+            crate::errors::ArgumentError::Type { name: "pair_clearances", expected: "a bool", got, setting: true }
+                .into()
+        })
+    }
+    /// `None` (1, 1, 1) or three weights.
+    pub(super) fn orientation_weights(obj: &Bound<'_, PyAny>) -> PyResult<Option<[f64; 3]>> {
+        if obj.is_none() {
+            return Ok(None);
+        }
+        let v = convert::vector(obj, "orientation_weights", 3)?;
+        Ok(Some([v[0], v[1], v[2]]))
+    }
+    pub(super) fn orientation_tol(obj: &Bound<'_, PyAny>) -> PyResult<f64> {
+        convert::real(obj, "orientation_tol", true)
+    }
+    pub(super) fn self_margin(obj: &Bound<'_, PyAny>) -> PyResult<f64> {
+        convert::real(obj, "self_margin", true)
+    }
+    /// A count in `0..=MAX_RESTARTS`.
+    pub(super) fn restarts(obj: &Bound<'_, PyAny>) -> PyResult<usize> {
+        if obj.extract::<i64>().is_ok_and(|v| v == 0) && !obj.is_instance_of::<pyo3::types::PyBool>() {
+            return Ok(0);
+        }
+        convert::count(obj, "restarts", rnnik_core::tracking::MAX_RESTARTS)
+    }
+    /// Any integer in `0..2**64`.
+    pub(super) fn seed(obj: &Bound<'_, PyAny>) -> PyResult<u64> {
+        if obj.is_instance_of::<pyo3::types::PyBool>() {
+            return Err(crate::errors::ArgumentError::Type {
+                name: "seed",
+                expected: "an int",
+                got: "bool".into(),
+                setting: true,
+            }
+            .into());
+        }
+        obj.extract::<u64>().map_err(|_| {
+            let value = obj.str().map_or_else(|_| "?".to_string(), |s| s.to_string());
+            crate::errors::ArgumentError::Setting {
+                name: "seed",
+                value,
+                requirement: "must be an int in 0..2**64".into(),
+            }
+            .into()
+        })
+    }
+    pub(super) fn self_collision(obj: &Bound<'_, PyAny>) -> PyResult<bool> {
+        obj.extract::<bool>().map_err(|_| {
+            let got = obj.get_type().name().map_or_else(|_| "?".to_string(), |n| n.to_string());
+            crate::errors::ArgumentError::Type { name: "self_collision", expected: "a bool", got, setting: true }.into()
+        })
+    }
+    /// `None` or an iterable of pairs of link names.
+    pub(super) fn ignore_pairs(obj: &Bound<'_, PyAny>) -> PyResult<Option<Vec<(String, String)>>> {
+        if obj.is_none() {
+            return Ok(None);
+        }
+        let bad = || -> PyErr {
+            let got = obj.get_type().name().map_or_else(|_| "?".to_string(), |n| n.to_string());
+            crate::errors::ArgumentError::Type {
+                name: "ignore_pairs",
+                expected: "an iterable of (str, str) pairs of link names",
+                got,
+                setting: true,
+            }
+            .into()
+        };
+        let mut pairs = Vec::new();
+        for item in obj.try_iter().map_err(|_| bad())? {
+            let pair: (String, String) = item?.extract().map_err(|_| bad())?;
+            pairs.push(pair);
+        }
+        Ok(Some(pairs))
+    }
+    /// `None` (one per core) or a count in `1..=MAX_THREADS`.
+    pub(super) fn threads(obj: &Bound<'_, PyAny>) -> PyResult<Option<usize>> {
+        if obj.is_none() {
+            return Ok(None);
+        }
+        convert::count(obj, "threads", rnnik_core::tracking::MAX_THREADS).map(Some)
+    }
 }
 
 impl PySolver {
@@ -119,44 +243,45 @@ impl PySolver {
         position_tol = 1e-9,
         max_steps = 20000,
         max_rhs_evals = 200000,
+        pair_clearances = true,
         orientation_weights = None,
         orientation_tol = 1e-9,
         restarts = 0,
-        seed = 0
+        seed = 0,
+        self_collision = false,
+        self_margin = 0.01,
+        ignore_pairs = None
     ))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
-        robot: &Bound<'_, PyRobot>,
+        robot: &Bound<'_, PyAny>,
         obstacles: Option<&Bound<'_, PyAny>>,
-        safety_margin: f64,
-        link_radius: f64,
-        integrator: &str,
-        gain: f64,
-        alpha: f64,
-        tol: f64,
-        position_tol: f64,
-        max_steps: i64,
-        max_rhs_evals: i64,
-        orientation_weights: Option<(f64, f64, f64)>,
-        orientation_tol: f64,
-        restarts: i64,
-        seed: u64,
+        #[pyo3(from_py_with = setting::safety_margin)] safety_margin: f64,
+        #[pyo3(from_py_with = setting::link_radius)] link_radius: f64,
+        #[pyo3(from_py_with = setting::integrator)] integrator: &'static str,
+        #[pyo3(from_py_with = setting::gain)] gain: f64,
+        #[pyo3(from_py_with = setting::alpha)] alpha: f64,
+        #[pyo3(from_py_with = setting::tol)] tol: f64,
+        #[pyo3(from_py_with = setting::position_tol)] position_tol: f64,
+        #[pyo3(from_py_with = setting::max_steps)] max_steps: usize,
+        #[pyo3(from_py_with = setting::max_rhs_evals)] max_rhs_evals: usize,
+        #[pyo3(from_py_with = setting::pair_clearances)] pair_clearances: bool,
+        #[pyo3(from_py_with = setting::orientation_weights)] orientation_weights: Option<[f64; 3]>,
+        #[pyo3(from_py_with = setting::orientation_tol)] orientation_tol: f64,
+        #[pyo3(from_py_with = setting::restarts)] restarts: usize,
+        #[pyo3(from_py_with = setting::seed)] seed: u64,
+        #[pyo3(from_py_with = setting::self_collision)] self_collision: bool,
+        #[pyo3(from_py_with = setting::self_margin)] self_margin: f64,
+        #[pyo3(from_py_with = setting::ignore_pairs)] ignore_pairs: Option<Vec<(String, String)>>,
     ) -> PyResult<Self> {
         let obstacles = match obstacles {
             Some(o) => obstacles::from_python(o, "obstacles")?,
             None => Vec::new(),
         };
         let kind = IntegratorKind::from_name(integrator).map_err(BindingError::from)?;
-        let (w0, w1, w2) = orientation_weights.unwrap_or((1.0, 1.0, 1.0));
-        let orientation_weights = OrientationWeights::new([w0, w1, w2]).map_err(BindingError::from)?;
-        let restarts = usize::try_from(restarts).map_err(|_| {
-            BindingError::from(SettingsError::Invalid {
-                field: "restarts",
-                value: restarts as f64,
-                requirement: "must be >= 0",
-            })
-        })?;
+        let orientation_weights =
+            OrientationWeights::new(orientation_weights.unwrap_or([1.0; 3])).map_err(BindingError::from)?;
         let settings = SolverSettings {
             gain,
             alpha,
@@ -164,24 +289,34 @@ impl PySolver {
             orientation_weights,
             restarts,
             seed,
+            self_collision,
+            self_margin,
             integrator: IntegratorSettings {
                 kind,
                 tol,
                 position_tol,
                 orientation_tol,
-                max_steps: count("max_steps", max_steps)?,
-                max_rhs_evals: count("max_rhs_evals", max_rhs_evals)?,
+                max_steps,
+                max_rhs_evals,
                 ..IntegratorSettings::default()
             },
+            pair_clearances,
             ..SolverSettings::default()
         };
+        let robot = robot.cast::<PyRobot>().map_err(|_| {
+            let got = robot.get_type().name().map_or_else(|_| "?".to_string(), |n| n.to_string());
+            ArgumentError::Type { name: "robot", expected: "an rnnik.Robot", got, setting: false }
+        })?;
         let mut model: Robot = robot.get().inner.clone();
         // 0 keeps the robot's own radii (set with Robot.with_link_radius, say); a negative or
         // NaN value goes to the core, which names it.
         if link_radius != 0.0 {
             model.set_link_radius(link_radius).map_err(BindingError::from)?;
         }
-        let solver = guarded(|| Solver::new(model, obstacles, settings).map_err(BindingError::from))?;
+        let solver = guarded(|| {
+            Solver::with_ignored_pairs(model, obstacles, settings, ignore_pairs.unwrap_or_default())
+                .map_err(BindingError::from)
+        })?;
         Self::wrap(py, solver, link_radius)
     }
 
@@ -246,8 +381,8 @@ impl PySolver {
         let bar = progress.then_some(interrupt::Progress { total: waypoints.len(), label: "track" });
         let trajectory = interrupt::run(py, bar, |token| {
             self.with_workspace(token, |solver, workspace, _| {
-                let problem = solver.problem();
-                let mut out = Trajectory::with_capacity(waypoints.len(), problem.dof(), problem.constraint_count());
+                // Empty: `track_with` sizes it, fallibly (a `MemoryError` rather than an abort).
+                let mut out = Trajectory::with_capacity(0, 0, 0);
                 solver.track_with(workspace, &waypoints, &q0, dt, &mut out)?;
                 Ok(out)
             })
@@ -263,7 +398,8 @@ impl PySolver {
     /// Args:
     ///     targets (array_like): shape (N, 3), positions (m, world frame), or (N, 4, 4), poses.
     ///     q0s (array_like): one start for all, shape (dof,), or one per target, shape (N, dof).
-    ///     threads (int | None): worker threads, >= 1; None: one per core.
+    ///     threads (int | None): worker threads, 1 to 1024 (never more are started than there
+    ///         are targets); None: one per core.
     ///     progress (bool): draw a progress bar on stderr while it runs (only when stderr is a
     ///         terminal).
     ///
@@ -271,14 +407,16 @@ impl PySolver {
     ///     list of Solution: one per target.
     ///
     /// Raises:
-    ///     InputError: a wrong shape, a non-finite value, a start outside the limits, threads < 1.
+    ///     InputError: a wrong shape, a non-finite value, a start outside the limits.
+    ///     SettingsError: threads is not an int in 1..=1024.
+    ///     KeyboardInterrupt: Ctrl-C during the call (every worker stops within a solve).
     #[pyo3(signature = (targets, q0s, threads = None, progress = false))]
     fn solve_many(
         &self,
         py: Python<'_>,
         targets: &Bound<'_, PyAny>,
         q0s: &Bound<'_, PyAny>,
-        threads: Option<i64>,
+        #[pyo3(from_py_with = setting::threads)] threads: Option<usize>,
         progress: bool,
     ) -> PyResult<Vec<PySolution>> {
         let targets = targets::targets(targets, "targets")?;
@@ -290,18 +428,6 @@ impl PySolver {
             let expected = format!("({dof},) or ({}, {dof})", targets.len());
             return Err(ArgumentError::Shape { name: "q0s", expected, got: vec![rows, dof] }.into());
         }
-        let threads = match threads {
-            None => None,
-            Some(t) if t >= 1 => Some(usize::try_from(t).unwrap_or(usize::MAX)),
-            Some(t) => {
-                let e = rnnik_core::InputError::OutOfRange {
-                    name: "threads",
-                    value: t as f64,
-                    requirement: "must be >= 1",
-                };
-                return Err(BindingError::from(e).into());
-            }
-        };
         let bar = progress.then_some(interrupt::Progress { total: targets.len(), label: "solve_many" });
         let solutions =
             interrupt::run(py, bar, |token| Ok(self.solver.solve_many_with(&targets, &q0s, threads, Some(token))?))?;
@@ -404,6 +530,12 @@ impl PySolver {
     #[getter]
     fn max_rhs_evals(&self) -> usize {
         self.solver.settings().integrator.max_rhs_evals
+    }
+
+    /// Whether trajectories keep the clearance and multiplier of every pair (bool).
+    #[getter]
+    fn pair_clearances(&self) -> bool {
+        self.solver.settings().pair_clearances
     }
 
     /// Number of constraints, one per pair (int).

@@ -1,6 +1,7 @@
 //! Solving one waypoint and tracking a path of them: the public solver.
 
 mod diagnostics;
+mod parallel;
 mod restarts;
 mod settings;
 mod solution;
@@ -10,6 +11,7 @@ mod trajectory;
 mod workspace;
 
 pub use diagnostics::Diagnostics;
+pub use parallel::{MAX_THREADS, thread_count};
 pub use settings::{MAX_RESTARTS, SolverSettings};
 pub use solution::Solution;
 pub use solver::Solver;

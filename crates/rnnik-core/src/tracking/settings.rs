@@ -35,6 +35,11 @@ pub struct SolverSettings {
     pub self_margin: Real,
     /// Integrator choice, stop criteria and caps.
     pub integrator: IntegratorSettings,
+    /// Whether a [`Trajectory`](super::Trajectory) keeps the clearance and multiplier of every
+    /// link-obstacle pair at every waypoint (`N x m` each, 16 m bytes a waypoint), or only the
+    /// smallest clearance in each waypoint's report. Solves and their results are the same
+    /// either way; off, huge scenes tracked along long paths fit in memory.
+    pub pair_clearances: bool,
 }
 
 impl Default for SolverSettings {
@@ -51,6 +56,7 @@ impl Default for SolverSettings {
             self_collision: false,
             self_margin: 0.01,
             integrator: IntegratorSettings::default(),
+            pair_clearances: true,
         }
     }
 }

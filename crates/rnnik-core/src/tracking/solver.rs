@@ -222,8 +222,7 @@ impl Solver {
     /// [`InputError`] for a non-finite waypoint, a bad start or `dt <= 0`.
     pub fn track<T: Copy + Into<Target>>(&self, waypoints: &[T], q0: &[Real], dt: Option<Real>) -> Result<Trajectory> {
         let mut workspace = self.workspace();
-        let mut trajectory =
-            Trajectory::with_capacity(waypoints.len(), self.problem.dof(), self.problem.constraint_count());
+        let mut trajectory = Trajectory::try_with_capacity(waypoints.len(), self.problem.dof(), self.pair_columns())?;
         self.track_with(&mut workspace, waypoints, q0, dt, &mut trajectory)?;
         Ok(trajectory)
     }
@@ -253,13 +252,15 @@ impl Solver {
                 InputError::OutOfRange { name: "dt", value: dt, requirement: "must be finite and > 0 (s)" }.into()
             );
         }
-        let (n, m) = (self.problem.dof(), self.problem.constraint_count());
+        let (n, m) = (self.problem.dof(), self.pair_columns());
         let len = waypoints.len();
-        if out.q.shape() != (len, n) || out.multipliers.shape() != (len, m) {
-            *out = Trajectory::with_capacity(len, n, m);
+        if out.q.shape() != (len, n) || out.multipliers.shape() != (len, m) || out.clearances.shape() != (len, m) {
+            *out = Trajectory::try_with_capacity(len, n, m)?;
         }
         out.waypoints.clear();
-        out.waypoints.reserve(len);
+        if out.waypoints.capacity() < len {
+            *out = Trajectory::try_with_capacity(len, n, m)?;
+        }
         out.dt = dt;
         // The per-waypoint solution lives in the workspace, so tracking allocates nothing per call.
         let mut solution = std::mem::replace(&mut workspace.solution, Solution::new(0, 0));
@@ -289,8 +290,10 @@ impl Solver {
             solution.diagnostics.attempts = 1;
             solution.diagnostics.solve_time = started.elapsed().as_secs_f64();
             out.q.row_mut(k).tr_copy_from(&solution.q);
-            out.multipliers.row_mut(k).tr_copy_from(&solution.multipliers);
-            out.clearances.row_mut(k).tr_copy_from(&solution.clearances);
+            if m > 0 {
+                out.multipliers.row_mut(k).tr_copy_from(&solution.multipliers);
+                out.clearances.row_mut(k).tr_copy_from(&solution.clearances);
+            }
             out.waypoints.push(solution.diagnostics);
         }
         workspace.solution = solution;
@@ -298,13 +301,16 @@ impl Solver {
     }
 
     /// Solves every target (world frame) independently, as [`Solver::solve`] does (restarts
-    /// included), in parallel across `threads` worker threads (`None`: rayon's global pool, one
-    /// per core). `q0s` is either one configuration (`dof` values, the seed of every solve) or one
-    /// per target (`targets.len() * dof` values, row-major). Results come in input order and are
-    /// bit-identical to solving one by one, whatever the thread count or batch split.
+    /// included), in parallel across `threads` worker threads (`None`: one per core; at most
+    /// [`MAX_THREADS`](super::MAX_THREADS), and never more than there are targets), on a pool that
+    /// a process forked after a batch rebuilds for itself. `q0s` is either one configuration
+    /// (`dof` values, the seed of every solve) or one per target (`targets.len() * dof` values,
+    /// row-major). Results come in input order and are bit-identical to solving one by one,
+    /// whatever the thread count or batch split.
     ///
     /// # Errors
-    /// [`InputError`] for a bad target or start (before anything is solved), or `threads == 0`.
+    /// [`InputError`] for a bad target or start (before anything is solved),
+    /// [`crate::SettingsError`] for a thread count out of range.
     pub fn solve_many<T: Copy + Into<Target> + Sync>(
         &self,
         targets: &[T],
@@ -327,7 +333,6 @@ impl Solver {
         threads: Option<usize>,
         cancel: Option<&CancelToken>,
     ) -> Result<Vec<Solution>> {
-        use rayon::prelude::*;
         let n = self.problem.dof();
         let shared_seed = q0s.len() == n;
         if !shared_seed && q0s.len() != targets.len() * n {
@@ -339,59 +344,32 @@ impl Solver {
             target.check("targets", k)?;
             self.robot().check_configuration("q0s", seed(k))?;
         }
-        let work = || {
-            targets
-                .par_iter()
-                .enumerate()
-                .map_init(
-                    || {
-                        let mut workspace = self.workspace();
-                        workspace.set_cancel(cancel.cloned());
-                        (workspace, self.empty_solution())
-                    },
-                    |(workspace, solution), (k, target)| {
-                        if cancel.is_some_and(CancelToken::is_cancelled) {
-                            return Err(Error::Cancelled);
-                        }
-                        self.solve_checked(workspace, &(*target).into(), seed(k), solution)?;
-                        if let Some(cancel) = cancel {
-                            cancel.add_done();
-                        }
-                        Ok(solution.clone())
-                    },
-                )
-                .collect::<Result<Vec<_>>>()
-        };
-        match threads {
-            None => work(),
-            Some(count) => {
-                if count == 0 {
-                    return Err(
-                        InputError::OutOfRange { name: "threads", value: 0.0, requirement: "must be >= 1" }.into()
-                    );
+        let solutions = super::parallel::map_init(
+            targets.len(),
+            threads,
+            || {
+                let mut workspace = self.workspace();
+                workspace.set_cancel(cancel.cloned());
+                (workspace, self.empty_solution())
+            },
+            |(workspace, solution), k| {
+                if cancel.is_some_and(CancelToken::is_cancelled) {
+                    return Err(Error::Cancelled);
                 }
-                match rayon::ThreadPoolBuilder::new().num_threads(count).build() {
-                    Ok(pool) => pool.install(work),
-                    // No threads could be started: solve on this one, with the same results.
-                    Err(_) => {
-                        let (mut workspace, mut solution) = (self.workspace(), self.empty_solution());
-                        workspace.set_cancel(cancel.cloned());
-                        (0..targets.len())
-                            .map(|k| {
-                                if cancel.is_some_and(CancelToken::is_cancelled) {
-                                    return Err(Error::Cancelled);
-                                }
-                                self.solve_checked(&mut workspace, &targets[k].into(), seed(k), &mut solution)?;
-                                if let Some(cancel) = cancel {
-                                    cancel.add_done();
-                                }
-                                Ok(solution.clone())
-                            })
-                            .collect()
-                    }
+                self.solve_checked(workspace, &targets[k].into(), seed(k), solution)?;
+                if let Some(cancel) = cancel {
+                    cancel.add_done();
                 }
-            }
-        }
+                Ok(solution.clone())
+            },
+        )?;
+        solutions.into_iter().collect()
+    }
+
+    /// Columns of a trajectory's per-pair matrices: every pair, or none (see
+    /// [`SolverSettings::pair_clearances`]).
+    fn pair_columns(&self) -> usize {
+        if self.settings.pair_clearances { self.problem.constraint_count() } else { 0 }
     }
 
     /// Makes `workspace` and `out` fit this solver (allocates only when they do not).
