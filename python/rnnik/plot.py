@@ -22,9 +22,12 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
+from matplotlib.colors import LightSource
 from mpl_toolkits.mplot3d import Axes3D
+from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
-from rnnik._rnnik import Robot, Sphere, Trajectory
+from rnnik import _geometry
+from rnnik._rnnik import Robot, Trajectory
 
 __all__ = [
     "plot_arm_3d",
@@ -39,6 +42,7 @@ FIGURE_NAMES: tuple[str, ...] = ("arm", "joints", "error", "clearance")
 """The figures ``save_scenario_figures`` writes, as ``{prefix}_{name}.png``."""
 
 _OBSTACLE_COLOR = "tab:red"
+_PLANE_COLOR = "0.5"
 _MARGIN_COLOR = "tab:red"
 _FREE_COLOR = "tab:orange"
 
@@ -68,16 +72,23 @@ def _new_axes_3d(ax: Optional[Axes3D]) -> Axes3D:
     return axes
 
 
-def _sphere_mesh(
-    sphere: Sphere, resolution: int = 24
-) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64]]:
-    u = np.linspace(0.0, 2.0 * np.pi, 2 * resolution)
-    v = np.linspace(0.0, np.pi, resolution)
-    c, r = sphere.center, sphere.radius
-    x = c[0] + r * np.outer(np.cos(u), np.sin(v))
-    y = c[1] + r * np.outer(np.sin(u), np.sin(v))
-    z = c[2] + r * np.outer(np.ones_like(u), np.cos(v))
-    return x, y, z
+def _draw_obstacles(ax: Axes3D, obstacles: Sequence[object], meshes: Sequence[_geometry.Mesh],
+                    center: npt.NDArray[np.float64], half: float) -> None:
+    """Draws every obstacle shape as a translucent mesh; a half-space as a square across the view
+    (centred on the projection of ``center``, half side ``half``)."""
+    for index, (shape, mesh) in enumerate(zip(obstacles, meshes)):
+        plane = mesh.kind == "HalfSpace"
+        if plane:
+            mesh = _geometry.obstacle_mesh(shape, index, plane_half_size=half, plane_center=center)
+        collection = Poly3DCollection(
+            mesh.vertices[mesh.faces],
+            facecolors=_PLANE_COLOR if plane else _OBSTACLE_COLOR,
+            linewidths=0.0,
+            alpha=0.18 if plane else 0.28,
+            shade=True,
+            lightsource=LightSource(azdeg=225.0, altdeg=45.0),
+        )
+        ax.add_collection3d(collection)
 
 
 def _posture_points(segments: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
@@ -95,7 +106,7 @@ def plot_arm_3d(
     robot: Robot,
     trajectory: Trajectory,
     waypoints: npt.ArrayLike,
-    obstacles: Sequence[Sphere] = (),
+    obstacles: Sequence[object] = (),
     ax: Optional[Axes3D] = None,
     every: int = 10,
     *,
@@ -108,7 +119,9 @@ def plot_arm_3d(
         robot: the robot that tracked the path.
         trajectory: the tracked path (``Solver.track``).
         waypoints: the desired flange path, shape (N, 3), m, base frame.
-        obstacles: the obstacle spheres, drawn as translucent surfaces.
+        obstacles: the obstacle shapes (spheres, capsules, half-spaces, boxes, cylinders, convex
+            hulls, triangle meshes), drawn as translucent surfaces; a half-space as a square
+            across the view.
         ax: a 3-D axes to draw on (``projection="3d"``); None makes a new figure.
         every: draw the arm at every ``every``-th waypoint (and at the last one).
         dt: time between waypoints, s, for the colour scale (default: ``trajectory.dt``).
@@ -124,12 +137,9 @@ def plot_arm_3d(
     dt = trajectory.dt if dt is None else dt
     times, time_label = _times(count, dt)
     cloud = [waypoints]
-
-    for sphere in obstacles:
-        x, y, z = _sphere_mesh(sphere)
-        ax.plot_surface(x, y, z, color=_OBSTACLE_COLOR, alpha=0.25, linewidth=0, shade=True)
-        cloud.append(np.array(sphere.center) + sphere.radius * np.eye(3))
-        cloud.append(np.array(sphere.center) - sphere.radius * np.eye(3))
+    # Mesh (and so check) every shape before drawing anything.
+    obstacles = list(obstacles)
+    meshes = _geometry.obstacle_meshes(obstacles)
 
     if len(waypoints):
         ax.plot(*waypoints.T, color="black", linestyle="--", linewidth=1.2, label="desired path")
@@ -157,9 +167,11 @@ def plot_arm_3d(
     if not count:
         # Nothing tracked: frame the arm at its zero posture.
         cloud.append(np.asarray(robot.link_segments(np.clip(np.zeros(robot.dof), robot.lower, robot.upper))).reshape(-1, 3))
+    cloud.append(_geometry.bounding_points(meshes, skip_kinds={"HalfSpace"}))
     allpoints = np.vstack(cloud)
     low, high = allpoints.min(axis=0), allpoints.max(axis=0)
     centre, half = (low + high) / 2.0, max(float(np.max(high - low)) / 2.0, 1e-3) * 1.05
+    _draw_obstacles(ax, obstacles, meshes, centre, half)
     ax.set_xlim(centre[0] - half, centre[0] + half)
     ax.set_ylim(centre[1] - half, centre[1] + half)
     ax.set_zlim(centre[2] - half, centre[2] + half)
@@ -436,7 +448,7 @@ def save_scenario_figures(
     robot: Robot = getattr(scenario, "robot")
     dt = float(getattr(scenario, "dt"))
     margin = float(getattr(scenario, "safety_margin"))
-    obstacles: Sequence[Sphere] = tuple(getattr(scenario, "obstacles"))
+    obstacles: Sequence[object] = tuple(getattr(scenario, "obstacles"))
     written: list[Path] = []
 
     def save(fig: Figure, figure_name: str) -> None:
