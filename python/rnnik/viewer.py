@@ -382,32 +382,17 @@ def _build_scene(robot: Robot, trajectory: object, obstacles: Iterable[object], 
     )
 
 
-def _figure(scene: _Scene) -> tuple[Any, dict[str, Any]]:
-    """The plotly figure (traces, frames, slider) and the trace indices the page's script needs."""
-    go, _, make_subplots = _import_plotly()
+def _scene_figure(scene: _Scene) -> tuple[Any, dict[str, Any]]:
+    """The 3-D figure (shapes, arm, paths, frames, slider) and the trace indices the page's
+    script needs."""
+    go, _, _ = _import_plotly()
     track, flags = scene.track, scene.flags
     times = track.times
-    time_title = "time (s)" if track.dt is not None else "waypoint"
-    orientation = track.optional.get("orientation_error")
-    has_orientation = orientation is not None and bool(np.any(np.isfinite(orientation)))
-    charts = ["checks", "position"] + (["orientation"] if has_orientation else []) + ["clearance"]
-    heights = {"checks": 0.16, "position": 0.26, "orientation": 0.22, "clearance": 0.36}
-    titles = {
-        "checks": "checks per waypoint",
-        "position": "position error (m)",
-        "orientation": "orientation error (rad)",
-        "clearance": "clearance (m)",
-    }
-    specs: list[list[Optional[dict[str, Any]]]] = [[{"type": "scene", "rowspan": len(charts)}, {"type": "xy"}]]
-    specs += [[None, {"type": "xy"}] for _ in charts[1:]]
-    fig = make_subplots(
-        rows=len(charts), cols=2, specs=specs, column_widths=[0.6, 0.4],
-        row_heights=[heights[c] for c in charts], horizontal_spacing=0.07, vertical_spacing=0.07,
-    )
+    fig = go.Figure()
     traces: dict[str, Any] = {"obstacles": []}
 
-    def add(trace: Any, row: int = 1, col: int = 1) -> int:
-        fig.add_trace(trace, row=row, col=col)
+    def add(trace: Any) -> int:
+        fig.add_trace(trace)
         return len(fig.data) - 1
 
     for mesh in scene.meshes:
@@ -454,129 +439,35 @@ def _figure(scene: _Scene) -> tuple[Any, dict[str, Any]]:
     has_capsules = bool(np.any(scene.radii > 0.0))
 
     def arm(k: int) -> dict[str, Any]:
-        return {"type": "scatter3d", **_xyz(_polyline(scene.segments[k]))}
+        return _xyz(_polyline(scene.segments[k]))
 
     def capsules(k: int) -> dict[str, Any]:
         vertices, faces = _capsule_frame(scene.segments[k], scene.radii)
-        return {"type": "mesh3d", "x": _round(vertices[:, 0]), "y": _round(vertices[:, 1]), "z": _round(vertices[:, 2]),
+        return {"x": _round(vertices[:, 0]), "y": _round(vertices[:, 1]), "z": _round(vertices[:, 2]),
                 "i": faces[:, 0].tolist(), "j": faces[:, 1].tolist(), "k": faces[:, 2].tolist()}
 
     def flange_marker(k: int) -> dict[str, Any]:
         color = _COLORS["not_converged"] if k in flagged else _COLORS["ok"]
-        return {"type": "scatter3d", **_xyz([_round(scene.flange[k])]),
-                "marker": {"color": color, "size": 7, "symbol": "circle"}}
+        return {**_xyz([_round(scene.flange[k])]), "marker": {"color": color, "size": 7, "symbol": "circle"}}
 
     traces["arm"] = add(go.Scatter3d(
-        **{key: v for key, v in arm(0).items() if key != "type"}, mode="lines+markers", line={"color": _COLORS["arm"], "width": 9},
+        **arm(0), mode="lines+markers", line={"color": _COLORS["arm"], "width": 9},
         marker={"color": "#0b2545", "size": 4}, name="arm links", hoverinfo="name",
     ))
     traces["capsules"] = None
     if has_capsules:
-        traces["capsules"] = add(go.Mesh3d(**{key: v for key, v in capsules(0).items() if key != "type"}, color=_COLORS["capsule"], opacity=0.5,
+        traces["capsules"] = add(go.Mesh3d(**capsules(0), color=_COLORS["capsule"], opacity=0.5,
                                            name="link capsules", showlegend=True, hoverinfo="name"))
-    traces["flange"] = add(go.Scatter3d(**{key: v for key, v in flange_marker(0).items() if key != "type"}, mode="markers", name="flange now", hoverinfo="name"))
+    traces["flange"] = add(go.Scatter3d(**flange_marker(0), mode="markers", name="flange now", hoverinfo="name"))
 
-    # Charts: row r + 1 of column 2 holds charts[r].
-    row_of = {name: r + 1 for r, name in enumerate(charts)}
-    cursor_traces: list[tuple[int, tuple[float, float]]] = []
-
-    def chart_range(values: Sequence[Optional[float]], log: bool) -> tuple[float, float]:
-        finite = [v for v in values if v is not None]
-        if not finite:
-            return (1e-12, 1.0) if log else (0.0, 1.0)
-        return (min(finite), max(finite))
-
-    # Checks: one row per check, a green dot where it holds, a red cross where it fails.
-    checks: list[tuple[str, list[int]]] = [("converged", flags.not_converged), ("obstacle margin", flags.margin)]
-    if "min_self_clearance" in track.optional:
-        checks.append(("self margin", flags.self_margin))
-    if "swept_status" in track.optional:
-        checks.append(("swept bound", flags.swept))
-    ok_x, ok_y, bad_x, bad_y, bad_text = [], [], [], [], []
-    for label, failing in checks:
-        failed = set(failing)
-        for k in range(track.count):
-            if k in failed:
-                bad_x.append(float(times[k]))
-                bad_y.append(label)
-                bad_text.append(f"waypoint {k}: {label} fails")
-            else:
-                ok_x.append(float(times[k]))
-                ok_y.append(label)
-    row = row_of["checks"]
-    add(go.Scatter(x=ok_x, y=ok_y, mode="markers", marker={"color": _COLORS["ok"], "size": 4},
-                   name="check holds", showlegend=False, hoverinfo="skip"), row=row, col=2)
-    add(go.Scatter(x=bad_x, y=bad_y, mode="markers", text=bad_text, hoverinfo="text",
-                   marker={"color": _COLORS["not_converged"], "size": 8, "symbol": "x"},
-                   name="check fails", showlegend=False), row=row, col=2)
-    labels = [label for label, _ in checks]
-    fig.update_yaxes(row=row, col=2, type="category", categoryorder="array", categoryarray=labels[::-1],
-                     tickfont={"size": 10}, fixedrange=True)
-    cursor_traces.append((add(go.Scatter(x=[times[0], times[0]], y=[labels[0], labels[-1]], mode="lines",
-                                         line={"color": _COLORS["cursor"], "width": 1.5},
-                                         showlegend=False, hoverinfo="skip"), row=row, col=2),
-                          (float("nan"), float("nan"))))
-
-    def line_chart(name: str, series: list[tuple[str, FloatArray, str, bool]], log: bool,
-                   failing: list[int], hlines: list[tuple[str, float, str]]) -> None:
-        row = row_of[name]
-        shown: list[Optional[float]] = []
-        for label, values, color, dashed in series:
-            ys = _finite_or_none(np.maximum(values, _LOG_FLOOR) if log else values)
-            shown += ys
-            add(go.Scatter(x=times.tolist(), y=ys, mode="lines+markers", marker={"size": 3},
-                           line={"color": color, "width": 1.6, "dash": "dot" if dashed else "solid"},
-                           name=label, legendgroup=name), row=row, col=2)
-            if failing:
-                add(go.Scatter(x=[float(times[k]) for k in failing], y=[ys[k] for k in failing], mode="markers",
-                               marker={"color": _COLORS["not_converged"], "size": 8, "symbol": "x"},
-                               name=f"{label}: flagged", showlegend=False, text=[f"waypoint {k}" for k in failing],
-                               hoverinfo="text+y"), row=row, col=2)
-        for label, level, color in hlines:
-            shown.append(level)
-            add(go.Scatter(x=[float(times[0]), float(times[-1])], y=[level, level], mode="lines",
-                           line={"color": color, "width": 1.2, "dash": "dash"}, name=label, legendgroup=name,
-                           hoverinfo="name"), row=row, col=2)
-        low, high = chart_range(shown, log)
-        cursor_traces.append((add(go.Scatter(x=[times[0], times[0]], y=[low, high], mode="lines",
-                                             line={"color": _COLORS["cursor"], "width": 1.5},
-                                             showlegend=False, hoverinfo="skip"), row=row, col=2), (low, high)))
-        fig.update_yaxes(row=row, col=2, type="log" if log else "linear", title_text=titles[name],
-                         title_font={"size": 11}, exponentformat="e" if log else "none")
-
-    line_chart("position", [("position error (m)", track.position_error, _COLORS["arm"], False)], True,
-               flags.not_converged, [])
-    if has_orientation and orientation is not None:
-        line_chart("orientation", [("orientation error (rad)", orientation, _COLORS["self_margin"], False)],
-                   True, flags.not_converged, [])
-    series = [("clearance to obstacles", track.min_clearance, _COLORS["arm"], False)]
-    self_clearance = track.optional.get("min_self_clearance")
-    if self_clearance is not None and np.any(np.isfinite(self_clearance)):
-        series.append(("clearance to itself", self_clearance, _COLORS["self_margin"], False))
-    swept = track.optional.get("swept_clearance")
-    if swept is not None and np.any(np.isfinite(swept)):
-        series.append(("swept clearance bound", swept, _COLORS["swept"], True))
-    hlines = [("safety margin", scene.safety_margin, _COLORS["margin"])] if scene.safety_margin is not None else []
-    if scene.self_margin is not None and len(series) > 1 and series[1][0] == "clearance to itself":
-        hlines.append(("self margin", scene.self_margin, _COLORS["self_margin"]))
-    hlines.append(("contact (0 m)", 0.0, "#999999"))
-    line_chart("clearance", series, False, sorted(set(flags.margin) | set(flags.self_margin) | set(flags.swept)), hlines)
-    fig.update_xaxes(row=len(charts), col=2, title_text=time_title, title_font={"size": 11})
-    pad = 0.02 * max(float(times[-1] - times[0]), 1.0)
-    for name in charts:
-        fig.update_xaxes(row=row_of[name], col=2, range=[float(times[0]) - pad, float(times[-1]) + pad],
-                         showticklabels=name == charts[-1])
-
-    # Frames: the arm, its capsules, the flange marker and the chart cursors at waypoint k.
+    # One frame per waypoint: the arm, its capsules and the flange marker there.
     animated = [traces["arm"]] + ([traces["capsules"]] if has_capsules else []) + [traces["flange"]]
-    animated += [index for index, _ in cursor_traces]
     frames = []
     for k in range(track.count):
-        t = float(times[k])
-        data = [arm(k)] + ([capsules(k)] if has_capsules else []) + [flange_marker(k)]
-        for index, (low, high) in cursor_traces:
-            cursor = {"type": "scatter", "x": [t, t]}
-            data.append(cursor if math.isnan(low) else {**cursor, "y": [low, high]})
+        data = [{"type": "scatter3d", **arm(k)}]
+        if has_capsules:
+            data.append({"type": "mesh3d", **capsules(k)})
+        data.append({"type": "scatter3d", **flange_marker(k)})
         frames.append(go.Frame(name=str(k), data=data, traces=animated))
     fig.frames = frames
 
@@ -587,7 +478,7 @@ def _figure(scene: _Scene) -> tuple[Any, dict[str, Any]]:
     axis = {"showbackground": True, "backgroundcolor": "#f4f6f8", "gridcolor": "#d0d4d8", "zerolinecolor": "#b0b4b8"}
     fig.update_layout(
         template="plotly_white",
-        margin={"l": 10, "r": 10, "t": 10, "b": 10},
+        margin={"l": 0, "r": 0, "t": 0, "b": 0},
         uirevision="rnnik",
         scene={
             "xaxis": {**axis, "title": {"text": "x (m)"}, "range": [c[0] - half, c[0] + half]},
@@ -596,12 +487,13 @@ def _figure(scene: _Scene) -> tuple[Any, dict[str, Any]]:
             "aspectmode": "cube",
             "dragmode": "turntable",
             "camera": {"eye": {"x": 1.4, "y": -1.5, "z": 0.8}, "up": {"x": 0, "y": 0, "z": 1}},
+            "domain": {"x": [0.0, 1.0], "y": [0.1, 1.0]},
         },
         legend={"x": 0.0, "y": 1.0, "xanchor": "left", "yanchor": "top", "bgcolor": "rgba(255,255,255,0.75)",
-                "font": {"size": 11}, "groupclick": "toggleitem"},
+                "font": {"size": 11}},
         sliders=[{
-            "active": 0, "steps": steps, "x": 0.0, "len": 0.6, "y": 0.0, "yanchor": "top",
-            "pad": {"t": 10, "b": 0}, "ticklen": 2, "minorticklen": 0,
+            "active": 0, "steps": steps, "x": 0.02, "len": 0.96, "y": 0.08, "yanchor": "top",
+            "pad": {"t": 0, "b": 0}, "ticklen": 2, "minorticklen": 0,
             "font": {"color": "rgba(0,0,0,0)", "size": 1},
             "currentvalue": {"prefix": "at ", "font": {"size": 13, "color": "#333"}, "xanchor": "left"},
             "transition": {"duration": 0},
@@ -609,6 +501,110 @@ def _figure(scene: _Scene) -> tuple[Any, dict[str, Any]]:
         hovermode="closest",
     )
     return fig, traces
+
+
+def _charts_figure(scene: _Scene) -> Any:
+    """The 2-D charts against time: the checks, the errors and the clearances. The page moves a
+    cursor (layout shape i on chart i) to the current waypoint."""
+    go, _, make_subplots = _import_plotly()
+    track, flags = scene.track, scene.flags
+    times = track.times
+    time_title = "time (s)" if track.dt is not None else "waypoint"
+    orientation = track.optional.get("orientation_error")
+    has_orientation = orientation is not None and bool(np.any(np.isfinite(orientation)))
+    charts = ["checks", "position"] + (["orientation"] if has_orientation else []) + ["clearance"]
+    heights = {"checks": 0.16, "position": 0.26, "orientation": 0.22, "clearance": 0.36}
+    titles = {"position": "position error (m)", "orientation": "orientation error (rad)", "clearance": "clearance (m)"}
+    fig = make_subplots(rows=len(charts), cols=1, shared_xaxes=True, vertical_spacing=0.05,
+                        row_heights=[heights[c] for c in charts])
+    row_of = {name: r + 1 for r, name in enumerate(charts)}
+    index = list(range(track.count))
+
+    # Checks: one row per check, a green dot where it holds, a red cross where it fails.
+    checks: list[tuple[str, list[int]]] = [("converged", flags.not_converged), ("obstacle margin", flags.margin)]
+    if "min_self_clearance" in track.optional:
+        checks.append(("self margin", flags.self_margin))
+    if "swept_status" in track.optional:
+        checks.append(("swept bound", flags.swept))
+    ok_x: list[float] = []
+    ok_y: list[str] = []
+    ok_k: list[int] = []
+    bad_x: list[float] = []
+    bad_y: list[str] = []
+    bad_k: list[int] = []
+    for label, failing in checks:
+        failed = set(failing)
+        for k in index:
+            xs, ys, ks = (bad_x, bad_y, bad_k) if k in failed else (ok_x, ok_y, ok_k)
+            xs.append(float(times[k]))
+            ys.append(label)
+            ks.append(k)
+    row = row_of["checks"]
+    fig.add_trace(go.Scatter(x=ok_x, y=ok_y, customdata=ok_k, mode="markers", showlegend=False,
+                             marker={"color": _COLORS["ok"], "size": 4}, name="holds",
+                             hovertemplate="waypoint %{customdata}: %{y} holds<extra></extra>"), row=row, col=1)
+    fig.add_trace(go.Scatter(x=bad_x, y=bad_y, customdata=bad_k, mode="markers", showlegend=False,
+                             marker={"color": _COLORS["not_converged"], "size": 8, "symbol": "x"}, name="fails",
+                             hovertemplate="waypoint %{customdata}: %{y} fails<extra></extra>"), row=row, col=1)
+    labels = [label for label, _ in checks]
+    fig.update_yaxes(row=row, col=1, type="category", categoryorder="array", categoryarray=labels[::-1],
+                     tickfont={"size": 10}, fixedrange=True)
+
+    def line_chart(name: str, series: list[tuple[str, FloatArray, str, bool]], log: bool,
+                   failing: list[int], hlines: list[tuple[str, float, str]]) -> None:
+        row = row_of[name]
+        for label, values, color, dashed in series:
+            ys = _finite_or_none(np.maximum(values, _LOG_FLOOR) if log else values)
+            fig.add_trace(go.Scatter(
+                x=times.tolist(), y=ys, customdata=index, mode="lines+markers", marker={"size": 3},
+                line={"color": color, "width": 1.6, "dash": "dot" if dashed else "solid"}, name=label,
+                hovertemplate=f"waypoint %{{customdata}}: {label} %{{y:.3e}}<extra></extra>"), row=row, col=1)
+            if failing:
+                fig.add_trace(go.Scatter(
+                    x=[float(times[k]) for k in failing], y=[ys[k] for k in failing], customdata=failing,
+                    mode="markers", marker={"color": _COLORS["not_converged"], "size": 8, "symbol": "x"},
+                    showlegend=False, hovertemplate="waypoint %{customdata}: flagged<extra></extra>"), row=row, col=1)
+        for label, level, color in hlines:
+            fig.add_trace(go.Scatter(x=[float(times[0]), float(times[-1])], y=[level, level], mode="lines",
+                                     line={"color": color, "width": 1.2, "dash": "dash"}, name=label,
+                                     hoverinfo="name"), row=row, col=1)
+        fig.update_yaxes(row=row, col=1, type="log" if log else "linear", title_text=titles[name],
+                         title_font={"size": 11}, exponentformat="e" if log else "none")
+
+    line_chart("position", [("position error", track.position_error, _COLORS["arm"], False)], True,
+               flags.not_converged, [])
+    if has_orientation and orientation is not None:
+        line_chart("orientation", [("orientation error", orientation, _COLORS["self_margin"], False)],
+                   True, flags.not_converged, [])
+    series = [("clearance to obstacles", track.min_clearance, _COLORS["arm"], False)]
+    self_clearance = track.optional.get("min_self_clearance")
+    has_self = self_clearance is not None and bool(np.any(np.isfinite(self_clearance)))
+    if has_self and self_clearance is not None:
+        series.append(("clearance to itself", self_clearance, _COLORS["self_margin"], False))
+    swept = track.optional.get("swept_clearance")
+    if swept is not None and np.any(np.isfinite(swept)):
+        series.append(("swept clearance bound", swept, _COLORS["swept"], True))
+    hlines = [("safety margin", scene.safety_margin, _COLORS["margin"])] if scene.safety_margin is not None else []
+    if scene.self_margin is not None and has_self:
+        hlines.append(("self margin", scene.self_margin, _COLORS["self_margin"]))
+    hlines.append(("contact (0 m)", 0.0, "#999999"))
+    line_chart("clearance", series, False, sorted(set(flags.margin) | set(flags.self_margin) | set(flags.swept)),
+               hlines)
+
+    pad = 0.02 * max(float(times[-1] - times[0]), 1.0)
+    fig.update_xaxes(range=[float(times[0]) - pad, float(times[-1]) + pad])
+    fig.update_xaxes(row=len(charts), col=1, title_text=time_title, title_font={"size": 11})
+    # The cursors: one vertical line per chart, spanning its height.
+    cursors = []
+    for r in range(1, len(charts) + 1):
+        suffix = "" if r == 1 else str(r)
+        cursors.append({"type": "line", "xref": f"x{suffix}", "yref": f"y{suffix} domain", "x0": float(times[0]),
+                        "x1": float(times[0]), "y0": 0, "y1": 1, "line": {"color": _COLORS["cursor"], "width": 1.5}})
+    fig.update_layout(
+        template="plotly_white", margin={"l": 70, "r": 10, "t": 10, "b": 40}, shapes=cursors, hovermode="closest",
+        legend={"orientation": "h", "x": 0.0, "y": -0.08, "xanchor": "left", "yanchor": "top", "font": {"size": 11}},
+    )
+    return fig
 
 
 _STYLE = """
@@ -625,14 +621,18 @@ body { font-family: system-ui, -apple-system, "Segoe UI", sans-serif; margin: 0;
 .rnnik-good { color: #2e7d32; font-weight: 600; }
 .rnnik-flagged { font-size: 12px; margin-top: 6px; }
 .rnnik-flagged button { font-size: 11px; padding: 1px 5px; margin: 1px; cursor: pointer; }
-#rnnik-plot { width: 100%; height: 700px; }
+.rnnik-views { display: flex; gap: 8px; margin-top: 6px; }
+#rnnik-plot { flex: 3 1 0; min-width: 0; height: 720px; }
+#rnnik-charts { flex: 2 1 0; min-width: 0; height: 720px; }
 """
 
 _SCRIPT = """
 (function () {
   var gd = document.getElementById("rnnik-plot");
+  var charts = document.getElementById("rnnik-charts");
   var root = document.getElementById("rnnik-viewer");
-  var d = JSON.parse(document.getElementById("rnnik-data").textContent);
+  function json(id) { return JSON.parse(document.getElementById(id).textContent); }
+  var d = json("rnnik-data"), sceneFigure = json("rnnik-scene-figure"), chartsFigure = json("rnnik-charts-figure");
   var n = d.frames, current = 0, playing = false;
   var playButton = document.getElementById("rnnik-play");
   var speedSelect = document.getElementById("rnnik-speed");
@@ -673,6 +673,14 @@ _SCRIPT = """
     current = k;
     root.dataset.current = String(k);
     render(k);
+    // The charts are a figure of their own, so a frame redraws only the 3-D scene; their
+    // cursors are layout shapes, cheap to move.
+    var t = d.times ? d.times[k] : k, cursor = {};
+    for (var i = 0; i < d.cursors; i++) {
+      cursor["shapes[" + i + "].x0"] = t;
+      cursor["shapes[" + i + "].x1"] = t;
+    }
+    Plotly.relayout(charts, cursor).catch(function () {});
   }
   function setPlaying(on) {
     playing = on;
@@ -691,17 +699,29 @@ _SCRIPT = """
     var names = [];
     for (var i = start; i < n; i++) { names.push(String(i)); }
     setPlaying(true);
+    // The last frame ends the play (see plotly_animatingframe), not the promise: plotly may
+    // settle it before the frames have been shown.
     return Plotly.animate(gd, names, {
       mode: "immediate", transition: {duration: 0},
       frame: {duration: 1000 * d.frameSeconds / factor, redraw: true}
-    }).then(function () { setPlaying(false); }, function () {});
+    }).catch(function () {});
   }
   function pause() {
     setPlaying(false);
     return Plotly.animate(gd, [null], {mode: "immediate", frame: {duration: 0, redraw: false},
                                        transition: {duration: 0}}).catch(function () {});
   }
-  gd.on("plotly_animatingframe", function (e) { setCurrent(parseInt(e.name, 10)); });
+  function start() {
+  gd.on("plotly_animatingframe", function (e) {
+    var k = parseInt(e.name, 10);
+    if (isNaN(k)) { return; }
+    setCurrent(k);
+    if (current === n - 1) { setPlaying(false); }
+  });
+  charts.on("plotly_click", function (e) {
+    var k = e.points && e.points.length ? e.points[0].customdata : undefined;
+    if (typeof k === "number") { show(k); }
+  });
   playButton.addEventListener("click", function () { if (playing) { pause(); } else { play(); } });
   speedSelect.addEventListener("change", function () { if (playing) { play(); } });
   document.getElementById("rnnik-first").addEventListener("click", function () { show(0); });
@@ -720,7 +740,7 @@ _SCRIPT = """
   window.rnnikViewer = {
     version: 1, frames: d.frames, waypoints: d.frames, shapes: d.shapes, links: d.links, dof: d.dof,
     shapeNames: d.shapeNames, shapeKinds: d.shapeKinds, fields: Object.keys(d.fields), flagged: d.flagged,
-    traces: d.traces, graphDiv: gd.id,
+    traces: d.traces, graphDiv: gd.id, chartsDiv: charts.id,
     current: function () { return current; },
     show: show, play: play, pause: pause,
     armPoints: function () {
@@ -730,6 +750,17 @@ _SCRIPT = """
   };
   setCurrent(0);
   root.dataset.ready = "true";
+  }
+  var config = {displaylogo: false, responsive: true, scrollZoom: true};
+  Promise.all([
+    Plotly.newPlot(gd, sceneFigure.data, sceneFigure.layout, config).then(function () {
+      return Plotly.addFrames(gd, sceneFigure.frames);
+    }),
+    Plotly.newPlot(charts, chartsFigure.data, chartsFigure.layout, {displaylogo: false, responsive: true})
+  ]).then(start, function (error) {
+    root.dataset.ready = "error";
+    throw error;
+  });
 })();
 """
 
@@ -799,15 +830,21 @@ def render_html(robot: Robot, trajectory: object, obstacles: Iterable[object] = 
         ImportError: plotly is not installed.
     """
     scene = _build_scene(robot, trajectory, obstacles, title, safety_margin, self_margin, waypoints)
-    fig, traces = _figure(scene)
+    scene_figure, traces = _scene_figure(scene)
+    charts_figure = _charts_figure(scene)
     _, pio, _ = _import_plotly()
+    from plotly.offline import get_plotlyjs
+
     data = _page_data(scene, traces)
-    plot = pio.to_html(
-        fig, include_plotlyjs=True, full_html=False, div_id="rnnik-plot", default_width="100%",
-        default_height="700px", post_script=[_SCRIPT], auto_play=False,
-        config={"displaylogo": False, "responsive": True, "scrollZoom": True,
-                "modeBarButtonsToRemove": ["sendDataToCloud"]},
-    )
+    data["cursors"] = len(charts_figure.layout.shapes)
+    figures = {
+        "rnnik-scene-figure": pio.to_json(scene_figure, validate=False),
+        "rnnik-charts-figure": pio.to_json(charts_figure, validate=False),
+        "rnnik-data": json.dumps(data, allow_nan=False, separators=(",", ":")),
+    }
+    # "</" inside a script element would end it; "<\/" is the same JSON string.
+    escaped = {key: text.replace("</", "<\\/") for key, text in figures.items()}
+    blobs = "\n".join(f'<script type="application/json" id="{key}">{text}</script>' for key, text in escaped.items())
     flagged = scene.flags.any()
     flagged_html = ""
     if flagged:
@@ -816,7 +853,6 @@ def render_html(robot: Robot, trajectory: object, obstacles: Iterable[object] = 
         more = f" and {len(flagged) - len(shown)} more" if len(flagged) > len(shown) else ""
         flagged_html = f'<div class="rnnik-flagged">flagged waypoints: {buttons}{more}</div>'
     speeds = "".join(f'<option value="{s:g}"{" selected" if s == 1.0 else ""}>{s:g}x</option>' for s in _SPEEDS)
-    payload = json.dumps(data, allow_nan=False, separators=(",", ":")).replace("</", "<\\/")
     attributes = {
         "data-frames": data["frames"], "data-waypoints": data["frames"], "data-shapes": data["shapes"],
         "data-links": data["links"], "data-flagged": len(flagged), "data-current": 0, "data-ready": "false",
@@ -847,9 +883,15 @@ def render_html(robot: Robot, trajectory: object, obstacles: Iterable[object] = 
 </div>
 <div class="rnnik-status" id="rnnik-status"></div>
 {flagged_html}
-<script type="application/json" id="rnnik-data">{payload}</script>
-{plot}
+<div class="rnnik-views">
+<div id="rnnik-plot"></div>
+<div id="rnnik-charts"></div>
 </div>
+</div>
+{blobs}
+<script>window.PlotlyConfig = {{MathJaxConfig: "local"}};</script>
+<script>{get_plotlyjs()}</script>
+<script>{_SCRIPT}</script>
 </body>
 </html>
 """

@@ -1,0 +1,470 @@
+"""The HTML viewer and the shape meshes behind it: every shape becomes a closed, outward mesh in
+the right place; the page is self-contained and says what it holds; bad input raises InputError
+before anything is written. (The page in a real browser: test_viewer_browser.py.)"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import re
+import subprocess
+import sys
+from collections import Counter
+from pathlib import Path
+from types import SimpleNamespace
+from typing import Any
+
+import numpy as np
+import pytest
+
+import rnnik
+from rnnik import _geometry, viewer
+
+from conftest import REPO_ROOT, run_python
+
+pytest.importorskip("plotly")
+
+
+# Stand-ins for the shape classes: the meshes dispatch on the class name and read attributes.
+def shape(kind: str, **attributes: Any) -> Any:
+    return type(kind, (SimpleNamespace,), {})(**attributes)
+
+
+def rotation_z(angle: float) -> np.ndarray:
+    c, s = math.cos(angle), math.sin(angle)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def pose(rotation: np.ndarray, translation: Any) -> np.ndarray:
+    T = np.eye(4)
+    T[:3, :3] = rotation
+    T[:3, 3] = translation
+    return T
+
+
+# A rotation about (1, 1, 1) by 0.7 rad, so no axis of a shape frame lines up with the world's.
+_AXIS = np.ones(3) / math.sqrt(3.0)
+_K = np.array([[0, -_AXIS[2], _AXIS[1]], [_AXIS[2], 0, -_AXIS[0]], [-_AXIS[1], _AXIS[0], 0]])
+TILT = np.eye(3) + math.sin(0.7) * _K + (1 - math.cos(0.7)) * _K @ _K
+TILTED = pose(TILT, [0.3, -0.2, 0.5])
+
+CUBE = np.array([[x, y, z] for x in (0.0, 1.0) for y in (0.0, 1.0) for z in (0.0, 1.0)])
+TETRA_VERTICES = [[0.0, 0.0, 0.0], [0.2, 0.0, 0.0], [0.0, 0.2, 0.0], [0.0, 0.0, 0.2]]
+TETRA_FACES = [[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]]
+
+
+def all_shapes() -> list[Any]:
+    """One of each shape, named, away from the arm's path in the circle scenario."""
+    return [
+        rnnik.Sphere(center=(0.6, 0.0, 0.5), radius=0.1),
+        shape("Capsule", a=[0.2, 0.3, 0.9], b=[0.5, 0.3, 1.0], radius=0.05, name="bar"),
+        shape("HalfSpace", point=[0.0, 0.0, -0.01], normal=[0.0, 0.0, 2.0], name="floor"),
+        shape("Box", half_extents=[0.1, 0.05, 0.2], pose=pose(np.eye(3), [0.3, -0.5, 0.2]), name="crate"),
+        shape("Cylinder", radius=0.06, half_height=0.25, pose=pose(rotation_z(0.5), [0.0, 0.5, 0.3]), name="post"),
+        shape("ConvexHull", points=CUBE * 0.1, pose=pose(np.eye(3), [-0.4, 0.0, 0.8]), name="rock"),
+        shape("TriMesh", vertices=TETRA_VERTICES, faces=TETRA_FACES, pose=pose(np.eye(3), [-0.4, -0.4, 0.3]),
+              name="wedge"),
+    ]
+
+
+def assert_closed_and_outward(mesh: _geometry.Mesh) -> None:
+    """Every edge is shared by exactly two faces, in opposite directions, and the volume is > 0
+    (vertices at the same place count as one: a cylinder's rim is kept sharp by doubling it)."""
+    _, weld = np.unique(np.round(mesh.vertices, 12), axis=0, return_inverse=True)
+    faces = weld.ravel()[mesh.faces]
+    assert all(len(set(face)) == 3 for face in faces.tolist()), "a face is degenerate"
+    edges: Counter[tuple[int, int]] = Counter()
+    for a, b, c in faces.tolist():
+        for edge in ((a, b), (b, c), (c, a)):
+            edges[edge] += 1
+    assert all(count == 1 for count in edges.values()), "an edge is used twice in one direction"
+    assert all(edges[(b, a)] == 1 for a, b in edges), "an edge has no opposite"
+    assert _geometry.signed_volume(mesh.vertices, mesh.faces) > 0.0
+
+
+# --- meshes ---------------------------------------------------------------------------------
+
+
+def test_sphere_mesh_of_the_real_class() -> None:
+    mesh = _geometry.obstacle_mesh(rnnik.Sphere(center=(0.6, 0.0, 0.5), radius=0.1), 2, resolution=48)
+    assert (mesh.name, mesh.kind) == ("obstacle2", "Sphere")
+    np.testing.assert_allclose(np.linalg.norm(mesh.vertices - [0.6, 0.0, 0.5], axis=1), 0.1, atol=1e-15)
+    assert_closed_and_outward(mesh)
+    # Inscribed polyhedron: a little under the true volume, 4/3 pi r^3.
+    volume = _geometry.signed_volume(mesh.vertices, mesh.faces)
+    assert 0.98 * (4 / 3) * math.pi * 1e-3 < volume < (4 / 3) * math.pi * 1e-3
+
+
+def test_capsule_mesh_hugs_its_segment() -> None:
+    a, b = np.array([0.2, 0.3, 0.9]), np.array([0.5, 0.3, 1.0])
+    mesh = _geometry.obstacle_mesh(shape("Capsule", a=a, b=b, radius=0.05, name="bar"), resolution=64)
+    axis = (b - a) / np.linalg.norm(b - a)
+    t = np.clip((mesh.vertices - a) @ axis, 0.0, np.linalg.norm(b - a))
+    distance = np.linalg.norm(mesh.vertices - (a + np.outer(t, axis)), axis=1)
+    np.testing.assert_allclose(distance, 0.05, atol=1e-12)
+    assert_closed_and_outward(mesh)
+    exact = math.pi * 0.05**2 * np.linalg.norm(b - a) + (4 / 3) * math.pi * 0.05**3
+    assert 0.99 * exact < _geometry.signed_volume(mesh.vertices, mesh.faces) < exact
+    # A zero-length capsule is a sphere.
+    ball = _geometry.capsule_mesh(a, a, 0.05)
+    np.testing.assert_allclose(np.linalg.norm(ball.vertices - a, axis=1), 0.05, atol=1e-15)
+
+
+def test_box_mesh_is_its_eight_corners_under_the_pose() -> None:
+    half = np.array([0.1, 0.2, 0.3])
+    mesh = _geometry.obstacle_mesh(shape("Box", half_extents=half, pose=TILTED, name="table"))
+    assert (mesh.name, len(mesh.vertices), len(mesh.faces)) == ("table", 8, 12)
+    local = (mesh.vertices - TILTED[:3, 3]) @ TILT
+    np.testing.assert_allclose(np.abs(local), np.broadcast_to(half, (8, 3)), atol=1e-15)
+    assert_closed_and_outward(mesh)
+    assert _geometry.signed_volume(mesh.vertices, mesh.faces) == pytest.approx(8 * 0.1 * 0.2 * 0.3, rel=1e-12)
+
+
+def test_cylinder_axis_is_the_pose_z() -> None:
+    mesh = _geometry.obstacle_mesh(shape("Cylinder", radius=0.1, half_height=0.5, pose=TILTED), resolution=64)
+    local = (mesh.vertices - TILTED[:3, 3]) @ TILT
+    assert local[:, 2].min() == pytest.approx(-0.5) and local[:, 2].max() == pytest.approx(0.5)
+    radial = np.linalg.norm(local[:, :2], axis=1)
+    assert radial.max() == pytest.approx(0.1, abs=1e-15)
+    assert_closed_and_outward(mesh)
+    exact = math.pi * 0.1**2 * 1.0
+    assert 0.99 * exact < _geometry.signed_volume(mesh.vertices, mesh.faces) < exact
+
+
+def test_convex_hull_of_a_cube_with_points_inside() -> None:
+    inside = np.random.default_rng(3).uniform(0.1, 0.9, size=(40, 3))
+    points = np.vstack([inside[:20], CUBE, inside[20:]])
+    mesh = _geometry.obstacle_mesh(shape("ConvexHull", points=points, pose=TILTED))
+    assert len(mesh.vertices) == 8  # only the corners are on the hull
+    np.testing.assert_allclose(np.sort((mesh.vertices - TILTED[:3, 3]) @ TILT, axis=0),
+                               np.sort(CUBE, axis=0), atol=1e-14)
+    assert_closed_and_outward(mesh)
+    assert _geometry.signed_volume(mesh.vertices, mesh.faces) == pytest.approx(1.0, rel=1e-12)
+
+
+def test_convex_hull_of_a_random_cloud_holds_every_point() -> None:
+    points = np.random.default_rng(7).normal(size=(300, 3))
+    faces = _geometry.convex_hull_faces(points)
+    mesh = _geometry.Mesh("cloud", "ConvexHull", points, faces)
+    assert_closed_and_outward(mesh)
+    a, b, c = points[faces[:, 0]], points[faces[:, 1]], points[faces[:, 2]]
+    normals = np.cross(b - a, c - a)
+    normals /= np.linalg.norm(normals, axis=1)[:, None]
+    heights = np.einsum("fk,fpk->fp", normals, points[None, :, :] - a[:, None, :])
+    assert heights.max() <= 1e-12  # no point outside any face
+
+
+def test_flat_and_degenerate_hulls() -> None:
+    square = [[0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 1, 0], [0.5, 0.5, 0]]
+    faces = _geometry.convex_hull_faces(square)
+    assert sorted(set(faces.ravel().tolist())) == [0, 1, 2, 3] and len(faces) == 2
+    with pytest.raises(rnnik.InputError, match="collinear"):
+        _geometry.convex_hull_faces([[0, 0, 0], [1, 1, 1], [2, 2, 2]])
+    with pytest.raises(rnnik.InputError, match="ConvexHull 'pebble'.*one point"):
+        _geometry.obstacle_mesh(shape("ConvexHull", points=[[1, 1, 1]] * 4, name="pebble"))
+
+
+def test_trimesh_is_moved_by_its_pose() -> None:
+    mesh = _geometry.obstacle_mesh(shape("TriMesh", vertices=TETRA_VERTICES, faces=TETRA_FACES, pose=TILTED))
+    np.testing.assert_allclose(mesh.vertices, np.array(TETRA_VERTICES) @ TILT.T + TILTED[:3, 3], atol=1e-15)
+    np.testing.assert_array_equal(mesh.faces, TETRA_FACES)
+    assert_closed_and_outward(mesh)
+    assert _geometry.signed_volume(mesh.vertices, mesh.faces) == pytest.approx(0.2**3 / 6, rel=1e-12)
+
+
+def test_half_space_patch_faces_along_the_normal() -> None:
+    plane = shape("HalfSpace", point=[0.0, 0.0, 0.2], normal=[0.0, 3.0, 4.0])
+    mesh = _geometry.obstacle_mesh(plane, plane_half_size=0.5, plane_center=[1.0, 1.0, 1.0])
+    normal = np.array([0.0, 0.6, 0.8])
+    np.testing.assert_allclose((mesh.vertices - [0.0, 0.0, 0.2]) @ normal, 0.0, atol=1e-15)
+    a, b, c = mesh.vertices[mesh.faces[0]]
+    face_normal = np.cross(b - a, c - a)
+    np.testing.assert_allclose(face_normal / np.linalg.norm(face_normal), normal, atol=1e-15)
+    # Centred on the projection of plane_center, side 2 * half.
+    centre = np.array([1.0, 1.0, 1.0])
+    projected = centre - ((centre - [0.0, 0.0, 0.2]) @ normal) * normal
+    np.testing.assert_allclose(mesh.vertices.mean(axis=0), projected, atol=1e-15)
+    assert np.linalg.norm(mesh.vertices[0] - mesh.vertices[1]) == pytest.approx(1.0)
+
+
+@pytest.mark.parametrize(
+    ("bad", "message"),
+    [
+        (shape("Torus", radius=1.0), "cannot draw a shape of type 'Torus'"),
+        (shape("Sphere", center=[0, 0], radius=1.0), r"center has shape \(2,\)"),
+        (shape("Sphere", center=[0, 0, 0], radius=-1.0), "radius must be finite and >= 0"),
+        (shape("Sphere", radius=1.0), "missing attribute 'center'"),
+        (shape("Capsule", a=[0, 0, 0], b=[0, 0, math.nan], radius=0.1), "b is not finite"),
+        (shape("HalfSpace", point=[0, 0, 0], normal=[0, 0, 0]), "the normal is zero"),
+        (shape("Box", half_extents=[0.1, -0.1, 0.1]), "half_extents must be >= 0"),
+        (shape("Box", half_extents=[0.1, 0.1, 0.1], pose=np.eye(3)), r"pose must be a finite \(4, 4\)"),
+        (shape("Cylinder", radius=0.1, half_height=math.inf), "half_height must be finite"),
+        (shape("ConvexHull", points=[[0, 0], [1, 1]]), r"points has shape \(2, 2\)"),
+        (shape("TriMesh", vertices=TETRA_VERTICES, faces=[[0, 1, 4]]), "outside 0..3"),
+        (shape("TriMesh", vertices=TETRA_VERTICES, faces=[[0.0, 1.0, 2.0]]), "must be integer"),
+    ],
+)
+def test_bad_shapes_raise_input_error(bad: Any, message: str) -> None:
+    with pytest.raises(rnnik.InputError, match=message):
+        _geometry.obstacle_mesh(bad, 4)
+
+
+def test_every_shape_kind_draws() -> None:
+    meshes = _geometry.obstacle_meshes(all_shapes())
+    assert [m.kind for m in meshes] == list(_geometry.SHAPE_KINDS)
+    assert [m.name for m in meshes] == ["obstacle0", "bar", "floor", "crate", "post", "rock", "wedge"]
+
+
+# --- the page -------------------------------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def circle_track(circle_solver: rnnik.Solver, circle: Any) -> rnnik.Trajectory:
+    return circle_solver.track(circle.waypoints, circle.q0, dt=circle.dt)
+
+
+def page_data(page: str) -> dict[str, Any]:
+    match = re.search(r'<script type="application/json" id="rnnik-data">(.*?)</script>', page, re.S)
+    assert match is not None
+    data: dict[str, Any] = json.loads(match.group(1))
+    return data
+
+
+def root_attributes(page: str) -> dict[str, str]:
+    match = re.search(r'<div id="rnnik-viewer" ([^>]*)>', page)
+    assert match is not None
+    return dict(re.findall(r'(data-[a-z-]+)="([^"]*)"', match.group(1)))
+
+
+def test_page_is_self_contained_and_says_what_it_holds(tmp_path: Path, circle: Any, circle_track: Any) -> None:
+    path = viewer.write_html(tmp_path / "circle.html", circle.robot, circle_track, circle.obstacles,
+                             title="circle <test>", safety_margin=circle.safety_margin, waypoints=circle.waypoints)
+    page = path.read_text(encoding="utf-8")
+    # Every script inline: no external script, stylesheet, image or frame.
+    assert re.findall(r"<script[^>]*\ssrc=", page) == []
+    assert re.findall(r"<(link|img|iframe)\b", page) == []
+    assert page.count("<script") >= 3 and "Plotly.newPlot" in page and "Plotly.addFrames" in page
+    assert "<title>circle &lt;test&gt;</title>" in page
+    assert 4_000_000 < len(page.encode()) < 6_000_000  # plotly.js is about 4.8 MB of it
+    assert root_attributes(page) == {"data-frames": "100", "data-waypoints": "100", "data-shapes": "1",
+                                     "data-links": "3", "data-flagged": "0", "data-current": "0",
+                                     "data-ready": "false"}
+    data = page_data(page)
+    assert (data["frames"], data["shapes"], data["links"], data["dof"]) == (100, 1, 3, 7)
+    assert data["shapeKinds"] == ["Sphere"] and data["shapeNames"] == ["obstacle0"]
+    assert data["flagged"] == {"notConverged": [], "margin": [], "selfMargin": [], "swept": []}
+    assert data["times"][0] == pytest.approx(0.1) and data["times"][-1] == pytest.approx(10.0)
+    assert data["frameSeconds"] == pytest.approx(0.1)
+    np.testing.assert_allclose(data["min_clearance"], circle_track.min_clearance)
+    assert data["status"] == ["converged"] * 100
+    assert set(data["traces"]) == {"arm", "flange", "capsules", "baseColumn", "obstacles"}
+    assert data["traces"]["capsules"] is None and len(data["traces"]["obstacles"]) == 1
+
+
+def test_page_frames_hold_the_arm_at_each_waypoint(circle: Any, circle_track: Any) -> None:
+    """The frames carry the link points of each waypoint, to the µm the page rounds them to."""
+    page = viewer.render_html(circle.robot, circle_track, circle.obstacles)
+    match = re.search(r"Plotly\.addFrames\('rnnik-plot', (\[.*?\])\);\s*\}\)", page, re.S)
+    assert match is not None
+    frames = json.loads(match.group(1))
+    assert [f["name"] for f in frames] == [str(k) for k in range(100)]
+    segments = circle.robot.link_segments(circle_track.q)
+    arm_index = page_data(page)["traces"]["arm"]
+    for k in (0, 37, 99):
+        arm = frames[k]["data"][frames[k]["traces"].index(arm_index)]
+        points = np.column_stack([arm["x"], arm["y"], arm["z"]])
+        expected = np.vstack([segments[k, 0, 0], segments[k, :, 1]])
+        np.testing.assert_allclose(points, expected, atol=5e-7)
+
+
+class FakeTrajectory:
+    """A trajectory from the newer core: the optional fields of swept and self checks."""
+
+    def __init__(self, real: Any, **changes: Any) -> None:
+        self.q = np.asarray(real.q)
+        self.status = list(real.status)
+        self.position_error = np.asarray(real.position_error)
+        self.min_clearance = np.asarray(real.min_clearance)
+        self.dt = real.dt
+        count = len(self.q)
+        self.orientation_error = np.full(count, 1e-12)
+        self.min_self_clearance = np.full(count, 0.05)
+        self.swept_clearance = np.full(count, 0.002)
+        self.swept_status = ["clear"] * count
+        for name, value in changes.items():
+            setattr(self, name, value)
+
+
+def test_flags_and_optional_fields(circle: Any, circle_track: Any) -> None:
+    status = list(circle_track.status)
+    status[5] = "step_cap"
+    clearance = np.array(circle_track.min_clearance)
+    clearance[40] = circle.safety_margin - 2e-9  # below the margin by more than the slack
+    clearance[41] = circle.safety_margin - 0.5e-9  # on it, to round-off: not flagged
+    self_clearance = np.full(100, 0.05)
+    self_clearance[60] = 0.001
+    swept = ["clear"] * 100
+    swept[70], swept[71], swept[72] = "contact", "undecided", "off"
+    fake = FakeTrajectory(circle_track, status=status, min_clearance=clearance,
+                          min_self_clearance=self_clearance, swept_status=swept)
+    page = viewer.render_html(circle.robot, fake, circle.obstacles, safety_margin=circle.safety_margin,
+                              self_margin=0.01)
+    data = page_data(page)
+    assert data["flagged"] == {"notConverged": [5], "margin": [40], "selfMargin": [60], "swept": [70, 71]}
+    assert data["flagsOf"][5] == ["not converged"] and data["flagsOf"][70] == ["swept"]
+    assert root_attributes(page)["data-flagged"] == "5"
+    assert set(data["fields"]) == {"orientation_error", "min_self_clearance", "swept_clearance", "swept_status"}
+    assert data["fields"]["swept_status"][71] == "undecided"
+    for k in (5, 40, 60, 70, 71):
+        assert f'data-waypoint="{k}"' in page
+    # Without a margin only penetration is flagged.
+    data = page_data(viewer.render_html(circle.robot, fake, circle.obstacles))
+    assert data["flagged"]["margin"] == [] and data["flagged"]["selfMargin"] == []
+
+
+def test_infinite_clearance_and_no_dt(pa10: rnnik.Robot, circle: Any) -> None:
+    traj = rnnik.Solver(pa10).track(circle.waypoints[:12], circle.q0)  # no obstacles, no dt
+    data = page_data(viewer.render_html(pa10, traj))
+    assert data["min_clearance"] == ["inf"] * 12 and data["times"] is None and data["shapes"] == 0
+    assert data["frameSeconds"] == pytest.approx(0.1)
+
+
+def test_capsule_links_are_animated(circle: Any, circle_track: Any) -> None:
+    robot = circle.robot.with_link_radius(0.04, link="forearm")
+    data = page_data(viewer.render_html(robot, circle_track, all_shapes()))
+    assert data["traces"]["capsules"] is not None and data["shapes"] == 7
+    assert data["shapeKinds"] == list(_geometry.SHAPE_KINDS)
+
+
+@pytest.mark.parametrize(
+    ("changes", "message"),
+    [
+        ({"position_error": np.zeros(99)}, r"trajectory.position_error has shape \(99,\), expected \(100,\)"),
+        ({"status": ["converged"] * 101}, "trajectory.status has 101 entries, expected 100"),
+        ({"swept_status": ["clear"] * 3}, "trajectory.swept_status has 3 entries"),
+        ({"min_self_clearance": np.zeros((100, 2))}, r"trajectory.min_self_clearance has shape \(100, 2\)"),
+        ({"q": np.zeros((100, 6))}, "6 joint values per waypoint, but robot 'pa10' has 7 joints"),
+        ({"q": np.zeros((0, 7))}, "no waypoints"),
+        ({"q": np.full((100, 7), math.nan)}, r"trajectory.q\[0, 0\] is not finite"),
+        ({"dt": -0.1}, "trajectory.dt must be finite and > 0"),
+    ],
+)
+def test_bad_trajectories_raise_before_writing(tmp_path: Path, circle: Any, circle_track: Any,
+                                               changes: dict[str, Any], message: str) -> None:
+    path = tmp_path / "bad.html"
+    with pytest.raises(rnnik.InputError, match=message):
+        viewer.write_html(path, circle.robot, FakeTrajectory(circle_track, **changes), circle.obstacles)
+    assert not path.exists()
+
+
+def test_bad_arguments_raise_before_writing(tmp_path: Path, circle: Any, circle_track: Any) -> None:
+    path = tmp_path / "bad.html"
+    six = rnnik.Robot.from_urdf_string(rnnik.PA10_URDF, tip_link="link6")  # the PA-10 less its last joint
+    cases: list[tuple[dict[str, Any], str]] = [
+        ({"safety_margin": -0.01}, "safety_margin must be finite and >= 0"),
+        ({"self_margin": math.nan}, "self_margin must be finite"),
+        ({"waypoints": circle.waypoints[:50]}, "50 waypoints for a trajectory of 100"),
+        ({"waypoints": np.zeros((100, 2))}, r"waypoints have shape \(100, 2\)"),
+        ({"obstacles": [*circle.obstacles, shape("Cone", radius=1.0)]}, "obstacle 1 .*'Cone'"),
+    ]
+    for kwargs, message in cases:
+        arguments = {"obstacles": circle.obstacles, **kwargs}
+        with pytest.raises(rnnik.InputError, match=message):
+            viewer.write_html(path, circle.robot, circle_track, **arguments)
+        assert not path.exists()
+    assert six.dof == 6
+    with pytest.raises(rnnik.InputError, match="7 joint values per waypoint, but robot 'pa10' has 6 joints"):
+        viewer.write_html(path, six, circle_track)
+    assert not path.exists()
+
+
+def test_waypoint_poses_are_accepted(circle: Any, circle_track: Any) -> None:
+    poses = np.tile(np.eye(4), (100, 1, 1))
+    poses[:, :3, 3] = circle.waypoints
+    page = viewer.render_html(circle.robot, circle_track, waypoints=poses)
+    assert page_data(page)["frames"] == 100
+
+
+def test_plotly_is_imported_only_to_write_a_page() -> None:
+    result = run_python("""
+        import sys
+        import rnnik, rnnik.viewer, rnnik.plot
+        assert "plotly" not in sys.modules, "importing rnnik loaded plotly"
+        sys.modules["plotly"] = None  # as if it were not installed
+        sc = rnnik.scenarios.paper_circle()
+        traj = rnnik.Solver(sc.robot).track(sc.waypoints[:3], sc.q0)
+        try:
+            rnnik.viewer.render_html(sc.robot, traj)
+        except ImportError as error:
+            print(error)
+    """)
+    assert result.returncode == 0, result.stderr
+    assert "pip install 'rnnik[viewer]'" in result.stdout
+
+
+def _cli(*args: str, cwd: Path) -> subprocess.CompletedProcess[str]:
+    return subprocess.run([sys.executable, "-m", "rnnik", *args], capture_output=True, text=True, timeout=300,
+                          cwd=cwd, env=dict(os.environ, MPLBACKEND="Agg"))
+
+
+def test_cli_view_scenario(tmp_path: Path) -> None:
+    result = _cli("view", "--scenario", "rectangle", "--out", "rect.html", cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    assert re.search(r"wrote rect\.html \(\d\.\d MB in \d+\.\d\d s\)", result.stdout)
+    data = page_data((tmp_path / "rect.html").read_text(encoding="utf-8"))
+    assert (data["frames"], data["shapes"]) == (100, 1)
+    assert data["flagged"]["notConverged"] == [] and data["flagged"]["margin"] == []
+
+
+def test_cli_view_errors(tmp_path: Path) -> None:
+    result = _cli("view", "--out", "x.html", cwd=tmp_path)
+    assert result.returncode == 2 and "--scenario" in result.stderr
+    result = _cli("view", "--scenario", "circle", "--trajectory", "t", "--out", "x.html", cwd=tmp_path)
+    assert result.returncode == 2 and "not allowed with" in result.stderr
+    result = _cli("view", "--scenario", "square", "--out", "x.html", cwd=tmp_path)
+    assert result.returncode == 2 and "invalid choice" in result.stderr
+    help_text = _cli("view", "--help", cwd=tmp_path).stdout
+    for word in ("--trajectory", "--scene", "--urdf", "--tip", "self-contained"):
+        assert word in help_text
+    assert not list(tmp_path.iterdir())
+
+
+@pytest.mark.skipif(not hasattr(rnnik.Trajectory, "load"), reason="this core cannot save trajectories yet")
+def test_cli_view_saved_trajectory(tmp_path: Path, circle: Any, circle_track: Any) -> None:
+    circle_track.save(str(tmp_path / "circle.traj"))
+    result = _cli("view", "--trajectory", "circle.traj", "--out", "saved.html", "--safety-margin", "0.01",
+                  cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    data = page_data((tmp_path / "saved.html").read_text(encoding="utf-8"))
+    assert (data["frames"], data["shapes"], data["dof"]) == (100, 0, 7)
+    assert data["status"] == list(circle_track.status)
+    if hasattr(rnnik, "load_scene") and hasattr(rnnik, "Scene"):
+        scene = rnnik.Scene(obstacles=list(circle.obstacles))
+        (tmp_path / "scene.json").write_text(scene.to_json(), encoding="utf-8")
+        result = _cli("view", "--trajectory", "circle.traj", "--scene", "scene.json", "--out", "scene.html",
+                      cwd=tmp_path)
+        assert result.returncode == 0, result.stderr
+        assert page_data((tmp_path / "scene.html").read_text(encoding="utf-8"))["shapes"] == 1
+    result = _cli("view", "--trajectory", "circle.traj", "--urdf", "arm.urdf", "--out", "x.html", cwd=tmp_path)
+    assert result.returncode == 2 and "--tip" in result.stderr
+
+
+def test_demo_writes_a_viewer_per_scenario(tmp_path: Path) -> None:
+    result = _cli("demo", "--scenario", "circle", "--dpi", "30", "--out", "out", cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    assert re.search(r"wrote out/circle_view\.html \(\d\.\d MB in \d+\.\d\d s\)", result.stdout)
+    page = (tmp_path / "out" / "circle_view.html").read_text(encoding="utf-8")
+    assert root_attributes(page)["data-frames"] == "100"
+    result = _cli("demo", "--scenario", "circle", "--no-html", "--dpi", "30", "--out", "plain", cwd=tmp_path)
+    assert result.returncode == 0 and not list((tmp_path / "plain").glob("*.html"))
+
+
+def test_viewer_docs_match_the_page() -> None:
+    """docs/viewer.md names every count and attribute the page exposes."""
+    docs = (REPO_ROOT / "docs" / "viewer.md").read_text(encoding="utf-8")
+    for name in ("window.rnnikViewer", "frames", "shapes", "links", "flagged", "armPoints", "data-frames",
+                 "data-shapes", "data-current", "data-ready", "--enable-unsafe-swiftshader"):
+        assert name in docs, name
+    for name in ("data-frames", "data-shapes", "data-links", "data-flagged", "data-current", "data-ready"):
+        assert name in viewer.__doc__
