@@ -681,6 +681,10 @@ _SCRIPT = """
       cursor["shapes[" + i + "].x1"] = t;
     }
     Plotly.relayout(charts, cursor).catch(function () {});
+    // The slider follows only its own steps; keep it on the waypoint shown.
+    if (gd._fullLayout && gd._fullLayout.sliders.length && gd._fullLayout.sliders[0].active !== k) {
+      Plotly.relayout(gd, {"sliders[0].active": k}).catch(function () {});
+    }
   }
   function setPlaying(on) {
     playing = on;

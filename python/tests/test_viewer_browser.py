@@ -238,6 +238,9 @@ def test_screenshot_shows_the_arm_and_the_obstacle(browser: Any, circle_loaded: 
     for k in (0, 70):
         browser.execute_script(f"return window.rnnikViewer.show({k});")
         wait_for(lambda: current(browser) == k, 5, f"waypoint {k}")
+        wait_for(lambda: browser.execute_script(
+            "return document.getElementById('rnnik-plot')._fullLayout.sliders[0].active;") == k, 5,
+            "the slider to follow")
         time.sleep(0.5)  # let the WebGL canvas draw the frame
         pixels = _scene_pixels(browser, out / f"circle_{k}.png")
         r, g, b = pixels[..., 0], pixels[..., 1], pixels[..., 2]
