@@ -39,6 +39,17 @@ t=$SECONDS; echo "==> mypy (strict) python/rnnik"
 python -m mypy
 elapsed "$t"
 
+t=$SECONDS; echo "==> headless Chromium for the viewer's browser tests (Debian's chromium, chromium-driver)"
+if ! command -v chromium >/dev/null 2>&1 || [ ! -x /usr/bin/chromedriver ]; then
+    if [ "$(id -u)" -eq 0 ] && command -v apt-get >/dev/null 2>&1; then
+        apt-get update -qq
+        DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium chromium-driver >/dev/null
+    else
+        echo "    not installed, and installing needs root and apt-get: the browser tests skip (and fail under CI)"
+    fi
+fi
+elapsed "$t"
+
 t=$SECONDS; echo "==> pytest python/tests"
 python -m pytest python/tests
 elapsed "$t"
