@@ -11,6 +11,7 @@ import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
 import rnnik  # noqa: E402
+import rnnik._geometry  # noqa: E402
 from rnnik import metrics, plot  # noqa: E402
 
 
@@ -61,3 +62,27 @@ def test_save_scenario_figures(run, tmp_path) -> None:
     for f in files:
         assert f.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert plt.get_fignums() == []  # drawn off pyplot
+
+
+def test_arm_figure_draws_every_shape(run) -> None:
+    from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+
+    from test_viewer import all_shapes, shape
+
+    sc, traj = run.scenario, run.trajectory
+    shapes = all_shapes()
+    ax = plot.plot_arm_3d(sc.robot, traj, sc.waypoints, shapes, every=50)
+    drawn = [c for c in ax.collections if isinstance(c, Poly3DCollection)]
+    assert len(drawn) == len(shapes)
+    # One polygon per mesh face, and the view holds the bounded shapes (the crate's far corner).
+    meshes = rnnik._geometry.obstacle_meshes(shapes)
+    ax.figure.canvas.draw()  # the 3-D polygons are projected at draw time
+    assert [len(c.get_paths()) for c in drawn] == [len(m.faces) for m in meshes]
+    assert ax.get_ylim()[0] <= -0.55 and ax.get_zlim()[1] >= 1.05
+    # A shape it cannot draw: InputError, before anything is drawn.
+    ax = plot.plot_arm_3d(sc.robot, traj, sc.waypoints, [])
+    before = len(ax.lines)
+    with pytest.raises(rnnik.InputError, match="cannot draw a shape of type 'Cone'"):
+        plot.plot_arm_3d(sc.robot, traj, sc.waypoints, [shape("Cone", radius=1.0)], ax=ax)
+    assert len(ax.lines) == before
+    plt.close("all")
