@@ -33,14 +33,15 @@ For programs and tests the page exposes what it holds:
   ``waypoints``, ``shapes`` (obstacle shapes drawn), ``links`` (link segments), ``dof``,
   ``shapeNames``, ``shapeKinds`` (class names), ``fields`` (the optional trajectory fields
   present), ``flagged`` (``{notConverged, margin, selfMargin, swept}``: waypoint indices),
-  ``traces`` (plotly trace indices: ``arm``, ``flange``, ``capsules`` (or null), ``baseColumn``
-  (or null), ``obstacles``), ``graphDiv`` (the plot element's id), and the functions
+  ``traces`` (plotly trace indices in the scene: ``arm``, ``flange``, ``capsules`` (or null),
+  ``baseColumn`` (or null), ``obstacles``), ``graphDiv`` and ``chartsDiv`` (the ids of the
+  scene's and the charts' plot elements), and the functions
   ``current()`` (the waypoint shown), ``show(k)``, ``play(speed)``, ``pause()`` and
   ``armPoints()`` (the arm trace's current ``{x, y, z}``);
 - data attributes on the root element ``#rnnik-viewer``: ``data-frames``, ``data-waypoints``,
   ``data-shapes``, ``data-links``, ``data-flagged`` (how many waypoints are flagged),
   ``data-current`` (the waypoint shown, updated as it plays) and ``data-ready`` (``"true"`` once
-  the plot and its frames are in place).
+  the plots and the frames are in place, ``"error"`` if plotly could not draw them).
 
 Positions in m in the world (base) frame, angles in rad, times in s.
 """
@@ -640,10 +641,15 @@ _SCRIPT = """
   var still = {mode: "immediate", frame: {duration: 0, redraw: true}, transition: {duration: 0}};
   function num(v, digits, unit) {
     if (v === null || v === undefined) { return "\\u2014"; }
-    if (typeof v === "string") { return v === "inf" ? "none (\\u221e)" : v; }
+    if (typeof v === "string") { return v === "inf" ? "none (\\u221e)" : (v === "nan" ? "\\u2014" : v); }
     var a = Math.abs(v);
     var s = (a !== 0 && (a < 1e-3 || a >= 1e4)) ? v.toExponential(2) : v.toFixed(digits);
     return s + (unit ? " " + unit : "");
+  }
+  function esc(text) {
+    return String(text).replace(/[&<>"]/g, function (c) {
+      return {"&": "&amp;", "<": "&lt;", ">": "&gt;", "\\"": "&quot;"}[c];
+    });
   }
   function item(label, value, bad) {
     return "<span>" + label + ": <b" + (bad ? " class=\\"rnnik-bad\\"" : "") + ">" + value + "</b></span>";
@@ -653,7 +659,7 @@ _SCRIPT = """
     out.push(item("waypoint", k + " / " + (n - 1)));
     if (d.times) { out.push(item("t", d.times[k].toFixed(2) + " s")); }
     out.push("<span>status: <b class=\\"" + (d.status[k] === "converged" ? "rnnik-good" : "rnnik-bad") + "\\">" +
-             d.status[k] + "</b>" + (f.stop_reason ? " (" + f.stop_reason[k] + ")" : "") + "</span>");
+             esc(d.status[k]) + "</b>" + (f.stop_reason ? " (" + esc(f.stop_reason[k]) + ")" : "") + "</span>");
     out.push(item("position error", num(d.position_error[k], 4, "m"), d.status[k] !== "converged"));
     if (f.orientation_error) { out.push(item("orientation error", num(f.orientation_error[k], 4, "rad"))); }
     out.push(item("clearance to obstacles", num(d.min_clearance[k], 4, "m"), flags.indexOf("margin") >= 0));
@@ -662,8 +668,9 @@ _SCRIPT = """
     }
     if (f.swept_clearance || f.swept_status) {
       out.push(item("swept bound", (f.swept_clearance ? num(f.swept_clearance[k], 4, "m") : "") +
-                    (f.swept_status ? " (" + f.swept_status[k] + ")" : ""), flags.indexOf("swept") >= 0));
+                    (f.swept_status ? " (" + esc(f.swept_status[k]) + ")" : ""), flags.indexOf("swept") >= 0));
     }
+    if (f.residual) { out.push(item("residual", num(f.residual[k], 3))); }
     if (f.steps) { out.push(item("steps", f.steps[k])); }
     if (f.rhs_evals) { out.push(item("evaluations", f.rhs_evals[k])); }
     if (flags.length) { out.push("<span class=\\"rnnik-bad\\">flagged: " + flags.join(", ") + "</span>"); }

@@ -224,8 +224,10 @@ def circle_track(circle_solver: rnnik.Solver, circle: Any) -> rnnik.Trajectory:
     return circle_solver.track(circle.waypoints, circle.q0, dt=circle.dt)
 
 
-def page_data(page: str) -> dict[str, Any]:
-    match = re.search(r'<script type="application/json" id="rnnik-data">(.*?)</script>', page, re.S)
+def page_data(page: str, name: str = "rnnik-data") -> dict[str, Any]:
+    """A JSON element of the page: ``rnnik-data`` (what the panel shows), ``rnnik-scene-figure``
+    or ``rnnik-charts-figure`` (the plotly figures)."""
+    match = re.search(f'<script type="application/json" id="{name}">(.*?)</script>', page, re.S)
     assert match is not None
     data: dict[str, Any] = json.loads(match.group(1))
     return data
@@ -260,14 +262,18 @@ def test_page_is_self_contained_and_says_what_it_holds(tmp_path: Path, circle: A
     assert data["status"] == ["converged"] * 100
     assert set(data["traces"]) == {"arm", "flange", "capsules", "baseColumn", "obstacles"}
     assert data["traces"]["capsules"] is None and len(data["traces"]["obstacles"]) == 1
+    assert set(data["fields"]) == {"stop_reason", "residual", "steps", "rhs_evals"}
+    scene = page_data(page, "rnnik-scene-figure")
+    assert len(scene["frames"]) == 100 and len(scene["layout"]["sliders"][0]["steps"]) == 100
+    assert [t["type"] for t in scene["data"]].count("mesh3d") == 1
+    charts = page_data(page, "rnnik-charts-figure")
+    assert data["cursors"] == len(charts["layout"]["shapes"]) == 3  # checks, position error, clearance
 
 
 def test_page_frames_hold_the_arm_at_each_waypoint(circle: Any, circle_track: Any) -> None:
     """The frames carry the link points of each waypoint, to the µm the page rounds them to."""
     page = viewer.render_html(circle.robot, circle_track, circle.obstacles)
-    match = re.search(r"Plotly\.addFrames\('rnnik-plot', (\[.*?\])\);\s*\}\)", page, re.S)
-    assert match is not None
-    frames = json.loads(match.group(1))
+    frames = page_data(page, "rnnik-scene-figure")["frames"]
     assert [f["name"] for f in frames] == [str(k) for k in range(100)]
     segments = circle.robot.link_segments(circle_track.q)
     arm_index = page_data(page)["traces"]["arm"]
