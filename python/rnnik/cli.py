@@ -203,7 +203,7 @@ def _view(args: argparse.Namespace) -> int:
     from rnnik import scenarios, viewer
 
     if args.scenario is not None:
-        if args.trajectory is None and (args.scene or args.urdf):
+        if args.scene or args.urdf:
             print("error: --scene and --urdf go with --trajectory, not --scenario", file=sys.stderr)
             return 2
         scenario = scenarios.by_name(args.scenario)

@@ -428,6 +428,8 @@ def test_cli_view_errors(tmp_path: Path) -> None:
     assert result.returncode == 2 and "--scenario" in result.stderr
     result = _cli("view", "--scenario", "circle", "--trajectory", "t", "--out", "x.html", cwd=tmp_path)
     assert result.returncode == 2 and "not allowed with" in result.stderr
+    result = _cli("view", "--scenario", "circle", "--scene", "cell.json", "--out", "x.html", cwd=tmp_path)
+    assert result.returncode == 2 and "--scene and --urdf go with --trajectory" in result.stderr
     result = _cli("view", "--scenario", "square", "--out", "x.html", cwd=tmp_path)
     assert result.returncode == 2 and "invalid choice" in result.stderr
     help_text = _cli("view", "--help", cwd=tmp_path).stdout
@@ -454,6 +456,52 @@ def test_cli_view_saved_trajectory(tmp_path: Path, circle: Any, circle_track: An
         assert page_data((tmp_path / "scene.html").read_text(encoding="utf-8"))["shapes"] == 1
     result = _cli("view", "--trajectory", "circle.traj", "--urdf", "arm.urdf", "--out", "x.html", cwd=tmp_path)
     assert result.returncode == 2 and "--tip" in result.stderr
+
+
+def test_cli_view_loads_a_trajectory_and_a_scene(tmp_path: Path, monkeypatch: pytest.MonkeyPatch, circle: Any,
+                                                 circle_track: Any, capsys: pytest.CaptureFixture[str]) -> None:
+    """The --trajectory and --scene path of ``view``, through stand-ins for ``Trajectory.load``
+    and ``load_scene`` (whichever core is installed): what they return is what is drawn."""
+    from rnnik import cli
+
+    status = list(circle_track.status)
+    status[3] = "stalled"
+    saved = FakeTrajectory(circle_track, status=status)
+    loaded: list[str] = []
+
+    class Trajectory:
+        @staticmethod
+        def load(path: str) -> Any:
+            loaded.append(path)
+            return saved
+
+    def load_scene(path: str) -> Any:
+        loaded.append(path)
+        return SimpleNamespace(obstacles=all_shapes())
+
+    monkeypatch.setattr(rnnik, "Trajectory", Trajectory)
+    monkeypatch.setattr(rnnik, "load_scene", load_scene, raising=False)
+    out = tmp_path / "saved.html"
+    code = cli.main(["view", "--trajectory", str(tmp_path / "path.traj"), "--scene", str(tmp_path / "cell.json"),
+                     "--safety-margin", "0.01", "--self-margin", "0.02", "--out", str(out)])
+    assert code == 0, capsys.readouterr().err
+    assert loaded == [str(tmp_path / "path.traj"), str(tmp_path / "cell.json")]
+    assert "wrote" in capsys.readouterr().out
+    page = out.read_text(encoding="utf-8")
+    data = page_data(page)
+    assert (data["frames"], data["shapes"], data["dof"]) == (100, 7, 7)
+    assert data["flagged"]["notConverged"] == [3]
+    # flange path + marks + arm + flange marker; no desired path for a saved trajectory
+    names = [t.get("name") for t in page_data(page, "rnnik-scene-figure")["data"]]
+    assert "desired path" not in names and "not converged (1)" in names
+    assert "path.traj" in re.search(r"<title>(.*?)</title>", page).group(1)
+    # A URDF robot whose joint count differs: InputError, reported, nothing written.
+    urdf = tmp_path / "six.urdf"
+    urdf.write_text(rnnik.PA10_URDF, encoding="utf-8")
+    bad = tmp_path / "bad.html"
+    code = cli.main(["view", "--trajectory", "t", "--urdf", str(urdf), "--tip", "link6", "--out", str(bad)])
+    assert code == 1 and not bad.exists()
+    assert "7 joint values per waypoint, but robot 'pa10' has 6 joints" in capsys.readouterr().err
 
 
 def test_demo_writes_a_viewer_per_scenario(tmp_path: Path) -> None:
