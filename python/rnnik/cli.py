@@ -234,7 +234,7 @@ def _view(args: argparse.Namespace) -> int:
             scene = load_scene(str(args.scene))
             obstacles = list(getattr(scene, "obstacles", scene))
         margin, waypoints = args.safety_margin, None
-        title = args.title or f"{args.trajectory.name}: {robot.name}, {len(trajectory)} waypoints"
+        title = args.title or f"{args.trajectory.name} ({robot.name})"
     start = time.perf_counter()
     try:
         path = viewer.write_html(args.out, robot, trajectory, obstacles, title=title, safety_margin=margin,
