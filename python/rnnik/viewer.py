@@ -551,10 +551,11 @@ def _charts_figure(scene: _Scene) -> Any:
     fig.update_yaxes(row=row, col=1, type="category", categoryorder="array", categoryarray=labels[::-1],
                      tickfont={"size": 10}, fixedrange=True)
 
-    def line_chart(name: str, series: list[tuple[str, FloatArray, str, bool]], log: bool,
-                   failing: list[int], hlines: list[tuple[str, float, str]]) -> None:
+    def line_chart(name: str, series: list[tuple[str, FloatArray, str, bool, list[int]]], log: bool,
+                   hlines: list[tuple[str, float, str]]) -> None:
+        """Curves (label, values, colour, dotted, the waypoints it flags) with the flagged ones crossed."""
         row = row_of[name]
-        for label, values, color, dashed in series:
+        for label, values, color, dashed, failing in series:
             ys = _finite_or_none(np.maximum(values, _LOG_FLOOR) if log else values)
             fig.add_trace(go.Scatter(
                 x=times.tolist(), y=ys, customdata=index, mode="lines+markers", marker={"size": 3},
@@ -572,25 +573,24 @@ def _charts_figure(scene: _Scene) -> Any:
         fig.update_yaxes(row=row, col=1, type="log" if log else "linear", title_text=titles[name],
                          title_font={"size": 11}, exponentformat="e" if log else "none")
 
-    line_chart("position", [("position error", track.position_error, _COLORS["arm"], False)], True,
-               flags.not_converged, [])
+    line_chart("position", [("position error", track.position_error, _COLORS["arm"], False, flags.not_converged)],
+               True, [])
     if has_orientation and orientation is not None:
-        line_chart("orientation", [("orientation error", orientation, _COLORS["self_margin"], False)],
-                   True, flags.not_converged, [])
-    series = [("clearance to obstacles", track.min_clearance, _COLORS["arm"], False)]
+        line_chart("orientation",
+                   [("orientation error", orientation, _COLORS["self_margin"], False, flags.not_converged)], True, [])
+    series = [("clearance to obstacles", track.min_clearance, _COLORS["arm"], False, flags.margin)]
     self_clearance = track.optional.get("min_self_clearance")
     has_self = self_clearance is not None and bool(np.any(np.isfinite(self_clearance)))
     if has_self and self_clearance is not None:
-        series.append(("clearance to itself", self_clearance, _COLORS["self_margin"], False))
+        series.append(("clearance to itself", self_clearance, _COLORS["self_margin"], False, flags.self_margin))
     swept = track.optional.get("swept_clearance")
     if swept is not None and np.any(np.isfinite(swept)):
-        series.append(("swept clearance bound", swept, _COLORS["swept"], True))
+        series.append(("swept clearance bound", swept, _COLORS["swept"], True, flags.swept))
     hlines = [("safety margin", scene.safety_margin, _COLORS["margin"])] if scene.safety_margin is not None else []
     if scene.self_margin is not None and has_self:
         hlines.append(("self margin", scene.self_margin, _COLORS["self_margin"]))
     hlines.append(("contact (0 m)", 0.0, "#999999"))
-    line_chart("clearance", series, False, sorted(set(flags.margin) | set(flags.self_margin) | set(flags.swept)),
-               hlines)
+    line_chart("clearance", series, False, hlines)
 
     pad = 0.02 * max(float(times[-1] - times[0]), 1.0)
     fig.update_xaxes(range=[float(times[0]) - pad, float(times[-1]) + pad])
@@ -602,7 +602,7 @@ def _charts_figure(scene: _Scene) -> Any:
         cursors.append({"type": "line", "xref": f"x{suffix}", "yref": f"y{suffix} domain", "x0": float(times[0]),
                         "x1": float(times[0]), "y0": 0, "y1": 1, "line": {"color": _COLORS["cursor"], "width": 1.5}})
     fig.update_layout(
-        template="plotly_white", margin={"l": 70, "r": 10, "t": 10, "b": 40}, shapes=cursors, hovermode="closest",
+        template="plotly_white", margin={"l": 70, "r": 10, "t": 10, "b": 90}, shapes=cursors, hovermode="closest",
         legend={"orientation": "h", "x": 0.0, "y": -0.08, "xanchor": "left", "yanchor": "top", "font": {"size": 11}},
     )
     return fig
