@@ -256,9 +256,16 @@ def _base_column(robot: Robot, segments: FloatArray) -> FloatArray:
         if float(np.linalg.norm(first)) <= 1e-9:
             return np.zeros((0, 2, 3))
         return np.array([[np.zeros(3), first]])
+    if callable(column):
+        column = column()
     if column is None:
         return np.zeros((0, 2, 3))
-    array = np.asarray(column, dtype=np.float64)
+    try:
+        array = np.asarray(column, dtype=np.float64)
+    except (TypeError, ValueError) as error:
+        raise InputError(f"robot {robot.name!r}: base_column is not a segment ({error})") from None
+    if array.size % 6 or not np.all(np.isfinite(array)):
+        raise InputError(f"robot {robot.name!r}: base_column has shape {array.shape}, expected (2, 3) or (m, 2, 3)")
     if array.size == 0:
         return np.zeros((0, 2, 3))
     return array.reshape(-1, 2, 3)

@@ -336,6 +336,39 @@ def test_infinite_clearance_and_no_dt(pa10: rnnik.Robot, circle: Any) -> None:
     assert data["frameSeconds"] == pytest.approx(0.1)
 
 
+class RobotWithColumn:
+    """The robot of a newer core, which tells its fixed base column (``robot.base_column``)."""
+
+    def __init__(self, robot: rnnik.Robot, column: Any) -> None:
+        self._robot = robot
+        self.base_column = column
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self._robot, name)
+
+
+def _base_trace(page: str) -> Any:
+    traces = [t for t in page_data(page, "rnnik-scene-figure")["data"] if t.get("name") == "base column (fixed)"]
+    assert len(traces) <= 1
+    return np.column_stack([traces[0]["x"], traces[0]["y"], traces[0]["z"]]) if traces else None
+
+
+def test_base_column(circle: Any, circle_track: Any) -> None:
+    # The robot's own column, when it has one.
+    column = [[0.0, 0.0, 0.05], [0.0, 0.0, 0.317]]
+    page = viewer.render_html(RobotWithColumn(circle.robot, column), circle_track)
+    np.testing.assert_allclose(_base_trace(page), column)
+    assert page_data(page)["traces"]["baseColumn"] is not None
+    # None: no column drawn.
+    page = viewer.render_html(RobotWithColumn(circle.robot, None), circle_track)
+    assert _base_trace(page) is None and page_data(page)["traces"]["baseColumn"] is None
+    # A core without the attribute: from the base origin to the first link point (the shoulder).
+    np.testing.assert_allclose(_base_trace(viewer.render_html(circle.robot, circle_track)),
+                               [[0.0, 0.0, 0.0], [0.0, 0.0, 0.317]], atol=1e-9)
+    with pytest.raises(rnnik.InputError, match="base_column has shape"):
+        viewer.render_html(RobotWithColumn(circle.robot, [0.0, 0.0, 1.0]), circle_track)
+
+
 def test_capsule_links_are_animated(circle: Any, circle_track: Any) -> None:
     robot = circle.robot.with_link_radius(0.04, link="forearm")
     data = page_data(viewer.render_html(robot, circle_track, all_shapes()))
