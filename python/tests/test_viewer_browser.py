@@ -247,13 +247,13 @@ def test_screenshot_shows_the_arm_and_the_obstacle(browser: Any, circle_loaded: 
         counts[k] = {
             # The translucent red sphere over the light background.
             "obstacle": int(np.count_nonzero((r > 150) & (r - g > 50) & (r - b > 50))),
-            # The dark blue arm links.
-            "arm": int(np.count_nonzero((b > 110) & (b - r > 60) & (r < 90))),
+            # The dark blue arm links (not the cyan flange path: its green is high).
+            "arm": int(np.count_nonzero((b > 110) & (b - r > 60) & (r < 90) & (g < 140))),
         }
         scenes[k] = pixels
     for k, count in counts.items():
-        assert count["obstacle"] > 3000, (k, count)
-        assert count["arm"] > 400, (k, count)
+        assert count["obstacle"] > 3000, (k, count)  # about 7100
+        assert count["arm"] > 600, (k, count)  # about 1800 at 1500 x 1000
     changed = np.count_nonzero(np.abs(scenes[0] - scenes[70]).sum(axis=-1) > 60)
     assert changed > 1500, changed  # the arm is drawn somewhere else
 
