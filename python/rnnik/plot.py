@@ -80,6 +80,10 @@ def _draw_obstacles(ax: Axes3D, obstacles: Sequence[object], meshes: Sequence[_g
         plane = mesh.kind == "HalfSpace"
         if plane:
             mesh = _geometry.obstacle_mesh(shape, index, plane_half_size=half, plane_center=center)
+        if len(mesh.faces) == 0:
+            # A shape of no size (a sphere of radius 0): a point.
+            ax.scatter(*mesh.vertices.mean(axis=0), color=_OBSTACLE_COLOR, marker="x", depthshade=False)
+            continue
         collection = Poly3DCollection(
             mesh.vertices[mesh.faces],
             facecolors=_PLANE_COLOR if plane else _OBSTACLE_COLOR,

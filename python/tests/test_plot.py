@@ -79,6 +79,10 @@ def test_arm_figure_draws_every_shape(run) -> None:
     ax.figure.canvas.draw()  # the 3-D polygons are projected at draw time
     assert [len(c.get_paths()) for c in drawn] == [len(m.faces) for m in meshes]
     assert ax.get_ylim()[0] <= -0.55 and ax.get_zlim()[1] >= 1.05
+    # A sphere of radius 0 has no faces: drawn as a point.
+    ax = plot.plot_arm_3d(sc.robot, traj, sc.waypoints, [rnnik.Sphere(center=(0.6, 0.0, 0.5), radius=0.0)])
+    ax.figure.canvas.draw()
+    assert not [c for c in ax.collections if isinstance(c, Poly3DCollection)]
     # A shape it cannot draw: InputError, before anything is drawn.
     ax = plot.plot_arm_3d(sc.robot, traj, sc.waypoints, [])
     before = len(ax.lines)
