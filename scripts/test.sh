@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The test command, from a clean clone: Rust formatting, lints, docs and tests, then the Python
 # package built as a wheel into .venv, its stubs checked against the module, its types checked,
-# and its tests run.
+# and its tests run (headless Chromium installed first, for the viewer's browser tests).
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 export MPLBACKEND=Agg
