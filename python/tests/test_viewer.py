@@ -210,6 +210,24 @@ def test_bad_shapes_raise_input_error(bad: Any, message: str) -> None:
         _geometry.obstacle_mesh(bad, 4)
 
 
+@pytest.mark.parametrize("index", range(1, 7))
+def test_the_real_shape_classes_draw_like_the_stand_ins(index: int) -> None:
+    """When the core has the shape classes, each meshes exactly as its stand-in with the same
+    attributes (the attributes this module reads are the classes' own)."""
+    stand_in = all_shapes()[index]
+    kind = type(stand_in).__name__
+    cls = getattr(rnnik, kind, None)
+    if cls is None:
+        pytest.skip(f"this core has no rnnik.{kind} yet")
+    fields = {key: value for key, value in vars(stand_in).items() if key != "name"}
+    real = cls(**fields)
+    expected = _geometry.obstacle_mesh(stand_in, 3, plane_half_size=0.7)
+    mesh = _geometry.obstacle_mesh(real, 3, plane_half_size=0.7)
+    assert mesh.kind == kind
+    np.testing.assert_allclose(mesh.vertices, expected.vertices, atol=1e-12)
+    np.testing.assert_array_equal(mesh.faces, expected.faces)
+
+
 def test_every_shape_kind_draws() -> None:
     meshes = _geometry.obstacle_meshes(all_shapes())
     assert [m.kind for m in meshes] == list(_geometry.SHAPE_KINDS)
