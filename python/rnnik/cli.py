@@ -25,17 +25,20 @@ the flange follows a Cartesian path while the joints keep their position and spe
 every link keeps a safety margin from the obstacles.
 
 commands:
-  demo    track the paper's scenarios (a circle past a sphere, a rectangle under one) with the
-          PA-10, write figures, HTML viewers and metrics.json, and print the metrics
+  demo    track the scenarios (the paper's circle past a sphere and rectangle under one, and
+          the circle with the tool held at one orientation) with the PA-10, write figures,
+          HTML viewers and metrics.json, and print the metrics
   view    write the 3-D viewer of a planned path: one self-contained HTML file
 """
 
 _DEMO_DESCRIPTION = """\
-Track the paper's scenarios with the PA-10 (100 waypoints, dt = 0.1 s, safety margin 0.01 m),
+Track the scenarios with the PA-10 (100 waypoints, dt = 0.1 s, safety margin 0.01 m): the
+paper's circle and rectangle, and circle_pose (the circle with the flange held at one
+orientation: pose targets),
 once with the obstacle and once without it, and write into OUT:
   <scenario>_arm.png        arm postures, desired and reached flange path, obstacle
   <scenario>_joints.png     joint angles with their limits, joint speeds against their limits
-  <scenario>_error.png      flange position error per waypoint (log scale)
+  <scenario>_error.png      flange position (and orientation) error per waypoint (log scale)
   <scenario>_clearance.png  link-obstacle clearance with the safety margin, with and
                             without the obstacle constraint
   <scenario>_view.html      the 3-D viewer: the arm moving through the path past the
@@ -63,7 +66,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     demo.add_argument(
         "--scenario",
-        choices=("circle", "rectangle", "all"),
+        choices=("circle", "rectangle", "circle_pose", "all"),
         default="all",
         help="which scenario to run (default: all)",
     )
@@ -162,7 +165,8 @@ def _add_view_parser(commands: Any) -> None:
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     source = view.add_mutually_exclusive_group(required=True)
-    source.add_argument("--scenario", choices=("circle", "rectangle"), help="track a paper scenario and view it")
+    source.add_argument("--scenario", choices=("circle", "rectangle", "circle_pose"),
+                        help="track a scenario (as the demo does) and view it")
     source.add_argument("--trajectory", type=Path, metavar="FILE", help="a saved trajectory (Trajectory.save)")
     view.add_argument("--out", type=Path, required=True, metavar="FILE.html", help="the HTML file to write")
     view.add_argument("--scene", type=Path, metavar="FILE",
@@ -206,10 +210,11 @@ def _view(args: argparse.Namespace) -> int:
         if args.scene or args.urdf:
             print("error: --scene and --urdf go with --trajectory, not --scenario", file=sys.stderr)
             return 2
+        from rnnik import metrics
+
         scenario = scenarios.by_name(args.scenario)
-        solver = rnnik.Solver(scenario.robot, obstacles=scenario.obstacles, safety_margin=scenario.safety_margin,
-                              integrator=args.integrator)
-        trajectory: Any = solver.track(scenario.waypoints, scenario.q0, dt=scenario.dt)
+        # Tracked exactly as the demo tracks it (the scenario's own solver settings).
+        trajectory: Any = metrics.run_scenario(scenario, integrator=args.integrator).trajectory
         robot, obstacles = scenario.robot, list(scenario.obstacles)
         margin = scenario.safety_margin if args.safety_margin is None else args.safety_margin
         waypoints: Any = scenario.waypoints

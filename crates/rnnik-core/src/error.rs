@@ -161,6 +161,34 @@ pub enum InputError {
         /// Why.
         reason: String,
     },
+    /// A rotation or rigid transform (a target pose, an obstacle's pose) is not one.
+    #[error("`{name}`{}: {problem}", .index.map(|i| format!("[{i}]")).unwrap_or_default())]
+    InvalidRotation {
+        /// The argument's name.
+        name: &'static str,
+        /// Which item of a list or batch, if any.
+        index: Option<usize>,
+        /// What is wrong with it.
+        problem: crate::math::RotationProblem,
+    },
+    /// A name (of a status, a stop reason, ...) that is not one of the known ones.
+    #[error("unknown {name} `{value}` (known: {known})")]
+    UnknownName {
+        /// What kind of name.
+        name: &'static str,
+        /// The name given.
+        value: String,
+        /// The known names.
+        known: &'static str,
+    },
+    /// A file could not be read or written.
+    #[error("cannot access `{}`: {reason}", .path.display())]
+    Io {
+        /// The file.
+        path: std::path::PathBuf,
+        /// What the operating system reported.
+        reason: String,
+    },
     /// Bytes or a file in rnnik's own format could not be read back.
     #[error("cannot read {what} from rnnik's format: {reason}")]
     Format {
@@ -208,6 +236,9 @@ pub enum Error {
     /// A problem with settings.
     #[error(transparent)]
     Settings(#[from] SettingsError),
+    /// The call was cancelled through its [`crate::CancelToken`] before it finished.
+    #[error("cancelled")]
+    Cancelled,
 }
 
 /// `Result` with rnnik's [`Error`].

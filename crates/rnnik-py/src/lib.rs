@@ -7,11 +7,13 @@
 
 mod convert;
 mod errors;
+mod interrupt;
 mod results;
 mod robot;
 mod scenarios;
 mod solver;
 mod sphere;
+mod targets;
 
 use pyo3::prelude::*;
 
@@ -19,12 +21,14 @@ use pyo3::prelude::*;
 #[pymodule]
 fn _rnnik(m: &Bound<'_, PyModule>) -> PyResult<()> {
     errors::register(m)?;
+    interrupt::install();
     m.add_class::<robot::PyRobot>()?;
     m.add_class::<sphere::PySphere>()?;
     m.add_class::<solver::PySolver>()?;
     m.add_class::<results::PySolution>()?;
     m.add_class::<results::PyTrajectory>()?;
     m.add_function(wrap_pyfunction!(scenarios::_paper_scenario, m)?)?;
+    m.add_function(wrap_pyfunction!(targets::pose, m)?)?;
     m.add("PA10_URDF", rnnik_core::model::PA10_URDF)?;
     let statuses: Vec<&str> = rnnik_core::Status::ALL.iter().map(|s| s.as_str()).collect();
     m.add("STATUSES", pyo3::types::PyTuple::new(m.py(), statuses)?)?;
