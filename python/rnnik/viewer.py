@@ -68,7 +68,7 @@ MARGIN_SLACK = 1e-9
 holds a clearance on its margin to round-off while the constraint is active."""
 
 OPTIONAL_FIELDS: tuple[str, ...] = (
-    "orientation_error",
+    "orientation_error",  # left out when every value is 0: position targets
     "min_self_clearance",
     "swept_clearance",
     "swept_status",
@@ -200,8 +200,12 @@ def _read_track(robot: Robot, trajectory: object) -> _Track:
             continue
         if name in ("swept_status", "stop_reason"):
             track.optional[name] = _text_field(trajectory, name, count)
-        else:
-            track.optional[name] = _float_field(trajectory, name, count)
+            continue
+        values = _float_field(trajectory, name, count)
+        if name == "orientation_error" and not np.any(values > 0.0):
+            # The core reports 0 for position targets: no orientation was tracked.
+            continue
+        track.optional[name] = values
     return track
 
 

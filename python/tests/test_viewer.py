@@ -474,6 +474,23 @@ def test_cli_view_scenario(tmp_path: Path) -> None:
     assert data["flagged"]["notConverged"] == [] and data["flagged"]["margin"] == []
 
 
+@pytest.mark.skipif("circle_pose" not in rnnik.scenarios.NAMES, reason="this core has no pose scenario yet")
+def test_cli_view_pose_scenario_shows_the_orientation_error(tmp_path: Path) -> None:
+    result = _cli("view", "--scenario", "circle_pose", "--out", "pose.html", cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    page = (tmp_path / "pose.html").read_text(encoding="utf-8")
+    data = page_data(page)
+    assert data["frames"] == 100 and "orientation_error" in data["fields"]
+    assert max(data["fields"]["orientation_error"]) <= 1e-6
+    charts = page_data(page, "rnnik-charts-figure")
+    assert data["cursors"] == len(charts["layout"]["shapes"]) == 4  # the orientation error has a chart
+    # The desired path from the (N, 4, 4) targets: their positions.
+    scene = page_data(page, "rnnik-scene-figure")
+    desired = [t for t in scene["data"] if t.get("name") == "desired path"][0]
+    positions = rnnik.scenarios.by_name("circle_pose").positions
+    np.testing.assert_allclose(np.column_stack([desired["x"], desired["y"], desired["z"]]), positions, atol=5e-7)
+
+
 def test_cli_view_errors(tmp_path: Path) -> None:
     result = _cli("view", "--out", "x.html", cwd=tmp_path)
     assert result.returncode == 2 and "--scenario" in result.stderr
