@@ -10,6 +10,7 @@ tests are skipped without them, except under CI (``CI`` set), where they fail.
 from __future__ import annotations
 
 import io
+import json
 import os
 import shutil
 import time
@@ -103,8 +104,6 @@ def open_page(driver: Any, path: Path) -> dict[str, Any]:
     wait_for(lambda: driver.execute_script(
         "var r = document.getElementById('rnnik-viewer'); return r && r.dataset.ready === 'true';"),
         LOAD_TIMEOUT_S, "the page to be ready")
-    import json
-
     requests = []
     for entry in driver.get_log("performance"):
         message = json.loads(entry["message"])["message"]
