@@ -76,6 +76,13 @@ PEER_SURFACE_DISTANCE = SAFETY_MARGIN - CAPSULE_RADIUS
 
 COLD_SEED = 20240611  # numpy seed of the random cold-solve targets
 
+# The pose circle (rnnik's circle_pose scenario without its sphere): the paper's circle with the
+# flange held at one orientation, its z axis along +x tilted 73 deg down, its y axis along -y.
+POSE_TILT = math.radians(73.0)
+Q_POSE_START = np.radians([-6.94, 24.51, 34.03, 89.28, -24.22, 56.09, -146.03])
+COLD_POSE_RESTARTS = 16  # rnnik's restarts on the cold pose solves
+RTB_COLD_SLIMIT = 100  # RTB ik_LM searches on the cold pose solves (its default)
+
 
 # --------------------------------------------------------------------------------------------------
 # Own kinematics and geometry (numpy), used to check every library.
@@ -164,6 +171,21 @@ def cold_targets(n: int) -> tuple[np.ndarray, np.ndarray]:
     qs = rng.uniform(LOWER, UPPER, size=(n, DOF))
     poses = np.array([fk_pose(q) for q in qs])
     return qs, poses
+
+
+def pose_circle_rotation() -> np.ndarray:
+    """The flange orientation held along the pose circle: z = (cos 73, 0, -sin 73), y = -y_world."""
+    z = np.array([math.cos(POSE_TILT), 0.0, -math.sin(POSE_TILT)])
+    y = np.array([0.0, -1.0, 0.0])
+    return np.column_stack([np.cross(y, z), y, z])
+
+
+def pose_circle_targets(n: int = CIRCLE_N) -> np.ndarray:
+    """(n, 4, 4) poses: the circle's waypoints with the orientation of ``pose_circle_rotation``."""
+    poses = np.tile(np.eye(4), (n, 1, 1))
+    poses[:, :3, :3] = pose_circle_rotation()
+    poses[:, :3, 3] = circle_waypoints(n)
+    return poses
 
 
 def circle_waypoints(n: int = CIRCLE_N) -> np.ndarray:
@@ -256,8 +278,14 @@ class Peer:
         """Position-only IK (target (3,)); with obstacle=True, keep the links clear of the sphere."""
         raise NotImplementedError
 
-    def solve_pose(self, pose: np.ndarray, q0: np.ndarray) -> np.ndarray | None:
+    def solve_pose(self, pose: np.ndarray, q0: np.ndarray, cold: bool = False) -> np.ndarray | None:
+        """Full-pose IK (pose (4, 4): position and orientation of the flange). ``cold`` = a cold
+        solve from the one seed, where a library may use its own restarts (RTB's ``slimit``);
+        otherwise one local search warm-started from ``q0``."""
         raise NotImplementedError
+
+    def prepare_pose(self, pose: np.ndarray) -> None:
+        """Untimed set-up for a new target orientation (Drake rebuilds its program)."""
 
 
 class RtbPeer(Peer):
@@ -286,6 +314,19 @@ class RtbPeer(Peer):
             "its last step then throws the arm out of its limits",
         }
         self._tep = np.eye(4)
+        # Full pose: every row of the error (position m, orientation rad) weighted 1, so E <=
+        # 5e-19 means |e| <= 1e-9 over the six; RTB's own restarts (slimit) on the cold solves.
+        self.mask_pose = np.ones(6)
+        self.kw_pose = dict(self.kw)
+        self.kw_pose_cold = dict(self.kw, slimit=RTB_COLD_SLIMIT)
+        self.settings["pose"] = {
+            "mask (we)": self.mask_pose.tolist(),
+            "track (warm)": self.kw_pose,
+            "cold": self.kw_pose_cold,
+            "notes": f"tol 5e-19 on E = 0.5 |e|^2 over position (m) and orientation (rad) rows: |e| <= 1e-9; "
+            f"cold pose solves use RTB's own random restarts, slimit={RTB_COLD_SLIMIT} searches of "
+            "ilimit=200 iterations",
+        }
 
     def fk(self, q: np.ndarray) -> np.ndarray:
         return np.asarray(self.ets.fkine(q).A)[:3, 3]
@@ -294,6 +335,11 @@ class RtbPeer(Peer):
         tep = self._tep
         tep[:3, 3] = target
         sol = self.ets.ik_LM(tep, q0=q0, mask=self.mask, **self.kw)
+        return np.asarray(sol.q, dtype=float)
+
+    def solve_pose(self, pose: np.ndarray, q0: np.ndarray, cold: bool = False) -> np.ndarray | None:
+        kw = self.kw_pose_cold if cold else self.kw_pose
+        sol = self.ets.ik_LM(pose, q0=q0, mask=self.mask_pose, **kw)
         return np.asarray(sol.q, dtype=float)
 
 
@@ -321,6 +367,10 @@ class PinocchioPeer(Peer):
             "max_iter": self.max_iter,
             "tol |e| (m)": self.eps,
             "jacobian": "computeFrameJacobian(..., LOCAL_WORLD_ALIGNED)[:3]",
+            "pose": "e = log6(oMf^-1 oMdes) (flange frame), J_e = -Jlog6(e^-1) J with computeJointJacobians, "
+            "updateFramePlacement, getFrameJacobian(..., LOCAL), "
+            "dq = -J_e^T (J_e J_e^T + damp I)^-1 e, clipped; stop at |position error| < 1e-9 m and "
+            "|log3| < 1e-9 rad, at most 200 iterations; no restarts",
         }
 
     def fk(self, q: np.ndarray) -> np.ndarray:
@@ -340,6 +390,29 @@ class PinocchioPeer(Peer):
             if math.sqrt(float(err @ err)) < self.eps:
                 break
             dq = -j.T @ np.linalg.solve(j @ j.T + eye, err)
+            q = np.clip(q + dq, self.lo, self.hi)
+        return q
+
+    def solve_pose(self, pose: np.ndarray, q0: np.ndarray, cold: bool = False) -> np.ndarray | None:
+        """6-D damped least squares on the SE(3) log in the flange frame (Pinocchio's own IK
+        example, with a frame): e = log6(oMf^-1 oMdes), J_e = -Jlog6(e^-1) J_local."""
+        pin, model, data, fid = self.pin, self.model, self.data, self.fid
+        q = np.array(q0, dtype=float)
+        eye = self.damp * np.eye(6)
+        local = pin.ReferenceFrame.LOCAL
+        o_m_des = pin.SE3(pose[:3, :3].copy(), pose[:3, 3].copy())
+        target = pose[:3, 3]
+        for _ in range(self.max_iter):
+            pin.computeJointJacobians(model, data, q)  # forward kinematics included
+            o_m_f = pin.updateFramePlacement(model, data, fid)
+            j = pin.getFrameJacobian(model, data, fid, local)
+            i_m_d = o_m_f.actInv(o_m_des)
+            dp = o_m_f.translation - target
+            if math.sqrt(float(dp @ dp)) < self.eps and float(np.linalg.norm(pin.log3(i_m_d.rotation))) < self.eps:
+                break
+            err = pin.log6(i_m_d).vector
+            je = -pin.Jlog6(i_m_d.inverse()) @ j
+            dq = -je.T @ np.linalg.solve(je @ je.T + eye, err)
             q = np.clip(q + dq, self.lo, self.hi)
         return q
 
@@ -366,6 +439,7 @@ class MinkPeer(Peer):
         self.cfg_obs = mink.Configuration(self.model_obs)
         self.task = mink.FrameTask("flange", "site", position_cost=1.0, orientation_cost=0.0, gain=1.0)
         self.task_obs = mink.FrameTask("flange", "site", position_cost=1.0, orientation_cost=0.0, gain=1.0)
+        self.task_pose = mink.FrameTask("flange", "site", position_cost=1.0, orientation_cost=1.0, gain=1.0)
         self.limits = [mink.ConfigurationLimit(self.model)]
         self.collision = mink.CollisionAvoidanceLimit(
             self.model_obs,
@@ -385,6 +459,9 @@ class MinkPeer(Peer):
             "obstacle": f"CollisionAvoidanceLimit(gain=0.85, capsules r={CAPSULE_RADIUS} along "
             f"S->E, E->W, W->T vs sphere, minimum_distance={PEER_SURFACE_DISTANCE}, "
             "collision_detection_distance=0.2)",
+            "pose": "FrameTask(site 'flange', position_cost=1, orientation_cost=1, gain=1), "
+            "ConfigurationLimit; stop at |position error| < 1e-9 m and orientation error < 1e-9 rad, "
+            "at most 200 iterations; no restarts",
         }
 
     def _build(self, urdf: str, obstacle: bool) -> Any:
@@ -434,6 +511,25 @@ class MinkPeer(Peer):
             cfg.integrate_inplace(vel, self.dt)
         return cfg.q.copy()
 
+    def solve_pose(self, pose: np.ndarray, q0: np.ndarray, cold: bool = False) -> np.ndarray | None:
+        mink = self.mink
+        cfg, task = self.cfg, self.task_pose
+        cfg.update(np.asarray(q0, dtype=float))
+        task.set_target(mink.SE3.from_matrix(pose))
+        data = cfg.data
+        sid = cfg.model.site("flange").id
+        target, rot = pose[:3, 3], pose[:3, :3]
+        for _ in range(self.max_iter):
+            err = data.site_xpos[sid] - target
+            if math.sqrt(float(err @ err)) < self.eps and rotation_angle(data.site_xmat[sid].reshape(3, 3), rot) < self.eps:
+                break
+            try:
+                vel = mink.solve_ik(cfg, [task], self.dt, self.solver, damping=1e-12, limits=self.limits)
+            except mink.NoSolutionFound:
+                break  # the QP failed (seen on cold poses): a failure, judged from the q reached
+            cfg.integrate_inplace(vel, self.dt)
+        return cfg.q.copy()
+
 
 class DrakePeer(Peer):
     """Drake: InverseKinematics, PositionConstraint (lower = upper = target), SNOPT."""
@@ -479,6 +575,14 @@ class DrakePeer(Peer):
         self.opts.SetOption(sid, "Major feasibility tolerance", 1e-10)
         self.opts.SetOption(sid, "Major optimality tolerance", 1e-9)
         self.opts.SetOption(sid, "Major iterations limit", 500)
+        # The orientation constraint is trace(R_AB) >= 1 + 2 cos(theta_bound), quadratic in the
+        # angle at theta_bound = 0: a feasibility tolerance of 1e-10 on it holds the angle only to
+        # about 1e-5 rad, so pose programs get a tighter one.
+        self.pose_feasibility = 1e-14
+        self.opts_pose = SolverOptions()
+        self.opts_pose.SetOption(sid, "Major feasibility tolerance", self.pose_feasibility)
+        self.opts_pose.SetOption(sid, "Major optimality tolerance", 1e-9)
+        self.opts_pose.SetOption(sid, "Major iterations limit", 500)
         self.progs = {}
         for obstacle in (False, True):
             ctx = self.diagram.CreateDefaultContext()
@@ -491,6 +595,9 @@ class DrakePeer(Peer):
                 ik.AddMinimumDistanceLowerBoundConstraint(PEER_SURFACE_DISTANCE, 0.05)
             self.progs[obstacle] = (ctx, pctx, ik, pos.evaluator())
         self.fk_ctx = plant.CreateDefaultContext()
+        self._InverseKinematics = InverseKinematics
+        self._pose_prog: Any = None
+        self._pose_rot: np.ndarray | None = None
         self.settings = {
             "solver": "SNOPT (drake's bundled)",
             "Major feasibility tolerance": 1e-10,
@@ -503,6 +610,11 @@ class DrakePeer(Peer):
             f"{CAPSULE_RADIUS} along S->E, E->W, W->T vs the sphere, robot-robot pairs filtered",
             "reuse": "one InverseKinematics program per workload, built once; per solve only the "
             "target bounds and the initial guess change",
+            "pose": "PositionConstraint (lower = upper = target) + OrientationConstraint(world, R_target, "
+            "flange, I, theta_bound=0), no cost; one program per target orientation, built outside the "
+            "timer (once for the pose circle, per target for the cold poses); no restarts; SNOPT Major "
+            "feasibility tolerance 1e-14 (the trace form of the orientation constraint is quadratic in "
+            "the angle: 1e-10 holds it only to about 1e-5 rad), optimality 1e-9, iterations 500",
         }
 
     def fk(self, q: np.ndarray) -> np.ndarray:
@@ -513,6 +625,29 @@ class DrakePeer(Peer):
         _, _, ik, pos = self.progs[obstacle]
         pos.set_bounds(target, target)
         result = self.snopt.Solve(ik.prog(), q0, self.opts)
+        return np.asarray(result.GetSolution(ik.q()), dtype=float)
+
+    def prepare_pose(self, pose: np.ndarray) -> None:
+        """A program for this target orientation (Drake's OrientationConstraint has no setter)."""
+        from pydrake.math import RotationMatrix
+
+        rot = pose[:3, :3]
+        if self._pose_rot is not None and np.array_equal(rot, self._pose_rot):
+            return
+        ctx = self.diagram.CreateDefaultContext()
+        pctx = self.plant.GetMyMutableContextFromRoot(ctx)
+        ik = self._InverseKinematics(self.plant, pctx, with_joint_limits=True)
+        pos = ik.AddPositionConstraint(self.flange, np.zeros(3), self.world, np.zeros(3), np.zeros(3))
+        ik.AddOrientationConstraint(self.world, RotationMatrix(rot.copy()), self.flange, RotationMatrix(), 0.0)
+        self._pose_prog = (ctx, pctx, ik, pos.evaluator())
+        self._pose_rot = rot.copy()
+
+    def solve_pose(self, pose: np.ndarray, q0: np.ndarray, cold: bool = False) -> np.ndarray | None:
+        self.prepare_pose(pose)  # a no-op when the caller prepared it outside the timer
+        _, _, ik, pos = self._pose_prog
+        target = pose[:3, 3]
+        pos.set_bounds(target, target)
+        result = self.snopt.Solve(ik.prog(), q0, self.opts_pose)
         return np.asarray(result.GetSolution(ik.q()), dtype=float)
 
 
@@ -544,6 +679,13 @@ class TracIkPeer(Peer):
         r = self.pt.ik(self.solver, q0, pos[0], pos[1], pos[2], *quat)
         return np.asarray(r[1:], dtype=float) if r[0] >= 0 else None
 
+    def prepare_pose(self, pose: np.ndarray) -> None:
+        """The target's quaternion, computed outside the timer."""
+        self._quat = quat_xyzw(pose[:3, :3])
+
+    def solve_pose(self, pose: np.ndarray, q0: np.ndarray, cold: bool = False) -> np.ndarray | None:
+        return self.solve_pose_q(pose[:3, 3], self._quat, q0)
+
 
 def _dist_version(name: str) -> str:
     try:
@@ -572,7 +714,13 @@ class RnnikSide:
             obstacles=[rnnik.Sphere(center=tuple(OBSTACLE_CENTER), radius=OBSTACLE_RADIUS)],
             safety_margin=SAFETY_MARGIN,
         )
-        self.settings = {"solver": "rnnik.Solver defaults (DESIGN section 6)", "track dt": DT}
+        self.solver_pose_cold = rnnik.Solver(self.robot, restarts=COLD_POSE_RESTARTS, seed=0)
+        self.settings = {
+            "solver": "rnnik.Solver defaults (tol 1e-12, position_tol 1e-9 m, orientation_tol 1e-9 rad, "
+            "orientation_weights (1, 1, 1) m/rad)",
+            "track dt": DT,
+            "cold pose": f"rnnik.Solver(restarts={COLD_POSE_RESTARTS}, seed=0), otherwise the defaults",
+        }
 
     def scenario_note(self, waypoints: np.ndarray) -> str:
         """Compare this file's circle with rnnik.scenarios.paper_circle(), if rnnik has it."""
@@ -586,6 +734,19 @@ class RnnikSide:
             return f"rnnik's paper_circle has {wp.shape} waypoints, this file {waypoints.shape}: using this file's"
         return (f"rnnik's paper_circle vs this file's: max waypoint diff {np.max(np.abs(wp - waypoints)):.1e} m, "
                 f"q0 diff {np.max(np.abs(q0 - Q_CIRCLE_START)):.1e} rad (every library gets this file's)")
+
+    def pose_scenario_note(self, pose_targets: np.ndarray) -> str:
+        """Compare this file's pose circle with rnnik.scenarios.paper_circle_pose(), if rnnik has it."""
+        try:
+            sc = self.rnnik.scenarios.paper_circle_pose()
+            wp = np.asarray(sc.waypoints, dtype=float)
+            q0 = np.asarray(sc.q0, dtype=float)
+        except Exception as exc:
+            return f"rnnik.scenarios.paper_circle_pose() not usable ({type(exc).__name__}); using this file's"
+        if wp.shape != pose_targets.shape:
+            return f"rnnik's paper_circle_pose has {wp.shape} waypoints, this file {pose_targets.shape}: using this file's"
+        return (f"rnnik's paper_circle_pose vs this file's: max pose entry diff {np.max(np.abs(wp - pose_targets)):.1e}, "
+                f"q0 diff {np.max(np.abs(q0 - Q_POSE_START)):.1e} rad (every library gets this file's, without the sphere)")
 
     def fk(self, q: np.ndarray) -> np.ndarray:
         return np.asarray(self.robot.fk(np.asarray(q, dtype=float)), dtype=float)
@@ -705,20 +866,59 @@ def run_cold(peer: Peer, targets: np.ndarray, warmup: int, repeat: int = 1) -> R
     return res
 
 
-def run_cold_pose(peer: TracIkPeer, poses: np.ndarray, warmup: int, repeat: int = 1) -> Result:
-    res = Result(peer.name, "cold_pose", peer.version, note="full pose (6-D), different work")
-    quats = [quat_xyzw(p[:3, :3]) for p in poses]
-    for p, qt in list(zip(poses, quats))[:warmup]:
-        peer.solve_pose_q(p[:3, 3], qt, Q_SEED)
+def run_cold_pose(name: str, version: str, solve: Callable[[np.ndarray, np.ndarray], np.ndarray | None],
+                  poses: np.ndarray, warmup: int, repeat: int = 1,
+                  prepare: Callable[[np.ndarray], None] | None = None) -> Result:
+    """Every pose solved cold from Q_SEED; ``prepare`` (untimed) runs before each solve."""
+    res = Result(name, "cold_pose", version)
+    for p in poses[:warmup]:
+        if prepare is not None:
+            prepare(p)
+        solve(p, Q_SEED)
     for rep in range(repeat):
         gc.collect()
-        for p, qt in zip(poses, quats):
+        for p in poses:
+            if prepare is not None:
+                prepare(p)
             t0 = time.perf_counter()
-            q = peer.solve_pose_q(p[:3, 3], qt, Q_SEED)
+            q = solve(p, Q_SEED)
             res.times_s.append(time.perf_counter() - t0)
             if rep == 0:
                 judge(res, q, p[:3, 3], obstacle=False, pose=p)
     res.clearance = []
+    res.n = len(poses)
+    return res
+
+
+def run_track_pose(name: str, version: str, step: Callable[[np.ndarray, np.ndarray], np.ndarray | None],
+                   poses: np.ndarray, warmup: int, repeat: int = 1,
+                   prepare: Callable[[np.ndarray], None] | None = None) -> Result:
+    """The pose circle: each pose solved from the previous solution (Q_POSE_START for the first);
+    errors judged on the first pass against each waypoint's pose, times pooled over ``repeat``."""
+    res = Result(name, "circle_pose", version)
+    q = Q_POSE_START.copy()
+    for p in poses[:warmup]:
+        if prepare is not None:
+            prepare(p)
+        qn = step(p, q)
+        q = qn if qn is not None else q
+    for rep in range(repeat):
+        gc.collect()
+        q = Q_POSE_START.copy()
+        qs: list[np.ndarray | None] = []
+        for p in poses:
+            if prepare is not None:
+                prepare(p)
+            t0 = time.perf_counter()
+            qn = step(p, q)
+            res.times_s.append(time.perf_counter() - t0)
+            qs.append(qn)
+            if qn is not None and np.all(np.isfinite(qn)):
+                q = qn
+        if rep == 0:
+            for qn, p in zip(qs, poses):
+                judge(res, qn, p[:3, 3], obstacle=False, pose=p)
+            res.max_speed_ratio = speed_ratio(qs, Q_POSE_START)
     res.n = len(poses)
     return res
 
@@ -757,7 +957,8 @@ def run_track(name: str, version: str, step: Callable[[np.ndarray, np.ndarray], 
 # rnnik runs.
 # --------------------------------------------------------------------------------------------------
 def rnnik_results(side: RnnikSide, targets: np.ndarray, waypoints: np.ndarray, warmup: int,
-                  repeat: int = 1) -> list[Result]:
+                  repeat: int = 1, poses: np.ndarray | None = None,
+                  pose_targets: np.ndarray | None = None) -> list[Result]:
     out: list[Result] = []
 
     def guarded(label: str, fn: Callable[[], list[Result]]) -> None:
@@ -833,12 +1034,82 @@ def rnnik_results(side: RnnikSide, targets: np.ndarray, waypoints: np.ndarray, w
         res.n = len(waypoints)
         return [res]
 
+    def cold_pose() -> list[Result]:
+        assert poses is not None
+        solver = side.solver_pose_cold
+        attempts: list[int] = []
+
+        def solve(p: np.ndarray, q0: np.ndarray) -> np.ndarray:
+            sol = solver.solve(p, q0)
+            attempts.append(int(sol.attempts))
+            return np.asarray(sol.q, dtype=float)
+
+        res = run_cold_pose("rnnik.solve", side.version, solve, poses, warmup, repeat)
+        a = np.array(attempts[warmup:warmup + len(poses)])
+        res.note = (f"restarts={COLD_POSE_RESTARTS} (scrambled Halton starts), time includes them; attempts per "
+                    f"solve: mean {a.mean():.2f}, max {a.max()}, {int((a > 1).sum())} solves restarted")
+        return [res]
+
+    def batch_pose() -> list[Result]:
+        assert poses is not None
+        solver = side.solver_pose_cold
+        q0s = np.tile(Q_SEED, (len(poses), 1))
+        solver.solve_many(poses[:warmup], q0s[:warmup])
+        walls = []
+        for _ in range(repeat):
+            t0 = time.perf_counter()
+            sols = solver.solve_many(poses, q0s)
+            walls.append(time.perf_counter() - t0)
+        wall = float(np.median(walls))
+        res = Result("rnnik.solve_many", "cold_pose", side.version,
+                     note=f"one batch call, restarts={COLD_POSE_RESTARTS}; time = wall / n (median of {repeat} calls)")
+        for q, p in zip(_batch_q(sols, len(poses)), poses):
+            judge(res, q, p[:3, 3], obstacle=False, pose=p)
+        res.clearance = []
+        res.times_s = [wall / len(poses)] * len(poses)
+        res.n = len(poses)
+        res.batch_solves_per_s = len(poses) / wall
+        return [res]
+
+    def warm_pose() -> list[Result]:
+        assert pose_targets is not None
+        return [run_track_pose("rnnik.solve(warm)", side.version, lambda p, q: solve_q(side.solver, p, q),
+                               pose_targets, warmup, repeat)]
+
+    def track_pose() -> list[Result]:
+        assert pose_targets is not None
+        solver = side.solver
+        solver.track(pose_targets, Q_POSE_START, dt=DT)  # warm-up
+        trajs, walls = [], []
+        for _ in range(repeat):
+            t0 = time.perf_counter()
+            trajs.append(solver.track(pose_targets, Q_POSE_START, dt=DT))
+            walls.append(time.perf_counter() - t0)
+        traj, wall = trajs[0], float(np.median(walls))
+        qs = np.asarray(traj.q, dtype=float)
+        res = Result("rnnik.track", "circle_pose", side.version)
+        for q, p in zip(qs, pose_targets):
+            judge(res, q, p[:3, 3], obstacle=False, pose=p)
+        res.times_s = [float(x) for t in trajs for x in np.asarray(t.solve_time)]
+        conv = np.asarray(traj.converged, dtype=bool)
+        res.note = (f"times: traj.solve_time per waypoint; whole call {wall * 1e6 / len(pose_targets):.1f} us/waypoint"
+                    f"; rnnik says converged {int(conv.sum())}/{conv.size}")
+        res.max_speed_ratio = speed_ratio(list(qs), Q_POSE_START)
+        res.n = len(pose_targets)
+        return [res]
+
     guarded("cold solve", cold)
     guarded("solve_many", batch)
     guarded("warm solve (circle)", lambda: warm(False))
     guarded("track (circle)", lambda: track(False))
     guarded("warm solve (circle + obstacle)", lambda: warm(True))
     guarded("track (circle + obstacle)", lambda: track(True))
+    if poses is not None:
+        guarded("cold pose solve", cold_pose)
+        guarded("solve_many (poses)", batch_pose)
+    if pose_targets is not None:
+        guarded("warm solve (pose circle)", warm_pose)
+        guarded("track (pose circle)", track_pose)
     return out
 
 
@@ -909,6 +1180,52 @@ def print_table(rows: list[dict[str, Any]]) -> None:
             print(f"{'':<15} {'':<19}   ({'; '.join(extra)})")
 
 
+def pose_target_summary(results: list[Result]) -> dict[str, Any]:
+    """The pose figures of merit, from one run: speed-ups of rnnik over the peers and success rates."""
+    def med(r: Result) -> float:
+        return float(np.median(r.times_s))
+
+    def rate(r: Result) -> float:
+        return sum(r.ok) / r.n if r.n else float("nan")
+
+    by = {(r.solver, r.workload): r for r in results if r.times_s}
+    out: dict[str, Any] = {"lines": ["Pose targets (one run; medians per call, success judged by this script):"]}
+    lines = out["lines"]
+    warm, track = by.get(("rnnik.solve(warm)", "circle_pose")), by.get(("rnnik.track", "circle_pose"))
+    peers = [r for (name, wl), r in by.items() if wl == "circle_pose" and not name.startswith("rnnik")]
+    if peers and (warm or track):
+        fastest = min(peers, key=med)
+        out["circle_pose_fastest_peer"] = fastest.solver
+        out["circle_pose_fastest_peer_us"] = med(fastest) * 1e6
+        lines.append(f"  pose circle: fastest full-pose peer {fastest.solver} {med(fastest) * 1e6:.1f} us/waypoint "
+                     f"({sum(fastest.ok)}/{fastest.n} within tolerance)")
+        for label, r in (("rnnik.track", track), ("rnnik.solve(warm)", warm)):
+            if r is not None:
+                ratio = med(fastest) / med(r)
+                out[f"circle_pose_ratio_{label}"] = ratio
+                lines.append(f"    {label}: {med(r) * 1e6:.2f} us/waypoint, {sum(r.ok)}/{r.n} within tolerance: "
+                             f"{ratio:.1f}x faster (target >= 10x: {'met' if ratio >= 10 else 'MISSED'})")
+    cold = by.get(("rnnik.solve", "cold_pose"))
+    if cold is not None:
+        out["cold_pose_rnnik_us"] = med(cold) * 1e6
+        out["cold_pose_rnnik_success"] = rate(cold)
+        ok_rate = rate(cold) >= 0.999
+        lines.append(f"  cold poses: rnnik.solve (restarts={COLD_POSE_RESTARTS}) {med(cold) * 1e6:.1f} us, success "
+                     f"{100 * rate(cold):.1f} % (target >= 99.9 %: {'met' if ok_rate else 'MISSED'})")
+        for peer, need in (("trac_ik", 10.0), ("rtb.ik_LM", 5.0)):
+            r = by.get((peer, "cold_pose"))
+            if r is None:
+                continue
+            ratio = med(r) / med(cold)
+            gap = 100 * (rate(r) - rate(cold))
+            out[f"cold_pose_ratio_{peer}"] = ratio
+            out[f"cold_pose_success_{peer}"] = rate(r)
+            lines.append(f"    vs {peer}: {med(r) * 1e6:.1f} us, success {100 * rate(r):.1f} %: {ratio:.1f}x faster "
+                         f"(target >= {need:g}x: {'met' if ratio >= need else 'MISSED'}); rnnik's success "
+                         f"{gap:+.1f} points below theirs (allowed 0.1: {'met' if gap <= 0.1 else 'MISSED'})")
+    return out
+
+
 def cpu_model() -> str:
     try:
         with open("/proc/cpuinfo") as f:
@@ -940,6 +1257,7 @@ def main(argv: list[str] | None = None) -> int:
     _, poses = cold_targets(n_cold)
     targets = poses[:, :3, 3].copy()
     waypoints = circle_waypoints()
+    pose_targets = pose_circle_targets()
     print(f"rnnik peer comparison: {n_cold} cold targets (numpy seed {COLD_SEED}), circle {len(waypoints)} waypoints,"
           f" {repeat} timed pass(es) per workload after {args.warmup} warm-up solves")
     print(f"machine: {os.cpu_count()} cpus, {cpu_model()}, Python {platform.python_version()}, numpy {np.__version__}")
@@ -978,9 +1296,11 @@ def main(argv: list[str] | None = None) -> int:
             except Exception as exc:
                 print(f"rnnik: FK check: {exc}")
             print(side.scenario_note(waypoints))
+            print(side.pose_scenario_note(pose_targets))
             status["rnnik"] = f"ok ({side.version})"
             settings["rnnik"] = side.settings
-            results.extend(rnnik_results(side, targets, waypoints, args.warmup, repeat))
+            results.extend(rnnik_results(side, targets, waypoints, args.warmup, repeat, poses=poses,
+                                         pose_targets=pose_targets))
 
     # ---- peers
     factories: list[tuple[str, Callable[[], Peer]]] = [
@@ -1005,7 +1325,11 @@ def main(argv: list[str] | None = None) -> int:
         print(f"running {peer.name} ({peer.version}) ...", flush=True)
         try:
             if isinstance(peer, TracIkPeer):
-                results.append(run_cold_pose(peer, poses, args.warmup, repeat))
+                results.append(run_cold_pose(peer.name, peer.version, lambda p, q0: peer.solve_pose(p, q0, cold=True),
+                                             poses, args.warmup, repeat, prepare=peer.prepare_pose))
+                results[-1].note = "TRAC-IK's own random restarts within its time budget"
+                results.append(run_track_pose(peer.name, peer.version, lambda p, q: peer.solve_pose(p, q),
+                                              pose_targets, args.warmup, repeat, prepare=peer.prepare_pose))
                 rot0 = fk_pose(Q_CIRCLE_START)[:3, :3]
                 quat0 = quat_xyzw(rot0)
                 pose0 = np.eye(4)
@@ -1021,6 +1345,14 @@ def main(argv: list[str] | None = None) -> int:
             if peer.avoids_obstacles:
                 results.append(run_track(peer.name, peer.version, lambda wp, q: peer.solve(wp, q, obstacle=True),
                                          waypoints, True, "track_obstacle", args.warmup, repeat=repeat))
+            results.append(run_cold_pose(peer.name, peer.version, lambda p, q0: peer.solve_pose(p, q0, cold=True),
+                                         poses, args.warmup, repeat, prepare=peer.prepare_pose))
+            if isinstance(peer, RtbPeer):
+                results[-1].note = f"RTB's own random restarts: slimit={RTB_COLD_SLIMIT}"
+            else:
+                results[-1].note = "one local search from the seed (no restarts in the library)"
+            results.append(run_track_pose(peer.name, peer.version, lambda p, q: peer.solve_pose(p, q),
+                                          pose_targets, args.warmup, repeat, prepare=peer.prepare_pose))
         except Exception as exc:
             status[key] += f"; run failed: {type(exc).__name__}: {exc}"
             traceback.print_exc()
@@ -1035,7 +1367,7 @@ def main(argv: list[str] | None = None) -> int:
         if base and r.times_s:
             r.ratio = float(np.median(r.times_s)) / base
 
-    order = {"cold": 0, "cold_pose": 1, "track": 2, "track_pose": 3, "track_obstacle": 4}
+    order = {"cold": 0, "cold_pose": 1, "track": 2, "track_pose": 3, "track_obstacle": 4, "circle_pose": 5}
     rows = [r.summary() for r in sorted(results, key=lambda r: order.get(r.workload, 9))]
     print()
     print_table(rows)
@@ -1045,6 +1377,10 @@ def main(argv: list[str] | None = None) -> int:
           " workload (rnnik.solve for cold, rnnik.solve(warm) for the circles).")
     for key, st in status.items():
         print(f"  {key}: {st}")
+    pose_summary = pose_target_summary(results)
+    print()
+    for line in pose_summary["lines"]:
+        print(line)
 
     if args.json:
         doc = {
@@ -1058,6 +1394,7 @@ def main(argv: list[str] | None = None) -> int:
                                    "clearance_slack_m": CLEARANCE_SLACK}},
             "status": status,
             "settings": settings,
+            "pose_targets": pose_summary,
             "results": rows,
         }
         with open(args.json, "w") as f:
