@@ -1,4 +1,4 @@
-//! Kinematics of the built-in PA-10: golden FK values (DESIGN §1), the geometric Jacobian and the
+//! Kinematics of the built-in PA-10: golden FK values (`docs/method.md` §1), the geometric Jacobian and the
 //! point Jacobians of the link segments against central differences, and `J^T u` without `J`.
 // Tests unwrap freely: a failed unwrap is a failed test.
 #![allow(clippy::unwrap_used)]
@@ -129,7 +129,7 @@ fn pa10_segment_point_jacobians_match_central_differences_on_300_configurations(
             let position = |point| move |qq: &[f64]| point_position(&fk(robot, qq), point).coords;
             let numeric_m = numeric_point_jacobian(&q, h, position(&segment.start));
             let numeric_n = numeric_point_jacobian(&q, h, position(&segment.end));
-            // A point a fraction t along the segment moves as (1 - t) m + t n (DESIGN §2).
+            // A point a fraction t along the segment moves as (1 - t) m + t n (docs/method.md §2).
             let numeric_t = numeric_point_jacobian(&q, h, |qq| {
                 let d = fk(robot, qq);
                 (1.0 - t) * point_position(&d, &segment.start).coords + t * point_position(&d, &segment.end).coords

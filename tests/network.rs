@@ -1,4 +1,4 @@
-//! The network's right-hand side: zero exactly at KKT points, its Jacobian (DESIGN §4) against
+//! The network's right-hand side: zero exactly at KKT points, its Jacobian (`docs/method.md` §3) against
 //! central differences, and the projection that keeps a trajectory in Omega x R+^m.
 #![allow(clippy::unwrap_used)]
 
@@ -31,7 +31,7 @@ fn rhs_jacobian_matches_central_differences_where_the_active_sets_are_fixed() {
         let network = Network { problem: &problem, bounds: &bounds, goal: at_flange.into(), gain: 2.0, alpha: 0.05 };
         let mut z = DVector::zeros(n + m);
         z.as_mut_slice()[..n].copy_from_slice(&q);
-        // With y = 0 and the target at the flange, the x-block of DESIGN §4 is exact (no
+        // With y = 0 and the target at the flange, the x-block of the Jacobian in docs/method.md §3 is exact (no
         // constraint curvature times y, no cost curvature times e); otherwise only the y rows and
         // columns are.
         let exact_x_block = checked % 2 == 0;

@@ -4,7 +4,7 @@
 Not part of CI. Set up with ``bash python/benchmarks/setup_peers.sh`` and run with
 ``.venv-peers/bin/python python/benchmarks/compare_peers.py`` (see README.md beside this file).
 
-Workloads (identical inputs for every library, see DESIGN.md sections 1 and 5):
+Workloads (identical inputs for every library, see docs/method.md sections 1 and 5):
 
 * ``cold``: random reachable targets (FK of random configurations inside the joint limits, fixed
   numpy seed), every solve from the one seed configuration q_seed = (0, 30, 0, 60, 0, 45, 0) deg.
@@ -36,7 +36,7 @@ from typing import Any, Callable
 import numpy as np
 
 # --------------------------------------------------------------------------------------------------
-# The PA-10-7C (DESIGN section 1): standard DH, A_i = Rz(theta_i) Tz(d_i) Tx(a_i) Rx(alpha_i), a_i = 0.
+# The PA-10-7C (docs/method.md section 1): standard DH, A_i = Rz(theta_i) Tz(d_i) Tx(a_i) Rx(alpha_i), a_i = 0.
 # --------------------------------------------------------------------------------------------------
 HALF_PI = math.pi / 2
 DH_ALPHA = np.array([-HALF_PI, HALF_PI, -HALF_PI, HALF_PI, -HALF_PI, HALF_PI, 0.0])
@@ -119,7 +119,7 @@ def fk_pos(q: np.ndarray) -> np.ndarray:
 
 
 def link_points(q: np.ndarray) -> np.ndarray:
-    """S, E, W, T: origins of DH frames 1, 3, 5, 7 (DESIGN section 1)."""
+    """S, E, W, T: origins of DH frames 1, 3, 5, 7 (docs/method.md section 1)."""
     f = dh_frames(q)
     return np.array([f[1][:3, 3], f[3][:3, 3], f[5][:3, 3], f[7][:3, 3]])
 
@@ -697,7 +697,7 @@ def _dist_version(name: str) -> str:
 
 
 # --------------------------------------------------------------------------------------------------
-# rnnik adapter (DESIGN section 6). Everything here is guarded: the peers run without it.
+# rnnik adapter. Everything here is guarded: the peers run without it.
 # --------------------------------------------------------------------------------------------------
 class RnnikSide:
     name = "rnnik"
@@ -1132,7 +1132,7 @@ def check_own_fk() -> None:
 
 
 def check_fk(name: str, fk: Callable[[np.ndarray], np.ndarray]) -> str:
-    """Check a library's FK against the DESIGN check values and this file's own FK."""
+    """Check a library's FK against the check values of docs/method.md section 1 and this file's own FK."""
     worst_check = max(float(np.linalg.norm(fk(q) - want)) for q, want in FK_CHECKS)
     rng = np.random.default_rng(7)
     worst_own = max(float(np.linalg.norm(fk(q) - fk_pos(q))) for q in rng.uniform(LOWER, UPPER, (20, DOF)))

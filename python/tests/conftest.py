@@ -15,7 +15,7 @@ import rnnik
 
 REPO_ROOT = Path(__file__).resolve().parents[2]
 
-# The circle scenario's start (DESIGN §5), rad.
+# The circle scenario's start (docs/method.md §5), rad.
 CIRCLE_Q0 = np.radians([10.96, 22.43, 9.04, 87.85, 1.06, 60.47, 0.0])
 
 

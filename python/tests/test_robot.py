@@ -88,7 +88,7 @@ def test_jacobian_stack_and_axes_at_zero(pa10: rnnik.Robot) -> None:
     assert stacked.shape == (3, 6, 7)
     for k in range(3):
         np.testing.assert_array_equal(stacked[k], pa10.jacobian(q[k]))
-    # Joint axes at zero: z, +y, z, +y, z, +y, z (DESIGN §1).
+    # Joint axes at zero: z, +y, z, +y, z, +y, z (docs/method.md §1).
     axes = pa10.jacobian(np.zeros(7))[3:]
     z, y = [0, 0, 1], [0, 1, 0]
     np.testing.assert_allclose(axes.T, [z, y, z, y, z, y, z], atol=1e-12)

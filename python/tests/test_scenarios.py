@@ -1,4 +1,4 @@
-"""The paper's scenarios: the bounds the DESIGN asks for, and equality with the Rust core."""
+"""The paper's scenarios: the bounds docs/method.md §5 gives, and equality with the Rust core."""
 
 from __future__ import annotations
 
@@ -35,7 +35,7 @@ def test_scenario_records(circle, rectangle) -> None:
     np.testing.assert_allclose(rectangle.waypoints[[0, 25, 50, 75]], [[0.4, -0.2, 0.6], [0.6, -0.2, 0.6],
                                                                       [0.6, 0.2, 0.6], [0.4, 0.2, 0.6]])
     np.testing.assert_allclose(circle.q0, np.radians([10.96, 22.43, 9.04, 87.85, 1.06, 60.47, 0]))
-    # The start misses the first waypoint by about 4e-5 m (rounded angles, DESIGN §5).
+    # The start misses the first waypoint by about 4e-5 m (rounded angles, docs/method.md §5).
     miss = np.linalg.norm(circle.robot.fk(circle.q0) - circle.waypoints[0])
     assert 1e-6 < miss < 1e-3
     with pytest.raises(rnnik.InputError, match="unknown scenario"):

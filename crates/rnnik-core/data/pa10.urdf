@@ -2,7 +2,7 @@
 <!-- Mitsubishi PA-10-7C (rnnik): standard DH A_i = Rz(theta_i) Tz(d_i) Rx(alpha_i), all a_i = 0,
      no theta offsets. Each joint's origin is the previous DH row's Tz(d) Rx(alpha); every joint turns
      about its own z. Base frame on the mounting plate, z up; lengths in m, angles in rad, speeds in
-     rad/s. Matches rnnik's Robot::pa10() (DESIGN section 1). -->
+     rad/s. Matches rnnik's Robot::pa10() (docs/method.md, section 1). -->
 <robot name="pa10">
   <material name="white"><color rgba="0.92 0.92 0.92 1"/></material>
   <material name="blue"><color rgba="0.2 0.35 0.7 1"/></material>

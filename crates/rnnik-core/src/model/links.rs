@@ -2,7 +2,7 @@
 //!
 //! The points are every joint origin on the chain plus the tip frame's origin, merged where two lie
 //! within [`MERGE_DISTANCE`]; a segment joins consecutive points, and the segments that no joint can
-//! move are dropped (DESIGN §1).
+//! move are dropped (`docs/method.md` §1).
 
 use nalgebra::{IsometryMatrix3, Point3, Vector3};
 

@@ -1,4 +1,4 @@
-//! The built-in Mitsubishi PA-10-7C (standard DH, DESIGN §1).
+//! The built-in Mitsubishi PA-10-7C (standard DH, `docs/method.md` §1).
 
 use nalgebra::{IsometryMatrix3, Rotation3, Translation3, Vector3};
 
