@@ -8,8 +8,12 @@ Workloads (identical inputs for every library, see docs/method.md sections 1 and
 
 * ``cold``: random reachable targets (FK of random configurations inside the joint limits, fixed
   numpy seed), every solve from the one seed configuration q_seed = (0, 30, 0, 60, 0, 45, 0) deg.
-  Position-only (3-D) for every solver that supports it; TRAC-IK solves the full poses and is
-  reported apart (``cold_pose``) as different work.
+  Position-only (3-D) for every solver that supports it (TRAC-IK takes full poses only).
+* ``cold_pose``: the full flange poses of the same configurations, from the same seed, for every
+  library; rnnik with 16 restarts, RTB ik_LM with its own restarts (slimit), TRAC-IK with its own
+  time budget, the others one local search.
+* ``circle_pose``: rnnik's ``circle_pose`` path without its sphere (the circle with the flange held
+  at one orientation), each pose solved from the previous solution.
 * ``track``: the paper's circle, 100 waypoints, each solved from the previous solution, no obstacle.
 * ``track_obstacle``: the same circle with the sphere obstacle (centre (0.6, 0, 0.5), r0 = 0.10,
   safety margin 0.01 m), only for libraries that avoid obstacles (rnnik, mink, Drake).
