@@ -86,7 +86,10 @@ fn check_unconstrained_violates(scenario: &Scenario, expected_min: f64) {
         })
         .fold(f64::INFINITY, f64::min);
     assert!(worst < scenario.safety_margin, "unconstrained clearance {worst}");
-    assert!((worst - expected_min).abs() < 2e-3, "unconstrained clearance {worst}, docs/method.md §5 says about {expected_min}");
+    assert!(
+        (worst - expected_min).abs() < 2e-3,
+        "unconstrained clearance {worst}, docs/method.md §5 says about {expected_min}"
+    );
 }
 
 #[test]
