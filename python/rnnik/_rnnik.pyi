@@ -215,6 +215,12 @@ class Robot:
             InputError: not a (4, 4) rigid transform.
         """
     @property
+    def base_column(self) -> Optional[_FloatArray]:
+        """The fixed base column's end points, shape (2, 3), m, world frame (None without one)."""
+    @property
+    def base_radius(self) -> Optional[float]:
+        """The base column's capsule radius, m (None without one)."""
+    @property
     def tool(self) -> _FloatArray:
         """The tool frame in the flange frame, shape (4, 4)."""
     @property
@@ -510,6 +516,9 @@ class Solution:
     def position_error(self) -> float:
         """Distance from the tool to the target position, m."""
     @property
+    def min_self_clearance(self) -> float:
+        """Smallest link-link clearance, m (``inf`` without self-collision)."""
+    @property
     def orientation_error(self) -> float:
         """Angle between tool and target orientation, rad (of the constrained axis when one is
         free); 0 for a position target."""
@@ -585,6 +594,19 @@ class Trajectory:
     @property
     def orientation_error(self) -> _FloatArray:
         """Orientation error at each waypoint, shape (N,), rad (0 for position targets)."""
+    @property
+    def min_self_clearance(self) -> _FloatArray:
+        """Smallest link-link clearance at each waypoint, shape (N,), m."""
+    @property
+    def swept_clearance(self) -> _FloatArray:
+        """Certified lower bound of every clearance along the motion to each waypoint, shape
+        (N,), m (NaN without ``swept_check``)."""
+    @property
+    def swept_status(self) -> list[str]:
+        """``"clear"``, ``"contact"``, ``"undecided"`` or ``"off"`` for each motion."""
+    @property
+    def swept_unclear(self) -> int:
+        """How many motions were not certified clear."""
     @property
     def min_clearance(self) -> _FloatArray:
         """Smallest signed link-obstacle clearance at each waypoint, shape (N,), m."""
@@ -685,6 +707,8 @@ class Solver:
         self_margin: clearance kept between links, m, >= 0.
         ignore_pairs: unordered pairs of link names (``Robot.link_names`` or ``"base"``) left
             out of self-collision.
+        swept_check: certify, for each waypoint of a track, the clearance along the straight
+            joint-space motion from the previous one (``Trajectory.swept_clearance``).
 
     Raises:
         SettingsError: a setting is out of range or the integrator is unknown.
@@ -713,6 +737,7 @@ class Solver:
         self_collision: bool = False,
         self_margin: float = 0.01,
         ignore_pairs: Optional[Iterable[tuple[str, str]]] = None,
+        swept_check: bool = False,
     ) -> Solver: ...
     def solve(self, target: npt.ArrayLike, q0: npt.ArrayLike) -> Solution:
         """Solves for one flange target from ``q0``, with the joint limits as the box.
@@ -824,6 +849,27 @@ class Solver:
     def pairs(self) -> list[tuple[str, str]]:
         """The clearance constraints as ``(link, other)`` names, in the order of every per-pair
         array: each link segment against each obstacle (``obstacle<i>``), link by link."""
+    @property
+    def excluded_pairs(self) -> list[tuple[str, str, str]]:
+        """Link pairs left out of self-collision: ``(link, link, reason)``, reason ``"adjacent"``,
+        ``"never_apart"`` or ``"ignored"``."""
+    @property
+    def self_collision(self) -> bool:
+        """Whether the arm's own links are kept apart."""
+    @property
+    def self_margin(self) -> float:
+        """Clearance kept between the arm's links, m."""
+    @property
+    def swept_check(self) -> bool:
+        """Whether tracks certify the clearance between waypoints."""
+    def certify_path(self, qs: npt.ArrayLike) -> tuple[_FloatArray, list[str]]:
+        """Certifies the clearance along each straight joint-space motion of a path (N, dof):
+        the certified lower bound (m) and the status (``"clear"``, ``"contact"``,
+        ``"undecided"``) of each of the N - 1 motions.
+
+        Raises:
+            InputError: a wrong shape, a non-finite value or a configuration outside the limits.
+        """
     @property
     def orientation_weights(self) -> tuple[float, float, float]:
         """Orientation weights about the tool's x, y, z axes, m/rad."""

@@ -22,7 +22,9 @@ pub use integrate::{IntegratorKind, IntegratorSettings, Statistics, StopReason};
 pub use model::{Joint, JointKind, LinkPoint, LinkSegment, Robot};
 pub use problem::{OrientationWeights, Pair, Target};
 pub use scenarios::{Scenario, paper_circle, paper_circle_pose, paper_rectangle};
-pub use tracking::{Diagnostics, Solution, Solver, SolverSettings, Status, Trajectory, Workspace};
+pub use tracking::{
+    Diagnostics, Solution, Solver, SolverSettings, Status, SweptReport, SweptStatus, Trajectory, Workspace,
+};
 
 /// nalgebra, re-exported so users name the same `Point3` and `DVector` types rnnik uses.
 pub use nalgebra;

@@ -86,6 +86,13 @@ impl PySolution {
         self.inner.min_clearance
     }
 
+    /// Smallest signed clearance between two of the arm's links (float), m; `inf` without
+    /// self-collision.
+    #[getter]
+    fn min_self_clearance(&self) -> f64 {
+        self.inner.min_self_clearance
+    }
+
     /// The network residual at the end (float, m^2 scale).
     #[getter]
     fn residual(&self) -> f64 {
@@ -250,6 +257,33 @@ impl PyTrajectory {
     #[getter]
     fn min_clearance<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray1<f64>> {
         self.column(py, |w| w.min_clearance)
+    }
+
+    /// Smallest link-link clearance at each waypoint, shape (N,), m (`inf` without self-collision).
+    #[getter]
+    fn min_self_clearance<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray1<f64>> {
+        self.column(py, |w| w.min_self_clearance)
+    }
+
+    /// Certified lower bound of every clearance (obstacles and self) along the joint-space motion
+    /// from the previous waypoint (the start for the first), shape (N,), m; NaN without
+    /// `swept_check`.
+    #[getter]
+    fn swept_clearance<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray1<f64>> {
+        self.column(py, |w| w.swept_clearance)
+    }
+
+    /// What the swept check found for each motion: `"clear"`, `"contact"`, `"undecided"` or
+    /// `"off"` (list of str).
+    #[getter]
+    fn swept_status(&self) -> Vec<&'static str> {
+        self.inner.waypoints.iter().map(|w| w.swept_status.as_str()).collect()
+    }
+
+    /// How many motions the swept check did not certify clear (int).
+    #[getter]
+    fn swept_unclear(&self) -> usize {
+        self.inner.swept_summary().0
     }
 
     /// Network residual at each waypoint, shape (N,).

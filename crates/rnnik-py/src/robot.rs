@@ -192,6 +192,26 @@ impl PyRobot {
         convert::array1(py, &self.inner.segments().iter().map(|s| s.radius).collect::<Vec<_>>())
     }
 
+    /// The fixed base column (named `base`): its end points, shape (2, 3), m, world frame, or None
+    /// when the chain has none. It never moves, so it takes part in self-collision only; its
+    /// radius is set with `with_link_radius(r, link="base")`.
+    #[getter]
+    fn base_column<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, numpy::PyArrayDyn<f64>>>> {
+        let Some(column) = self.inner.base_column() else {
+            return Ok(None);
+        };
+        let mut data = KinematicsData::new(&self.inner);
+        forward_kinematics(&self.inner, &mut data, &vec![0.0; self.inner.dof()]);
+        let (a, b) = (point_position(&data, &column.start), point_position(&data, &column.end));
+        Ok(Some(convert::array(py, &[2, 3], a.iter().chain(b.iter()).copied().collect())?))
+    }
+
+    /// Radius of the base column's capsule (float), m; None without a base column.
+    #[getter]
+    fn base_radius(&self) -> Option<f64> {
+        self.inner.base_column().map(|c| c.radius)
+    }
+
     /// Flange position in the world frame.
     ///
     /// Args:

@@ -159,9 +159,15 @@ mod setting {
         })
     }
     pub(super) fn self_collision(obj: &Bound<'_, PyAny>) -> PyResult<bool> {
+        flag(obj, "self_collision")
+    }
+    pub(super) fn swept_check(obj: &Bound<'_, PyAny>) -> PyResult<bool> {
+        flag(obj, "swept_check")
+    }
+    fn flag(obj: &Bound<'_, PyAny>, name: &'static str) -> PyResult<bool> {
         obj.extract::<bool>().map_err(|_| {
             let got = obj.get_type().name().map_or_else(|_| "?".to_string(), |n| n.to_string());
-            crate::errors::ArgumentError::Type { name: "self_collision", expected: "a bool", got, setting: true }.into()
+            crate::errors::ArgumentError::Type { name, expected: "a bool", got, setting: true }.into()
         })
     }
     /// `None` or an iterable of pairs of link names.
@@ -250,7 +256,8 @@ impl PySolver {
         seed = 0,
         self_collision = false,
         self_margin = 0.01,
-        ignore_pairs = None
+        ignore_pairs = None,
+        swept_check = false
     ))]
     #[allow(clippy::too_many_arguments)]
     fn new(
@@ -274,6 +281,7 @@ impl PySolver {
         #[pyo3(from_py_with = setting::self_collision)] self_collision: bool,
         #[pyo3(from_py_with = setting::self_margin)] self_margin: f64,
         #[pyo3(from_py_with = setting::ignore_pairs)] ignore_pairs: Option<Vec<(String, String)>>,
+        #[pyo3(from_py_with = setting::swept_check)] swept_check: bool,
     ) -> PyResult<Self> {
         let obstacles = match obstacles {
             Some(o) => obstacles::from_python(o, "obstacles")?,
@@ -291,6 +299,7 @@ impl PySolver {
             seed,
             self_collision,
             self_margin,
+            swept_check,
             integrator: IntegratorSettings {
                 kind,
                 tol,
@@ -550,6 +559,70 @@ impl PySolver {
     #[getter]
     fn pairs(&self) -> Vec<(String, String)> {
         self.solver.problem().pair_names()
+    }
+
+    /// The link pairs left out of self-collision: `(link, link, reason)` with reason `"adjacent"`
+    /// (they share a joint), `"never_apart"` (closer than `self_margin` at every one of a fixed
+    /// set of sampled configurations) or `"ignored"` (in `ignore_pairs`); empty without
+    /// self-collision.
+    #[getter]
+    fn excluded_pairs(&self) -> Vec<(String, String, &'static str)> {
+        let problem = self.solver.problem();
+        problem
+            .excluded_pairs()
+            .iter()
+            .map(|(pair, why)| {
+                let (a, b) = problem.pair_name(pair);
+                (a, b, why.as_str())
+            })
+            .collect()
+    }
+
+    /// Whether the arm's own links are kept apart (bool).
+    #[getter]
+    fn self_collision(&self) -> bool {
+        self.solver.settings().self_collision
+    }
+
+    /// Clearance kept between the arm's links (float), m.
+    #[getter]
+    fn self_margin(&self) -> f64 {
+        self.solver.settings().self_margin
+    }
+
+    /// Whether tracks certify the clearance between waypoints (bool).
+    #[getter]
+    fn swept_check(&self) -> bool {
+        self.solver.settings().swept_check
+    }
+
+    /// Certifies the clearance (obstacles and self) along each straight joint-space motion of a
+    /// path, as `track` does with `swept_check=True`.
+    ///
+    /// Args:
+    ///     qs (array_like): joint values, shape (N, dof), rad or m, inside the limits.
+    ///
+    /// Returns:
+    ///     tuple[numpy.ndarray, list of str]: for each of the N - 1 motions, the certified lower
+    ///     bound of every clearance along it (m; for `"contact"`, the smallest sampled
+    ///     clearance), and its status `"clear"`, `"contact"` or `"undecided"`.
+    ///
+    /// Raises:
+    ///     InputError: a wrong shape, a non-finite value or a configuration outside the limits.
+    #[pyo3(signature = (qs))]
+    fn certify_path<'py>(
+        &self,
+        py: Python<'py>,
+        qs: &Bound<'py, PyAny>,
+    ) -> PyResult<(Bound<'py, numpy::PyArray1<f64>>, Vec<&'static str>)> {
+        let dof = self.solver.robot().dof();
+        let (rows, values) = convert::vector_or_stack(qs, "qs", dof)?;
+        if rows.is_none() {
+            return Err(ArgumentError::Shape { name: "qs", expected: format!("(N, {dof})"), got: vec![dof] }.into());
+        }
+        let reports = interrupt::run(py, None, |_| Ok(self.solver.certify_path(&values)?))?;
+        let bounds: Vec<f64> = reports.iter().map(|r| r.bound).collect();
+        Ok((convert::array1(py, &bounds), reports.iter().map(|r| r.status.as_str()).collect()))
     }
 
     /// Orientation weights about the tool's x, y and z axes (tuple of 3 floats), m/rad.

@@ -2,6 +2,7 @@
 //! [`Trajectory`](super::Trajectory): a new diagnostic is one field here.
 
 use super::status::Status;
+use super::swept::SweptStatus;
 use crate::Real;
 use crate::integrate::{Statistics, StopReason};
 
@@ -34,6 +35,12 @@ pub struct Diagnostics {
     pub complementarity: Real,
     /// How many constraints are active (`g >= -active_tol`).
     pub active_constraints: usize,
+    /// Certified lower bound of every clearance (obstacles and self, m) along the straight
+    /// joint-space motion from the previous waypoint (the start for the first) to this one, when
+    /// [`SolverSettings::swept_check`](super::SolverSettings::swept_check) is on; NaN otherwise.
+    pub swept_clearance: Real,
+    /// What that check found ([`SweptStatus::Off`] without it).
+    pub swept_status: SweptStatus,
     /// Integrator counters, summed over every attempt.
     pub stats: Statistics,
     /// Attempts made: 1, plus the restarts used ([`SolverSettings::restarts`](super::SolverSettings::restarts)).
@@ -56,6 +63,8 @@ impl Default for Diagnostics {
             max_violation: 0.0,
             complementarity: 0.0,
             active_constraints: 0,
+            swept_clearance: Real::NAN,
+            swept_status: SweptStatus::Off,
             stats: Statistics::default(),
             attempts: 0,
             solve_time: 0.0,

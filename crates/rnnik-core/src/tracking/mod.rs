@@ -7,6 +7,7 @@ mod settings;
 mod solution;
 mod solver;
 mod status;
+mod swept;
 mod trajectory;
 mod workspace;
 
@@ -16,5 +17,6 @@ pub use settings::{MAX_RESTARTS, SolverSettings};
 pub use solution::Solution;
 pub use solver::Solver;
 pub use status::Status;
+pub use swept::{MAX_SWEPT_SAMPLES, SweptReport, SweptStatus};
 pub use trajectory::Trajectory;
 pub use workspace::Workspace;

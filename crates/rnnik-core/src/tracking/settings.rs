@@ -33,6 +33,9 @@ pub struct SolverSettings {
     pub self_collision: bool,
     /// Clearance kept between the arm's links when `self_collision` is on (m).
     pub self_margin: Real,
+    /// Certify the clearance between consecutive waypoints of a track (see
+    /// [`Diagnostics::swept_clearance`](super::Diagnostics::swept_clearance)).
+    pub swept_check: bool,
     /// Integrator choice, stop criteria and caps.
     pub integrator: IntegratorSettings,
     /// Whether a [`Trajectory`](super::Trajectory) keeps the clearance and multiplier of every
@@ -55,6 +58,7 @@ impl Default for SolverSettings {
             seed: 0,
             self_collision: false,
             self_margin: 0.01,
+            swept_check: false,
             integrator: IntegratorSettings::default(),
             pair_clearances: true,
         }

@@ -9,6 +9,7 @@ use super::restarts::restart_start;
 use super::settings::SolverSettings;
 use super::solution::Solution;
 use super::status::Status;
+use super::swept::{SweptBuffers, SweptReport, certify, joint_reach, pair_ranges};
 use super::trajectory::Trajectory;
 use super::workspace::Workspace;
 use crate::Real;
@@ -32,6 +33,9 @@ use crate::problem::{Bounds, Evaluation, Goal, Pair, Problem, SelfCollision, Tar
 pub struct Solver {
     problem: Problem,
     settings: SolverSettings,
+    /// Per-joint motion bounds and per-pair joint ranges of the swept check.
+    reach: Vec<Real>,
+    ranges: Vec<(usize, usize, usize)>,
 }
 
 /// The serialised form of a [`Solver`]: what it was built from, checked again when read back.
@@ -90,7 +94,9 @@ impl Solver {
             problem =
                 problem.with_self_collision(SelfCollision { margin: settings.self_margin, ignore: ignore_pairs })?;
         }
-        Ok(Self { problem, settings })
+        let reach = joint_reach(problem.robot());
+        let ranges = pair_ranges(&problem);
+        Ok(Self { problem, settings, reach, ranges })
     }
 
     /// Encodes the solver (robot, obstacles, settings) in rnnik's format ([`crate::format`]).
@@ -268,6 +274,7 @@ impl Solver {
         workspace.integrator.reset();
         workspace.z.as_mut_slice()[..n].copy_from_slice(q0);
         workspace.z.as_mut_slice()[n..].fill(0.0);
+        workspace.previous.copy_from_slice(q0);
         for (k, waypoint) in waypoints.iter().enumerate() {
             if workspace.cancel.as_ref().is_some_and(CancelToken::is_cancelled) {
                 workspace.solution = solution;
@@ -288,6 +295,19 @@ impl Solver {
                 cancel.add_done();
             }
             solution.diagnostics.attempts = 1;
+            if self.settings.swept_check {
+                let report = certify(
+                    &self.problem,
+                    &self.reach,
+                    &self.ranges,
+                    &mut workspace.swept,
+                    &workspace.previous,
+                    solution.q.as_slice(),
+                );
+                solution.diagnostics.swept_clearance = report.bound;
+                solution.diagnostics.swept_status = report.status;
+                workspace.previous.copy_from_slice(solution.q.as_slice());
+            }
             solution.diagnostics.solve_time = started.elapsed().as_secs_f64();
             out.q.row_mut(k).tr_copy_from(&solution.q);
             if m > 0 {
@@ -364,6 +384,28 @@ impl Solver {
             },
         )?;
         solutions.into_iter().collect()
+    }
+
+    /// Certifies the clearance (obstacles and self) along each straight joint-space motion of a
+    /// path: one report per consecutive pair of rows of `qs` (`rows x dof`, row-major), as the
+    /// swept check of a track does (see [`SweptReport`]).
+    ///
+    /// # Errors
+    /// [`InputError`] for a wrong length, a non-finite value or a configuration outside the limits.
+    pub fn certify_path(&self, qs: &[Real]) -> Result<Vec<SweptReport>> {
+        let n = self.problem.dof();
+        if qs.len() % n != 0 {
+            return Err(InputError::SizeMismatch { name: "qs", got: qs.len(), expected: (qs.len() / n + 1) * n }.into());
+        }
+        for row in qs.chunks_exact(n) {
+            self.robot().check_configuration("qs", row)?;
+        }
+        let mut buffers = SweptBuffers::new(&self.problem);
+        Ok(qs
+            .chunks_exact(n)
+            .zip(qs.chunks_exact(n).skip(1))
+            .map(|(a, b)| certify(&self.problem, &self.reach, &self.ranges, &mut buffers, a, b))
+            .collect())
     }
 
     /// Columns of a trajectory's per-pair matrices: every pair, or none (see

@@ -104,6 +104,18 @@ impl Trajectory {
         self.waypoints.iter().map(|w| w.min_clearance).fold(Real::INFINITY, Real::min)
     }
 
+    /// How many waypoints' motions the swept check did not certify clear (`contact` or
+    /// `undecided`), and the smallest certified bound (m; NaN without the check).
+    pub fn swept_summary(&self) -> (usize, Real) {
+        let unclear = self
+            .waypoints
+            .iter()
+            .filter(|w| matches!(w.swept_status, super::SweptStatus::Contact | super::SweptStatus::Undecided))
+            .count();
+        let worst = self.waypoints.iter().map(|w| w.swept_clearance).filter(|b| !b.is_nan()).fold(Real::NAN, Real::min);
+        (unclear, worst)
+    }
+
     /// The statuses, in order.
     pub fn statuses(&self) -> impl Iterator<Item = Status> + '_ {
         self.waypoints.iter().map(|w| w.status)

@@ -3,6 +3,7 @@
 use nalgebra::DVector;
 
 use super::solution::Solution;
+use super::swept::SweptBuffers;
 use crate::Real;
 use crate::cancel::CancelToken;
 use crate::integrate::{Integrator, IntegratorKind};
@@ -29,6 +30,10 @@ pub struct Workspace {
     pub(crate) constraints: usize,
     /// Checked once per waypoint and by the integrator, when set.
     pub(crate) cancel: Option<CancelToken>,
+    /// The swept-clearance check's buffers.
+    pub(crate) swept: SweptBuffers,
+    /// The previous waypoint's joint values, for the swept check.
+    pub(crate) previous: Vec<Real>,
 }
 
 impl Workspace {
@@ -48,6 +53,8 @@ impl Workspace {
             dof,
             constraints,
             cancel: None,
+            swept: SweptBuffers::new(problem),
+            previous: vec![0.0; dof],
         }
     }
 
