@@ -139,5 +139,52 @@ fn batch(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, cold_solve, cold_pose_solve, tracking, batch);
+/// The workcell scenario with its own settings (free tool axis, self-collision), with and without
+/// the swept check, and among 95 more boxes far from the arm (culled by their bounding spheres).
+fn workcell(c: &mut Criterion) {
+    let scenario = rnnik::scenarios::workcell();
+    let targets = scenario.targets();
+    let mut group = c.benchmark_group("track_workcell");
+    group.throughput(Throughput::Elements(targets.len() as u64));
+    let base = SolverSettings {
+        self_collision: true,
+        orientation_weights: rnnik::OrientationWeights::new(scenario.orientation_weights)
+            .unwrap_or_else(|e| panic!("{e}")),
+        ..Default::default()
+    };
+    let near_box = rnnik::Obstacle::new(rnnik::Cuboid::new(
+        [0.05, 0.05, 0.05],
+        rnnik::nalgebra::Isometry3::translation(0.2, -0.45, 0.5),
+    ));
+    let mut five = scenario.obstacles.clone();
+    five.push(near_box);
+    let mut hundred = five.clone();
+    for k in 0..95 {
+        let angle = k as f64 * 0.0661;
+        let at = rnnik::nalgebra::Isometry3::translation(3.0 * angle.cos(), 3.0 * angle.sin(), 0.2 + 0.01 * k as f64);
+        hundred.push(rnnik::Obstacle::new(rnnik::Cuboid::new([0.1, 0.1, 0.1], at)));
+    }
+    let cases = [
+        ("self_collision", scenario.obstacles.clone(), false),
+        ("self_collision_swept", scenario.obstacles.clone(), true),
+        ("shapes_5", five, false),
+        ("shapes_100", hundred, false),
+    ];
+    for (id, obstacles, swept_check) in cases {
+        let settings = SolverSettings { swept_check, ..base };
+        let solver = Solver::new(scenario.robot.clone(), obstacles, settings).unwrap_or_else(|e| panic!("{e}"));
+        let mut workspace = solver.workspace();
+        let mut trajectory = Trajectory::with_capacity(0, 0, 0);
+        group.bench_function(BenchmarkId::from_parameter(id), |b| {
+            b.iter(|| {
+                solver
+                    .track_with(&mut workspace, black_box(&targets), &scenario.q0, Some(scenario.dt), &mut trajectory)
+                    .unwrap_or_else(|e| panic!("{e}"))
+            })
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, cold_solve, cold_pose_solve, tracking, batch, workcell);
 criterion_main!(benches);

@@ -33,9 +33,10 @@ commands:
 
 _DEMO_DESCRIPTION = """\
 Track the scenarios with the PA-10 (100 waypoints, dt = 0.1 s, safety margin 0.01 m): the
-paper's circle and rectangle, and circle_pose (the circle with the flange held at one
-orientation: pose targets),
-once with the obstacle and once without it, and write into OUT:
+paper's circle and rectangle, circle_pose (the circle with the flange held at one orientation:
+pose targets) and workcell (a table, a shelf, a pole and the floor, capsule links,
+self-collision, a downward tool free about its axis), once with the obstacles and once without
+them, and write into OUT:
   <scenario>_arm.png        arm postures, desired and reached flange path, obstacle
   <scenario>_joints.png     joint angles with their limits, joint speeds against their limits
   <scenario>_error.png      flange position (and orientation) error per waypoint (log scale)
@@ -66,7 +67,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     demo.add_argument(
         "--scenario",
-        choices=("circle", "rectangle", "circle_pose", "all"),
+        choices=("circle", "rectangle", "circle_pose", "workcell", "all"),
         default="all",
         help="which scenario to run (default: all)",
     )
@@ -165,7 +166,7 @@ def _add_view_parser(commands: Any) -> None:
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     source = view.add_mutually_exclusive_group(required=True)
-    source.add_argument("--scenario", choices=("circle", "rectangle", "circle_pose"),
+    source.add_argument("--scenario", choices=("circle", "rectangle", "circle_pose", "workcell"),
                         help="track a scenario (as the demo does) and view it")
     source.add_argument("--trajectory", type=Path, metavar="FILE", help="a saved trajectory (Trajectory.save)")
     view.add_argument("--out", type=Path, required=True, metavar="FILE.html", help="the HTML file to write")

@@ -34,6 +34,10 @@ METRIC_KEYS: tuple[str, ...] = (
     "max_position_error",
     "max_orientation_error",
     "min_clearance",
+    "min_clearance_by_kind",
+    "min_self_clearance",
+    "swept_unclear",
+    "min_swept_clearance",
     "safety_margin",
     "max_limit_violation",
     "max_speed_ratio",
@@ -107,6 +111,8 @@ class ScenarioRun:
         unconstrained: the same path planned without them.
         unconstrained_clearance: smallest clearance of the unconstrained path to the scene's
             obstacles at each waypoint, shape (N,), m.
+        clearance_by_kind: smallest clearance of the planned path to each kind of obstacle
+            shape (``"sphere"``, ``"box"``, ...), m.
     """
 
     scenario: Scenario
@@ -114,6 +120,7 @@ class ScenarioRun:
     trajectory: Trajectory
     unconstrained: Trajectory
     unconstrained_clearance: npt.NDArray[np.float64]
+    clearance_by_kind: dict[str, float]
 
     def metrics(self) -> dict[str, Any]:
         """The metrics record (keys ``METRIC_KEYS``); non-finite numbers become None.
@@ -135,6 +142,12 @@ class ScenarioRun:
             "max_position_error": finite_or_none(np.max(traj.position_error, initial=0.0)),
             "max_orientation_error": finite_or_none(np.max(traj.orientation_error, initial=0.0)),
             "min_clearance": finite_or_none(np.min(traj.min_clearance, initial=math.inf)),
+            "min_clearance_by_kind": dict(sorted(self.clearance_by_kind.items())),
+            "min_self_clearance": finite_or_none(np.min(traj.min_self_clearance, initial=math.inf)),
+            "swept_unclear": int(traj.swept_unclear),
+            "min_swept_clearance": finite_or_none(np.nanmin(traj.swept_clearance))
+            if np.any(~np.isnan(traj.swept_clearance))
+            else None,
             "safety_margin": sc.safety_margin,
             "max_limit_violation": finite_or_none(max_limit_violation(sc.robot, traj.q)),
             "max_speed_ratio": finite_or_none(max_speed_ratio(sc.robot, traj.q, sc.q0, sc.dt)),
@@ -169,9 +182,18 @@ def run_scenario(scenario: Scenario, integrator: str = "rosenbrock") -> Scenario
         obstacles=scenario.obstacles,
         safety_margin=scenario.safety_margin,
         integrator=integrator,
+        orientation_weights=scenario.orientation_weights,
+        self_collision=scenario.self_collision,
+        self_margin=scenario.safety_margin,
+        swept_check=True,
     )
     trajectory = solver.track(scenario.waypoints, scenario.q0, dt=scenario.dt)
-    free = Solver(scenario.robot, safety_margin=scenario.safety_margin, integrator=integrator)
+    free = Solver(
+        scenario.robot,
+        safety_margin=scenario.safety_margin,
+        integrator=integrator,
+        orientation_weights=scenario.orientation_weights,
+    )
     unconstrained = free.track(scenario.waypoints, scenario.q0, dt=scenario.dt)
     # Measured with the obstacle solver: the same clearance function the constraint uses.
     clearances = np.asarray(solver.clearances(unconstrained.q))
@@ -180,10 +202,18 @@ def run_scenario(scenario: Scenario, integrator: str = "rosenbrock") -> Scenario
         if clearances.ndim == 2 and clearances.shape[1] > 0
         else np.full(len(unconstrained), math.inf)
     )
+    # Pairs come link by link, each link against every obstacle in order, then the link pairs.
+    planned = np.asarray(solver.clearances(trajectory.q))
+    by_kind: dict[str, float] = {}
+    count = len(scenario.obstacles)
+    for j, (link, _) in enumerate(solver.pairs[: count * len(scenario.robot.link_names)]):
+        kind = str(scenario.obstacles[j % count].kind)
+        by_kind[kind] = min(by_kind.get(kind, math.inf), float(planned[:, j].min()))
     return ScenarioRun(
         scenario=scenario,
         integrator=solver.integrator,
         trajectory=trajectory,
         unconstrained=unconstrained,
         unconstrained_clearance=per_waypoint,
+        clearance_by_kind=by_kind,
     )

@@ -21,12 +21,13 @@ __all__ = [
     "paper_circle",
     "paper_rectangle",
     "paper_circle_pose",
+    "workcell",
     "paper_scenarios",
     "by_name",
     "NAMES",
 ]
 
-NAMES: tuple[str, ...] = ("circle", "rectangle", "circle_pose")
+NAMES: tuple[str, ...] = ("circle", "rectangle", "circle_pose", "workcell")
 """The scenario names, in the order ``paper_scenarios`` returns them."""
 
 
@@ -35,7 +36,7 @@ class Scenario:
     """A tracking scene: robot, obstacles, path, start and timing.
 
     Attributes:
-        name: ``"circle"``, ``"rectangle"`` or ``"circle_pose"``.
+        name: ``"circle"``, ``"rectangle"``, ``"circle_pose"`` or ``"workcell"``.
         robot: the robot (the PA-10).
         obstacles: the obstacle spheres.
         waypoints: the targets, what ``Solver.track`` takes (read-only): positions, shape
@@ -44,7 +45,11 @@ class Scenario:
         positions: the waypoints' positions, shape (N, 3), m (read-only).
         q0: start configuration, shape (dof,), rad (read-only).
         dt: time between waypoints, s.
-        safety_margin: clearance to keep between links and obstacles, m.
+        safety_margin: clearance to keep between links and obstacles (and between links, with
+            self-collision), m.
+        orientation_weights: the orientation weights of pose targets (m/rad per tool axis; a
+            zero frees that axis).
+        self_collision: whether the arm's own links are kept apart too.
     """
 
     name: str
@@ -55,6 +60,8 @@ class Scenario:
     q0: npt.NDArray[np.float64]
     dt: float
     safety_margin: float
+    orientation_weights: tuple[float, float, float] = (1.0, 1.0, 1.0)
+    self_collision: bool = False
 
     @property
     def times(self) -> npt.NDArray[np.float64]:
@@ -66,7 +73,7 @@ def by_name(name: str) -> Scenario:
     """The scenario called ``name``.
 
     Args:
-        name: ``"circle"``, ``"rectangle"`` or ``"circle_pose"``.
+        name: ``"circle"``, ``"rectangle"``, ``"circle_pose"`` or ``"workcell"``.
 
     Returns:
         The scenario.
@@ -90,6 +97,8 @@ def by_name(name: str) -> Scenario:
         q0=q0,
         dt=float(data["dt"]),
         safety_margin=float(data["safety_margin"]),
+        orientation_weights=tuple(float(w) for w in data["orientation_weights"]),  # type: ignore[arg-type]
+        self_collision=bool(data["self_collision"]),
     )
 
 
@@ -125,10 +134,22 @@ def paper_circle_pose() -> Scenario:
     return by_name("circle_pose")
 
 
-def paper_scenarios() -> list[Scenario]:
-    """Every scenario: the paper's circle and rectangle, then the pose circle.
+def workcell() -> Scenario:
+    """A workcell: the PA-10 with capsule links among a floor (half-space), a table and a shelf
+    (boxes) and a pole (capsule); the tool points down, free to turn about its axis, along a
+    circle of radius 0.18 m above the table; self-collision on. Planned without the obstacles the
+    forearm cuts into the pole; with them the pole's constraint binds at the margin.
 
     Returns:
-        ``[paper_circle(), paper_rectangle(), paper_circle_pose()]``.
+        The scenario.
+    """
+    return by_name("workcell")
+
+
+def paper_scenarios() -> list[Scenario]:
+    """Every scenario: the paper's circle and rectangle, the pose circle, the workcell.
+
+    Returns:
+        ``[paper_circle(), paper_rectangle(), paper_circle_pose(), workcell()]``.
     """
     return [by_name(name) for name in NAMES]

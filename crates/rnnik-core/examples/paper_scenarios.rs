@@ -1,5 +1,5 @@
-//! Runs the scenarios (the paper's circle and rectangle, and the circle with the tool held at one
-//! orientation) and prints their metrics.
+//! Runs the scenarios (the paper's circle and rectangle, the circle with the tool held at one
+//! orientation, and the workcell) and prints their metrics.
 //!
 //! `cargo run --release --example paper_scenarios -- --json` prints one JSON object per scenario,
 //! one per line; without `--json` a table. `--integrator dopri5|rosenbrock` picks the integrator.
@@ -51,6 +51,10 @@ fn finite(value: f64) -> Value {
 fn metrics(scenario: &Scenario, kind: IntegratorKind) -> Result<Value, rnnik_core::Error> {
     let settings = SolverSettings {
         safety_margin: scenario.safety_margin,
+        self_margin: scenario.safety_margin,
+        self_collision: scenario.self_collision,
+        orientation_weights: rnnik_core::OrientationWeights::new(scenario.orientation_weights)?,
+        swept_check: true,
         integrator: rnnik_core::IntegratorSettings { kind, ..Default::default() },
         ..Default::default()
     };
@@ -59,7 +63,11 @@ fn metrics(scenario: &Scenario, kind: IntegratorKind) -> Result<Value, rnnik_cor
     let trajectory = solver.track(&targets, &scenario.q0, Some(scenario.dt))?;
 
     // The same path planned without the obstacle, measured against the scene's sphere.
-    let free = Solver::new(scenario.robot.clone(), Vec::new(), settings)?;
+    let free = Solver::new(
+        scenario.robot.clone(),
+        Vec::new(),
+        SolverSettings { self_collision: false, swept_check: false, ..settings },
+    )?;
     let unconstrained = free.track(&targets, &scenario.q0, Some(scenario.dt))?;
     let mut kinematics = rnnik_core::kinematics::KinematicsData::new(&scenario.robot);
     let mut clearances = DVector::zeros(solver.problem().constraint_count());
@@ -70,6 +78,22 @@ fn metrics(scenario: &Scenario, kind: IntegratorKind) -> Result<Value, rnnik_cor
         unconstrained_min = unconstrained_min.min(clearances.min());
     }
 
+    // Smallest clearance of the planned path to each kind of shape, measured exactly.
+    let mut by_kind = serde_json::Map::new();
+    let pairs = solver.problem().pairs();
+    for row in trajectory.q.row_iter() {
+        let q: Vec<f64> = row.iter().copied().collect();
+        solver.problem().clearances(&mut kinematics, &q, &mut clearances);
+        for (j, pair) in pairs.iter().enumerate() {
+            if let rnnik_core::Pair::LinkObstacle { obstacle, .. } = pair {
+                let kind = scenario.obstacles[*obstacle].kind();
+                let entry = by_kind.entry(kind).or_insert(json!(f64::INFINITY));
+                let value = entry.as_f64().unwrap_or(f64::INFINITY).min(clearances[j]);
+                *entry = json!(value);
+            }
+        }
+    }
+    let (swept_unclear, swept_min) = trajectory.swept_summary();
     let mut rhs: Vec<f64> = trajectory.waypoints.iter().map(|w| w.stats.rhs_evals as f64).collect();
     let rhs_max = rhs.iter().copied().fold(0.0, f64::max);
     let mut times: Vec<f64> = trajectory.waypoints.iter().map(|w| w.solve_time * 1e6).collect();
@@ -80,6 +104,10 @@ fn metrics(scenario: &Scenario, kind: IntegratorKind) -> Result<Value, rnnik_cor
         "max_position_error": finite(trajectory.max_position_error()),
         "max_orientation_error": finite(trajectory.max_orientation_error()),
         "min_clearance": finite(trajectory.min_clearance()),
+        "min_clearance_by_kind": Value::Object(by_kind),
+        "min_self_clearance": finite(trajectory.min_self_clearance()),
+        "swept_unclear": swept_unclear,
+        "min_swept_clearance": finite(swept_min),
         "safety_margin": scenario.safety_margin,
         "max_limit_violation": finite(max_limit_violation(scenario, &trajectory)),
         "max_speed_ratio": finite(max_speed_ratio(scenario, &trajectory)),

@@ -5,14 +5,14 @@
 use nalgebra::{Isometry3, Matrix3, Point3, Rotation3, Translation3, UnitQuaternion, Vector3};
 
 use crate::Real;
-use crate::collision::{Obstacle, Sphere};
+use crate::collision::{Capsule, Cuboid, HalfSpace, Obstacle, Sphere};
 use crate::model::Robot;
 use crate::problem::Target;
 
 /// A tracking scene: robot, obstacles, path, start and timing.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Scenario {
-    /// `circle`, `rectangle` or `circle_pose`.
+    /// `circle`, `rectangle`, `circle_pose` or `workcell`.
     pub name: &'static str,
     /// The robot (the PA-10).
     pub robot: Robot,
@@ -22,6 +22,10 @@ pub struct Scenario {
     pub waypoints: Vec<Point3<Real>>,
     /// The flange orientation held through the path, if the targets are poses.
     pub orientation: Option<Rotation3<Real>>,
+    /// Orientation weights of the pose targets (m/rad per tool axis; a zero frees that axis).
+    pub orientation_weights: [Real; 3],
+    /// Whether the arm's own links are kept apart too (at the safety margin).
+    pub self_collision: bool,
     /// Start configuration (rad).
     pub q0: Vec<Real>,
     /// Time between waypoints (s).
@@ -55,6 +59,8 @@ pub fn paper_circle() -> Scenario {
         waypoints,
         q0: degrees([10.96, 22.43, 9.04, 87.85, 1.06, 60.47, 0.0]),
         orientation: None,
+        orientation_weights: [1.0; 3],
+        self_collision: false,
         dt: DT,
         safety_margin: SAFETY_MARGIN,
     }
@@ -82,6 +88,8 @@ pub fn paper_rectangle() -> Scenario {
         waypoints,
         q0: degrees([-13.70, -4.73, -12.08, 106.25, -1.38, 67.41, 0.0]),
         orientation: None,
+        orientation_weights: [1.0; 3],
+        self_collision: false,
         dt: DT,
         safety_margin: SAFETY_MARGIN,
     }
@@ -122,7 +130,53 @@ impl Scenario {
     }
 }
 
-/// Every scenario: the paper's circle and rectangle, then the pose circle.
-pub fn paper_scenarios() -> [Scenario; 3] {
-    [paper_circle(), paper_rectangle(), paper_circle_pose()]
+/// A workcell: the PA-10 with capsule links (radius 0.04 m, the hand 0.03 m, the base column
+/// 0.05 m) on the floor (a half-space at z = 0), a table (a box, top at z = 0.30 m) in front of
+/// it, a shelf (a thin box, underside at z = 0.825 m) above the shoulder and a pole (a capsule of
+/// radius 0.03 m from z = 0.30 to 1.0 m at x = 0.33, y = 0.16). The tool points straight down,
+/// free to turn about its own axis (orientation weights 1, 1, 0), along a circle of radius
+/// 0.18 m at z = 0.36 m above the table, 100 waypoints over 10 s, self-collision on. Planned
+/// without the obstacles the forearm cuts into the pole (measured: -0.008 m); with them the pole's
+/// constraint binds at the margin.
+pub fn workcell() -> Scenario {
+    let at = |x: Real, y: Real, z: Real| Isometry3::translation(x, y, z);
+    let obstacles = vec![
+        Obstacle::new(HalfSpace::new([0.0, 0.0, 0.0], [0.0, 0.0, 1.0])).with_name("floor"),
+        Obstacle::new(Cuboid::new([0.25, 0.45, 0.02], at(0.70, 0.0, 0.28))).with_name("table"),
+        Obstacle::new(Cuboid::new([0.15, 0.30, 0.01], at(0.05, 0.0, 0.835))).with_name("shelf"),
+        Obstacle::new(Capsule::new([0.33, 0.16, 0.30], [0.33, 0.16, 1.0], 0.03)).with_name("pole"),
+    ];
+    let mut robot = Robot::pa10();
+    // Every name below is one of the PA-10's own links: these cannot fail.
+    let radii = [("upper_arm", 0.04), ("forearm", 0.04), ("hand", 0.03), (crate::model::BASE_COLUMN, 0.05)];
+    for (link, radius) in radii {
+        if let Err(e) = robot.set_segment_radius(link, radius) {
+            unreachable!("the PA-10 has link {link}: {e}");
+        }
+    }
+    let (center, radius) = (Point3::new(0.60, 0.0, 0.36), 0.18);
+    let waypoints = (0..WAYPOINTS)
+        .map(|k| {
+            let phi = std::f64::consts::TAU * k as Real / WAYPOINTS as Real;
+            Point3::new(center.x + radius * phi.cos(), center.y + radius * phi.sin(), center.z)
+        })
+        .collect();
+    let down = Rotation3::from_matrix_unchecked(Matrix3::from_diagonal(&Vector3::new(1.0, -1.0, -1.0)));
+    Scenario {
+        name: "workcell",
+        robot,
+        obstacles,
+        waypoints,
+        orientation: Some(down),
+        orientation_weights: [1.0, 1.0, 0.0],
+        self_collision: true,
+        q0: degrees([0.0, 48.52, 0.0, 64.16, 0.0, 67.32, 0.0]),
+        dt: DT,
+        safety_margin: SAFETY_MARGIN,
+    }
+}
+
+/// Every scenario: the paper's circle and rectangle, the pose circle, the workcell.
+pub fn paper_scenarios() -> [Scenario; 4] {
+    [paper_circle(), paper_rectangle(), paper_circle_pose(), workcell()]
 }

@@ -3,6 +3,7 @@
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
+use rnnik_core::scenarios::workcell;
 use rnnik_core::{Scenario, Target, paper_circle, paper_circle_pose, paper_rectangle};
 
 use crate::convert;
@@ -10,7 +11,8 @@ use crate::errors::ArgumentError;
 use crate::obstacles;
 use crate::robot::PyRobot;
 
-/// The data of a scenario (`"circle"`, `"rectangle"` or `"circle_pose"`) as a dict: `name`,
+/// The data of a scenario (`"circle"`, `"rectangle"`, `"circle_pose"` or `"workcell"`) as a
+/// dict: `name`,
 /// `robot`, `obstacles`, `waypoints` (the targets: (N, 3) positions, or (N, 4, 4) poses),
 /// `positions` (N, 3), `q0` (dof,), `dt` and `safety_margin`.
 #[pyfunction]
@@ -20,8 +22,9 @@ pub(crate) fn _paper_scenario<'py>(py: Python<'py>, name: &str) -> PyResult<Boun
         "circle" => paper_circle(),
         "rectangle" => paper_rectangle(),
         "circle_pose" => paper_circle_pose(),
+        "workcell" => workcell(),
         other => {
-            let reason = format!("unknown scenario `{other}` (known: circle, rectangle, circle_pose)");
+            let reason = format!("unknown scenario `{other}` (known: circle, rectangle, circle_pose, workcell)");
             return Err(ArgumentError::Invalid { name: "name", reason }.into());
         }
     };
@@ -50,5 +53,7 @@ pub(crate) fn _paper_scenario<'py>(py: Python<'py>, name: &str) -> PyResult<Boun
     dict.set_item("q0", convert::array1(py, &scenario.q0))?;
     dict.set_item("dt", scenario.dt)?;
     dict.set_item("safety_margin", scenario.safety_margin)?;
+    dict.set_item("orientation_weights", scenario.orientation_weights.to_vec())?;
+    dict.set_item("self_collision", scenario.self_collision)?;
     Ok(dict)
 }
