@@ -17,7 +17,7 @@ from conftest import REPO_ROOT
 
 
 def test_scenario_records(circle, rectangle) -> None:
-    assert [s.name for s in scenarios.paper_scenarios()] == ["circle", "rectangle", "circle_pose"]
+    assert [s.name for s in scenarios.paper_scenarios()] == ["circle", "rectangle", "circle_pose", "workcell"]
     for sc in (circle, rectangle):
         assert sc.robot == rnnik.Robot.pa10()
         assert sc.waypoints.shape == (100, 3) and sc.waypoints.dtype == np.float64
@@ -42,13 +42,28 @@ def test_scenario_records(circle, rectangle) -> None:
         scenarios.by_name("triangle")
 
 
+# DOPRI5, the paper's baseline, runs on the paper's two scenarios: on pose paths its residual
+# floor keeps it at the step cap (120,000 evaluations a waypoint), minutes of test time for a
+# result the pose tests already pin.
+DOPRI5_SCENARIOS = ("circle", "rectangle")
+
+
+def scenario_names(integrator: str) -> tuple[str, ...]:
+    return scenarios.NAMES if integrator == "rosenbrock" else DOPRI5_SCENARIOS
+
+
 @pytest.fixture(scope="module", params=["rosenbrock", "dopri5"])
 def runs(request) -> dict[str, metrics.ScenarioRun]:
-    return {sc.name: metrics.run_scenario(sc, integrator=request.param) for sc in scenarios.paper_scenarios()}
+    return {
+        name: metrics.run_scenario(scenarios.by_name(name), integrator=request.param)
+        for name in scenario_names(request.param)
+    }
 
 
-@pytest.mark.parametrize("name", ["circle", "rectangle", "circle_pose"])
+@pytest.mark.parametrize("name", ["circle", "rectangle", "circle_pose", "workcell"])
 def test_paper_scenario_bounds(runs, name: str) -> None:
+    if name not in runs:
+        pytest.skip(f"{name} is tracked with rosenbrock only (see DOPRI5_SCENARIOS)")
     run = runs[name]
     row = run.metrics()
     assert tuple(row) == metrics.METRIC_KEYS
@@ -74,7 +89,16 @@ def test_paper_scenario_bounds(runs, name: str) -> None:
     # the constrained result above is the constraint's doing (and this test can fail).
     assert row["unconstrained_min_clearance"] < row["safety_margin"]
     if name != "circle_pose":
-        assert row["unconstrained_min_clearance"] < 0.0  # it even cuts into the sphere
+        assert row["unconstrained_min_clearance"] < 0.0  # it even cuts into the obstacle
+    # Every motion between waypoints is certified clear of contact.
+    assert row["swept_unclear"] == 0 and row["min_swept_clearance"] >= 0.0
+    if name == "workcell":
+        # The pole (a capsule) binds; the boxes and the floor are kept clear; links apart.
+        kinds = row["min_clearance_by_kind"]
+        assert set(kinds) == {"half_space", "box", "capsule"}
+        assert abs(kinds["capsule"] - 0.01) < 1e-6 and kinds["box"] > 0.01 and kinds["half_space"] > 0.2
+        assert row["min_self_clearance"] >= row["safety_margin"] - 1e-9
+        assert row["max_orientation_error"] <= 1e-9
     assert row["integrator"] == run.integrator
     assert row["rhs_evals_median"] <= row["rhs_evals_max"]
     # The constraint binds: at some waypoint a link rides on the margin (counted active, with its
@@ -105,7 +129,8 @@ def rust_rows(request) -> tuple[str, list[dict]]:
     cargo = _cargo()
     result = subprocess.run(
         [cargo, "run", "--quiet", "--release", "-p", "rnnik-core", "--example", "paper_scenarios", "--",
-         "--json", "--integrator", request.param],
+         "--json", "--integrator", request.param]
+        + [arg for name in scenario_names(request.param) for arg in ("--scenario", name)],
         cwd=REPO_ROOT,
         capture_output=True,
         text=True,
@@ -119,7 +144,7 @@ def rust_rows(request) -> tuple[str, list[dict]]:
 
 def test_python_equals_rust_core(rust_rows) -> None:
     integrator, rows = rust_rows
-    assert [r["scenario"] for r in rows] == ["circle", "rectangle", "circle_pose"]
+    assert [r["scenario"] for r in rows] == list(scenario_names(integrator))
     for rust in rows:
         python = metrics.run_scenario(scenarios.by_name(rust["scenario"]), integrator=integrator).metrics()
         assert set(python) == set(rust)

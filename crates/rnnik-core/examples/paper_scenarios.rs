@@ -2,7 +2,8 @@
 //! orientation, and the workcell) and prints their metrics.
 //!
 //! `cargo run --release --example paper_scenarios -- --json` prints one JSON object per scenario,
-//! one per line; without `--json` a table. `--integrator dopri5|rosenbrock` picks the integrator.
+//! one per line; without `--json` a table. `--integrator dopri5|rosenbrock` picks the integrator,
+//! `--scenario NAME` (repeatable) the scenarios.
 
 use rnnik_core::nalgebra::DVector;
 use rnnik_core::scenarios::{Scenario, paper_scenarios};
@@ -137,7 +138,10 @@ fn main() {
         },
         None => IntegratorKind::default(),
     };
-    for scenario in paper_scenarios() {
+    // `--scenario NAME` (repeatable) picks scenarios; without it every one runs.
+    let picked: Vec<&str> =
+        args.windows(2).filter(|w| w[0] == "--scenario").map(|w| w[1].as_str()).collect();
+    for scenario in paper_scenarios().into_iter().filter(|s| picked.is_empty() || picked.contains(&s.name)) {
         match metrics(&scenario, kind) {
             Ok(row) if as_json => println!("{row}"),
             Ok(row) => {
