@@ -90,5 +90,6 @@ fn an_endless_dopri5_solve_stops_too() {
     plain.solve_with(&mut workspace, scenario.waypoints[70], &scenario.q0, &mut with_token).unwrap();
     let mut without = plain.solve(scenario.waypoints[70], &scenario.q0).unwrap();
     without.diagnostics.solve_time = with_token.solve_time;
-    assert_eq!(with_token, without);
+    // NaN (the swept bound without the check) is not equal to itself: compare the printed forms.
+    assert_eq!(format!("{with_token:?}"), format!("{without:?}"));
 }

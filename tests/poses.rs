@@ -333,10 +333,11 @@ fn restarted_batches_are_bit_identical_across_threads_and_splits() {
         .collect();
     let q0 = [0.0; 7];
     let reference = solver.solve_many(&targets, &q0, Some(1)).unwrap();
+    // Printed, not compared with ==: the swept bound is NaN without the check.
     let strip = |s: &rnnik::Solution| {
         let mut s = s.clone();
         s.diagnostics.solve_time = 0.0;
-        s
+        format!("{s:?}")
     };
     for threads in [Some(2), Some(3), None] {
         let other = solver.solve_many(&targets, &q0, threads).unwrap();
@@ -396,9 +397,10 @@ fn results_and_models_round_trip_through_the_core_format() {
         .unwrap()
         .track(&scenario.targets(), &scenario.q0, Some(scenario.dt))
         .unwrap();
-    assert_eq!(rnnik::Trajectory::from_bytes(&traj.to_bytes()).unwrap(), traj);
+    // Printed, not compared with ==: the swept bound is NaN without the check.
+    assert_eq!(format!("{:?}", rnnik::Trajectory::from_bytes(&traj.to_bytes()).unwrap()), format!("{traj:?}"));
     let solution = solver.solve(scenario.targets()[3], &scenario.q0).unwrap();
-    assert_eq!(rnnik::Solution::from_bytes(&solution.to_bytes()).unwrap(), solution);
+    assert_eq!(format!("{:?}", rnnik::Solution::from_bytes(&solution.to_bytes()).unwrap()), format!("{solution:?}"));
     // Bytes of one kind are not read as another.
     assert!(rnnik::Trajectory::from_bytes(&solution.to_bytes()).is_err());
 }

@@ -14,7 +14,7 @@ import numpy.typing as npt
 from typing_extensions import disjoint_base
 
 _Status = Literal["converged", "target_not_reached", "step_cap", "stalled", "infeasible"]
-_StopReason = Literal["converged", "equilibrium", "step_cap", "evaluation_cap", "stalled"]
+_StopReason = Literal["converged", "equilibrium", "singular", "step_cap", "evaluation_cap", "stalled", "cancelled"]
 _IntegratorName = Literal["rosenbrock", "dopri5"]
 _FloatArray = npt.NDArray[np.float64]
 _IntArray = npt.NDArray[np.int64]

@@ -139,8 +139,7 @@ fn main() {
         None => IntegratorKind::default(),
     };
     // `--scenario NAME` (repeatable) picks scenarios; without it every one runs.
-    let picked: Vec<&str> =
-        args.windows(2).filter(|w| w[0] == "--scenario").map(|w| w[1].as_str()).collect();
+    let picked: Vec<&str> = args.windows(2).filter(|w| w[0] == "--scenario").map(|w| w[1].as_str()).collect();
     for scenario in paper_scenarios().into_iter().filter(|s| picked.is_empty() || picked.contains(&s.name)) {
         match metrics(&scenario, kind) {
             Ok(row) if as_json => println!("{row}"),

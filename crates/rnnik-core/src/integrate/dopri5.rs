@@ -122,7 +122,7 @@ impl Integrator for Dopri5 {
         network.rhs(eval, z, &mut k[0]);
         stats.rhs_evals += 1;
         dz.copy_from(&k[0]);
-        if let Some(stop) = check_stop(network, eval, dz, settings, stats) {
+        if let Some(stop) = check_stop(network, eval, z, dz, settings, stats) {
             return stop;
         }
         let mut h = match *last_step {
@@ -190,7 +190,7 @@ impl Integrator for Dopri5 {
                 h *= factor;
                 rejected_last = false;
                 dz.copy_from(k1);
-                if let Some(stop) = check_stop(network, eval, dz, settings, stats) {
+                if let Some(stop) = check_stop(network, eval, z, dz, settings, stats) {
                     return stop;
                 }
             } else {

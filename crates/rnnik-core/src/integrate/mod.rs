@@ -53,19 +53,31 @@ pub trait Integrator: Send + std::fmt::Debug {
     ) -> StopReason;
 }
 
-/// The stop test after an accepted step: `None` to go on.
+/// Below this ratio of the task Jacobian's smallest to largest singular value an equilibrium
+/// short of the target counts as singular.
+pub const SINGULAR_RATIO: Real = 1e-3;
+
+/// The stop test after an accepted step: `None` to go on. `z` is the state `eval` and `dz` were
+/// made at. The network residual must be small at the network's own `alpha` and at `alpha = 1`:
+/// the first alone rounds to zero for a tiny `alpha`, a false equilibrium.
 #[inline]
 pub(crate) fn check_stop(
     network: &Network<'_>,
     eval: &Evaluation,
+    z: &DVector<Real>,
     dz: &DVector<Real>,
     settings: &IntegratorSettings,
     stats: &Statistics,
 ) -> Option<StopReason> {
-    if network.residual(dz) <= settings.tol {
+    if network.residual(dz) <= settings.tol && (network.alpha == 1.0 || network.unit_residual(eval, z) <= settings.tol)
+    {
         let reached =
             eval.position_error() <= settings.position_tol && eval.orientation_error() <= settings.orientation_tol;
-        return Some(if reached { StopReason::Converged } else { StopReason::Equilibrium });
+        if reached {
+            return Some(StopReason::Converged);
+        }
+        let ratio = eval.conditioning();
+        return Some(if ratio < SINGULAR_RATIO { StopReason::Singular { ratio } } else { StopReason::Equilibrium });
     }
     check_caps(network, settings, stats)
 }

@@ -297,7 +297,7 @@ impl Integrator for Rosenbrock {
         network.problem.evaluate(eval, &z.as_slice()[..n], &network.goal, true);
         network.rhs_from(eval, z, dz, Some(&mut self.lin));
         stats.rhs_evals += 1;
-        if let Some(stop) = check_stop(network, eval, dz, settings, stats) {
+        if let Some(stop) = check_stop(network, eval, z, dz, settings, stats) {
             return stop;
         }
         let mut residual = network.residual(dz);
@@ -367,7 +367,7 @@ impl Integrator for Rosenbrock {
                 }
                 self.last_scaled_step = Some(scaled);
                 scaled = (scaled * GROW).min(MAX_SCALED_STEP);
-                if let Some(stop) = check_stop(network, eval, dz, settings, stats) {
+                if let Some(stop) = check_stop(network, eval, z, dz, settings, stats) {
                     return stop;
                 }
             } else {

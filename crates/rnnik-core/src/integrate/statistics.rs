@@ -34,6 +34,13 @@ pub enum StopReason {
     /// Residual <= `tol` but the flange is farther than `position_tol` from the target: an
     /// equilibrium where a limit, an obstacle or the workspace's edge keeps it away.
     Equilibrium,
+    /// An equilibrium short of the target at a singular configuration (the stretched arm at the
+    /// workspace's edge, say): the task Jacobian has lost rank there (its smallest singular value
+    /// is below 1e-3 of its largest), so the cost's gradient vanishes before the error does.
+    Singular {
+        /// Smallest over largest singular value of the task Jacobian at the end.
+        ratio: Real,
+    },
     /// The cap on steps (accepted plus rejected) was reached.
     StepCap,
     /// The cap on right-hand-side evaluations was reached.
@@ -49,11 +56,13 @@ pub enum StopReason {
 }
 
 impl StopReason {
-    /// A short name: `converged`, `equilibrium`, `step_cap`, `evaluation_cap`, `stalled`.
+    /// A short name: `converged`, `equilibrium`, `singular`, `step_cap`, `evaluation_cap`,
+    /// `stalled`, `cancelled`.
     pub fn as_str(&self) -> &'static str {
         match self {
             StopReason::Converged => "converged",
             StopReason::Equilibrium => "equilibrium",
+            StopReason::Singular { .. } => "singular",
             StopReason::StepCap => "step_cap",
             StopReason::EvaluationCap => "evaluation_cap",
             StopReason::Stalled { .. } => "stalled",
@@ -77,6 +86,7 @@ impl std::str::FromStr for StopReason {
         Ok(match name {
             "converged" => StopReason::Converged,
             "equilibrium" => StopReason::Equilibrium,
+            "singular" => StopReason::Singular { ratio: Real::NAN },
             "step_cap" => StopReason::StepCap,
             "evaluation_cap" => StopReason::EvaluationCap,
             "stalled" => StopReason::Stalled { step: Real::NAN },
@@ -85,7 +95,7 @@ impl std::str::FromStr for StopReason {
                 return Err(crate::error::InputError::UnknownName {
                     name: "stop_reason",
                     value: name.to_string(),
-                    known: "converged, equilibrium, step_cap, evaluation_cap, stalled, cancelled",
+                    known: "converged, equilibrium, singular, step_cap, evaluation_cap, stalled, cancelled",
                 });
             }
         })

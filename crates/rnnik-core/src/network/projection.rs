@@ -98,21 +98,28 @@ impl Network<'_> {
         let (lower, upper) = (self.bounds.lower.as_slice(), self.bounds.upper.as_slice());
         let mut free = linearization.as_deref_mut().map(|lin| &mut lin.free[..]);
         for i in 0..n {
-            let trial = x[i] - alpha * dx[i];
+            let step = alpha * dx[i];
+            let trial = x[i] - step;
             let (lo, hi) = (lower[i], upper[i]);
+            let inside = trial > lo && trial < hi;
             if let Some(free) = free.as_deref_mut() {
-                free[i] = trial > lo && trial < hi;
+                free[i] = inside;
             }
-            dx[i] = gain * (trial.clamp(lo, hi) - x[i]);
+            // Inside the box the projection is the identity and the difference is exactly
+            // -alpha w: computing it as (x - alpha w) - x would round it to 0 once alpha w falls
+            // below the spacing of x (a false equilibrium at a tiny alpha).
+            dx[i] = gain * if inside { -step } else { trial.clamp(lo, hi) - x[i] };
         }
         let constraints = eval.constraints.as_slice();
         let mut engaged = linearization.map(|lin| &mut lin.engaged[..]);
         for j in 0..m {
-            let shifted = y[j] + alpha * constraints[j];
+            let step = alpha * constraints[j];
+            let shifted = y[j] + step;
             if let Some(engaged) = engaged.as_deref_mut() {
                 engaged[j] = shifted > 0.0;
             }
-            dy[j] = gain * (shifted.max(0.0) - y[j]);
+            // (y + alpha g)^+ - y, exactly alpha g where it is positive (see above).
+            dy[j] = gain * if shifted > 0.0 { step } else { -y[j] };
         }
     }
 
@@ -121,6 +128,33 @@ impl Network<'_> {
     #[inline]
     pub fn residual(&self, dz: &DVector<Real>) -> Real {
         dz.norm() / (self.gain * self.alpha)
+    }
+
+    /// The residual at `alpha = 1`, `|| [P_Omega(x - grad L) - x ; (y + g)^+ - y] ||` with
+    /// `grad L = grad f + G^T y`, from the evaluation at `z`. It is zero exactly at a KKT point
+    /// too, but, unlike [`Network::residual`], it cannot round to zero for a tiny `alpha` (where
+    /// `x - alpha grad L` rounds to `x`), so the stop test asks for both.
+    pub fn unit_residual(&self, eval: &Evaluation, z: &DVector<Real>) -> Real {
+        let n = self.dof();
+        let (x, y) = z.as_slice().split_at(n);
+        let grads = eval.constraint_gradients.as_slice();
+        let (lower, upper) = (self.bounds.lower.as_slice(), self.bounds.upper.as_slice());
+        let mut sum = 0.0;
+        for i in 0..n {
+            let mut w = eval.gradient[i];
+            for (j, &yj) in y.iter().enumerate() {
+                if yj != 0.0 {
+                    w += grads[j * n + i] * yj;
+                }
+            }
+            let step = (x[i] - w).clamp(lower[i], upper[i]) - x[i];
+            sum += step * step;
+        }
+        for (yj, gj) in y.iter().zip(eval.constraints.iter()) {
+            let step = (yj + gj).max(0.0) - yj;
+            sum += step * step;
+        }
+        sum.sqrt()
     }
 
     /// Puts `z` back into Omega x R+^m (the set a trajectory of the network never leaves);

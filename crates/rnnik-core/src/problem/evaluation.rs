@@ -160,6 +160,28 @@ impl Evaluation {
         self.orientation_error
     }
 
+    /// Smallest over largest singular value of the task Jacobian (0 when it is zero): how far the
+    /// configuration is from a singular one for the task.
+    pub fn conditioning(&self) -> Real {
+        let eigenvalues: nalgebra::Vector6<Real> = match self.rows {
+            3 => self.gram::<3>().symmetric_eigenvalues().push(0.0).push(0.0).push(0.0),
+            _ => self.gram::<6>().symmetric_eigenvalues(),
+        };
+        let used = &eigenvalues.as_slice()[..self.rows];
+        let (lo, hi) = used.iter().fold((Real::INFINITY, 0.0_f64), |(lo, hi), &v| (lo.min(v), hi.max(v)));
+        if hi > 0.0 { (lo.max(0.0) / hi).sqrt() } else { 0.0 }
+    }
+
+    /// `J J^T` of the task Jacobian's first `K` rows, without allocating.
+    fn gram<const K: usize>(&self) -> nalgebra::SMatrix<Real, K, K> {
+        let mut gram = nalgebra::SMatrix::<Real, K, K>::zeros();
+        for i in 0..self.task_jacobian.ncols() {
+            let column = self.task_jacobian.fixed_view::<K, 1>(0, i);
+            gram += column * column.transpose();
+        }
+        gram
+    }
+
     /// Smallest signed link-obstacle clearance (m); `inf` without obstacles.
     pub fn min_clearance(&self) -> Real {
         self.clearances.as_slice()[..self.obstacle_pairs].iter().copied().fold(Real::INFINITY, Real::min)

@@ -42,7 +42,7 @@ impl Status {
         }
         match stop {
             StopReason::Converged => Status::Converged,
-            StopReason::Equilibrium => Status::TargetNotReached,
+            StopReason::Equilibrium | StopReason::Singular { .. } => Status::TargetNotReached,
             StopReason::StepCap | StopReason::EvaluationCap => Status::StepCap,
             StopReason::Stalled { .. } | StopReason::Cancelled => Status::Stalled,
         }

@@ -10,11 +10,11 @@ use crate::error::{AllocationError, InputError};
 /// A tracked path: row `k` of `q` is the solution at waypoint `k`, reached at time `(k + 1) dt`.
 ///
 /// Memory per waypoint: `8 (dof + 2 m)` bytes for the three matrices plus
-/// `size_of::<Diagnostics>()` (144 bytes) for the diagnostics, with `m` the number of
+/// `size_of::<Diagnostics>()` (152 bytes) for the diagnostics, with `m` the number of
 /// pairs (link-obstacle and link-link). With [`SolverSettings::pair_clearances`](super::SolverSettings) off the
-/// two `N x m` matrices have no columns (`8 dof + 144` bytes a waypoint) and each waypoint keeps
+/// two `N x m` matrices have no columns (`8 dof + 152` bytes a waypoint) and each waypoint keeps
 /// the smallest clearance only: 10,000 spheres around the PA-10's 3 links take 480 kB a waypoint
-/// with pairs and 200 bytes without.
+/// with pairs and 208 bytes without.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Trajectory {
     /// Joint values, `N x dof` (rad or m).
