@@ -12,6 +12,9 @@
 //! shrinks further, by Woodbury, to a solve of the task's size (3 x 3 for a position target,
 //! 6 x 6 for a pose).
 //!
+//! A network with `alpha > 1` is integrated as the one with `alpha = 1` (the same equilibria; see
+//! `integrate`), so results do not depend on `alpha` above 1.
+//!
 //! Step control: a step is accepted when it lowers the network residual *or* the merit `f +
 //! sum max(0, g)` (residual decrease alone stalls at joint limits); the step grows 3x
 //! after an acceptance and is cut 0.3x after a rejection. The step size an accepted run ends with
@@ -292,6 +295,13 @@ impl Integrator for Rosenbrock {
         settings: &IntegratorSettings,
         stats: &mut Statistics,
     ) -> StopReason {
+        // Every alpha gives the same equilibria; above 1 the projection `P(x - alpha w)` clips
+        // nearly every joint that is not at rest, so the linearisation holds them at their
+        // bounds and the steps jump between corners of the box (measured: 62 of 200 reachable
+        // targets at alpha = 1e3 against 200 at 1). The step is therefore built for the network
+        // with alpha capped at 1: the same equilibria, reached as at alpha = 1.
+        let capped = Network { alpha: network.alpha.min(1.0), ..*network };
+        let network = &capped;
         let scale = network.gain * network.alpha;
         let n = network.dof();
         network.problem.evaluate(eval, &z.as_slice()[..n], &network.goal, true);

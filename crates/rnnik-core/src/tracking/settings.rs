@@ -13,7 +13,10 @@ pub const MAX_RESTARTS: usize = 10_000;
 pub struct SolverSettings {
     /// Network gain `lambda` (1/s of network time).
     pub gain: Real,
-    /// Network scaling `alpha` (> 0); any value gives the same equilibria.
+    /// Network scaling `alpha` (> 0); any value gives the same equilibria. The linearly implicit
+    /// integrator (the default) builds its steps with `alpha` capped at 1, so above 1 it changes
+    /// nothing there; below 1 results agree to rounding (measured on 200 targets: the same
+    /// statuses from 1e-8 to 1e3).
     pub alpha: Real,
     /// Clearance kept between every link and every obstacle (m): the paper's `ds`.
     pub safety_margin: Real,
