@@ -98,7 +98,7 @@ pub fn paper_rectangle() -> Scenario {
 /// The circle of [`paper_circle`] with its sphere, the flange held at one orientation through the
 /// path: its z axis points along +x tilted 73 deg down (towards the circle's plane from the arm's
 /// side), its y axis along -y. Tilted that far, the hand must pass the sphere and the clearance
-/// constraint binds around waypoints 60-90, while every waypoint stays reachable. The start is a
+/// constraint binds (waypoints 76-77), while every waypoint stays reachable. The start is a
 /// solution of the first pose, rounded to 0.01 deg as the paper's are.
 pub fn paper_circle_pose() -> Scenario {
     let circle = paper_circle();
