@@ -478,6 +478,17 @@ class Solver:
     def constraint_count(self) -> int:
         """Number of constraints, m = link segments x obstacles."""
     def __reduce__(self) -> tuple[Any, ...]: ...
+    def check_batch(self, targets: npt.ArrayLike, q0s: npt.ArrayLike) -> None:
+        """Checks a batch as ``solve_many`` does, without solving: the same conversion, the same
+        checks, the same errors, so a caller that splits the batch rejects bad input first.
+
+        Args:
+            targets: flange targets, shape (N, 3), m, base frame.
+            q0s: one start for all, shape (dof,), or one per target, shape (N, dof).
+
+        Raises:
+            InputError: a wrong shape, a non-finite value, or a start outside the limits.
+        """
 
 def _paper_scenario(name: str) -> dict[str, Any]:
     """The data of a paper scenario (``"circle"`` or ``"rectangle"``) as a dict."""

@@ -400,4 +400,29 @@ impl PySolver {
             .into_pyobject(py)?;
         Ok((slf.get_type().into_any(), args))
     }
+
+    /// Checks a batch as `solve_many` does, without solving: the same conversion, the same
+    /// checks, the same errors. Lets a caller that splits the batch (`rnnik.distributed`) reject
+    /// bad input before any part of it runs.
+    ///
+    /// Args:
+    ///     targets (array_like): flange targets, shape (N, 3), m, base frame.
+    ///     q0s (array_like): one start for all, shape (dof,), or one per target, shape (N, dof).
+    ///
+    /// Raises:
+    ///     InputError: a wrong shape, a non-finite value, or a start outside the limits.
+    #[pyo3(signature = (targets, q0s))]
+    fn check_batch(&self, targets: &Bound<'_, PyAny>, q0s: &Bound<'_, PyAny>) -> PyResult<()> {
+        let targets = convert::points(targets, "targets")?;
+        let dof = self.solver.robot().dof();
+        let (rows, q0s) = convert::vector_or_stack(q0s, "q0s", dof)?;
+        if let Some(rows) = rows
+            && rows != targets.len()
+        {
+            let expected = format!("({dof},) or ({}, {dof})", targets.len());
+            return Err(ArgumentError::Shape { name: "q0s", expected, got: vec![rows, dof] }.into());
+        }
+        guarded(|| self.solver.check_batch(&targets, &q0s).map_err(BindingError::from))?;
+        Ok(())
+    }
 }

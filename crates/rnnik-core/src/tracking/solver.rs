@@ -165,16 +165,10 @@ impl Solver {
     /// whatever the thread count.
     pub fn solve_many(&self, targets: &[Point3<Real>], q0s: &[Real], threads: Option<usize>) -> Result<Vec<Solution>> {
         use rayon::prelude::*;
+        self.check_batch(targets, q0s)?;
         let n = self.problem.dof();
         let shared_seed = q0s.len() == n;
-        if !shared_seed && q0s.len() != targets.len() * n {
-            return Err(InputError::SizeMismatch { name: "q0s", got: q0s.len(), expected: targets.len() * n }.into());
-        }
         let seed = |k: usize| if shared_seed { q0s } else { &q0s[k * n..(k + 1) * n] };
-        for (k, target) in targets.iter().enumerate() {
-            self.check_target("targets", target)?;
-            self.robot().check_configuration("q0s", seed(k))?;
-        }
         let work = || {
             targets
                 .par_iter()
@@ -279,5 +273,25 @@ impl Solver {
         out.stationarity = Real::sqrt(stationarity);
         out.complementarity = y.iter().zip(eval.constraints.iter()).map(|(yj, gj)| yj * gj.abs()).fold(0.0, Real::max);
         out.active_constraints = eval.constraints.iter().filter(|&&g| g >= -self.settings.active_tol).count();
+    }
+
+    /// Runs the input checks of [`Solver::solve_many`] without solving, so a caller that splits a
+    /// batch (across processes or machines) can reject bad input before any part of it starts.
+    ///
+    /// # Errors
+    /// [`InputError::SizeMismatch`] when `q0s` holds neither `dof` nor `targets.len() * dof`
+    /// values; a non-finite target or start; a start outside the joint limits.
+    pub fn check_batch(&self, targets: &[Point3<Real>], q0s: &[Real]) -> Result<()> {
+        let n = self.problem.dof();
+        let shared_seed = q0s.len() == n;
+        if !shared_seed && q0s.len() != targets.len() * n {
+            return Err(InputError::SizeMismatch { name: "q0s", got: q0s.len(), expected: targets.len() * n }.into());
+        }
+        for (k, target) in targets.iter().enumerate() {
+            self.check_target("targets", target)?;
+            let seed = if shared_seed { q0s } else { &q0s[k * n..(k + 1) * n] };
+            self.robot().check_configuration("q0s", seed)?;
+        }
+        Ok(())
     }
 }
