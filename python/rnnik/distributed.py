@@ -1,0 +1,223 @@
+"""Batches spread over a Ray cluster: ``solve_many`` in chunks, one Ray task per chunk.
+
+The solver goes into Ray's object store once; every task fetches it, solves its chunk with the
+local ``Solver.solve_many`` on as many threads as the CPUs Ray gave the task, and returns its
+``Solution`` list. Results come back in input order and are bit-identical to the local call on
+the same machine image: each solve depends only on its own target, its start and the solver (the
+restart sequence, when the solver has restarts, is the same for every target), never on the
+chunk it ran in or on the thread count. Nodes with another build of the math library may differ
+in the last bits.
+
+Ray is an optional dependency (``pip install rnnik[ray]``); ``import rnnik`` never imports it.
+
+Example:
+    >>> import numpy as np, rnnik, rnnik.distributed
+    >>> solver = rnnik.Solver(rnnik.Robot.pa10())
+    >>> targets = np.tile([0.5, 0.1, 0.6], (10_000, 1))
+    >>> sols = rnnik.distributed.solve_many(solver, targets, np.zeros(7))  # doctest: +SKIP
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any, Callable, Optional, TypeVar
+
+import numpy as np
+import numpy.typing as npt
+
+try:
+    import ray
+except ImportError as error:  # pragma: no cover - exercised in a subprocess by the tests
+    raise ImportError(
+        "rnnik.distributed needs Ray, an optional dependency: pip install rnnik[ray]"
+    ) from error
+
+from rnnik._rnnik import Solution, Solver
+from rnnik.progress import ProgressBar
+
+__all__ = ["DEFAULT_CHUNK_SIZE", "connect", "solve_many"]
+
+DEFAULT_CHUNK_SIZE = 2048
+"""Targets per Ray task by default. At tens of microseconds per solve a chunk takes tens of
+milliseconds, far above Ray's per-task overhead (about a millisecond), while a batch of some
+hundred thousand targets still gives every CPU of a small cluster many tasks to balance."""
+
+_WAIT_INTERVAL = 0.1
+"""Longest single wait for a finished task, s: Ctrl-C and the progress bar are served between
+waits, so this bounds how late either reacts."""
+
+T = TypeVar("T")
+
+
+def connect(address: Optional[str] = None) -> None:
+    """Makes sure this process is connected to Ray.
+
+    Args:
+        address: None uses the Ray already initialised in this process, else starts a local
+            one (all CPUs of this machine); ``"auto"`` joins the cluster this machine belongs
+            to; ``"ray://host:10001"`` or ``"host:6379"`` joins that cluster. An address is
+            only used when this process has not initialised Ray yet.
+    """
+    if ray.is_initialized():
+        return
+    if address is None:
+        ray.init()
+    else:
+        ray.init(address=address)
+
+
+def _assigned_cpus(default: int) -> int:
+    """The CPUs Ray reserved for the running task (its ``num_cpus``), at least 1."""
+    try:
+        cpus = ray.get_runtime_context().get_assigned_resources().get("CPU", default)
+    except Exception:  # outside a task (a local test of the chunk function): use the default
+        cpus = default
+    return max(1, int(cpus))
+
+
+def _solve_chunk(solver: Solver, targets: np.ndarray, q0s: np.ndarray, cpus: int) -> list[Solution]:
+    """One task: the local batch call on the CPUs Ray gave this task."""
+    return solver.solve_many(targets, q0s, threads=_assigned_cpus(cpus))
+
+
+def map_chunks(
+    function: Callable[..., T],
+    shared: Any,
+    chunks: Sequence[tuple[Any, ...]],
+    *,
+    sizes: Sequence[int],
+    address: Optional[str] = None,
+    cpus_per_task: int = 1,
+    max_retries: int = 3,
+    progress: bool = True,
+    label: str = "",
+) -> list[T]:
+    """Runs ``function(shared, *chunk, cpus_per_task)`` as one Ray task per chunk and returns the
+    results in chunk order.
+
+    ``shared`` (a solver, say) goes into the object store once and every task reads it from
+    there. A task that fails through a lost worker or node is retried by Ray up to
+    ``max_retries`` times; an exception raised by ``function`` is not retried (it would fail
+    again) and propagates, with the outstanding tasks cancelled. Ctrl-C while waiting cancels
+    every outstanding task (force: their workers are stopped) and raises ``KeyboardInterrupt``.
+
+    Args:
+        function: a module-level function (Ray ships it to the workers by reference).
+        shared: the first argument of every call.
+        chunks: the remaining arguments of each call.
+        sizes: units of work in each chunk (the progress bar counts them).
+        address: see ``connect``.
+        cpus_per_task: CPUs reserved for each task, >= 1 (handed to ``function`` as its last
+            argument, to size its thread pool).
+        max_retries: retries of a task lost to a worker or node failure, >= 0.
+        progress: a progress bar with an ETA on a terminal's stderr.
+        label: the progress bar's label.
+
+    Returns:
+        One result per chunk, in chunk order.
+
+    Raises:
+        ValueError: ``cpus_per_task`` < 1, ``max_retries`` < 0, or ``sizes`` does not match.
+        KeyboardInterrupt: interrupted while waiting (the tasks are cancelled).
+    """
+    if cpus_per_task < 1:
+        raise ValueError(f"cpus_per_task must be >= 1, got {cpus_per_task}")
+    if max_retries < 0:
+        raise ValueError(f"max_retries must be >= 0, got {max_retries}")
+    if len(sizes) != len(chunks):
+        raise ValueError(f"sizes has {len(sizes)} entries for {len(chunks)} chunks")
+    if not chunks:
+        return []
+    connect(address)
+    remote = ray.remote(function).options(num_cpus=cpus_per_task, max_retries=max_retries)
+    shared_ref = ray.put(shared)
+    refs = [remote.remote(shared_ref, *chunk, cpus_per_task) for chunk in chunks]
+    index = {ref: k for k, ref in enumerate(refs)}
+    results: dict[int, T] = {}
+    pending = list(refs)
+    done = 0
+    with ProgressBar(sum(sizes), label, progress) as bar:
+        bar.update(0)
+        try:
+            while pending:
+                # A short wait in a loop: Python runs its Ctrl-C handler between the waits.
+                ready, pending = ray.wait(pending, num_returns=len(pending), timeout=_WAIT_INTERVAL)
+                for ref, result in zip(ready, ray.get(ready)):
+                    k = index[ref]
+                    results[k] = result
+                    done += sizes[k]
+                bar.update(done)
+        except BaseException:
+            # Ctrl-C, or a chunk that raised: nothing of this call is wanted any more.
+            for ref in pending:
+                ray.cancel(ref, force=True)
+            raise
+    return [results[k] for k in range(len(refs))]
+
+
+def solve_many(
+    solver: Solver,
+    targets: npt.ArrayLike,
+    q0s: npt.ArrayLike,
+    address: Optional[str] = None,
+    chunk_size: int = DEFAULT_CHUNK_SIZE,
+    progress: bool = True,
+    *,
+    cpus_per_task: int = 1,
+    max_retries: int = 3,
+) -> list[Solution]:
+    """Solves every target independently on a Ray cluster: ``solver.solve_many`` in chunks.
+
+    The input is checked exactly as ``solver.solve_many`` checks it, before any task starts, so
+    bad input raises the same error, with the same message, as the local call. Targets are
+    passed through unchanged and chunked along their first axis, so every target form that
+    ``solver.solve_many`` accepts works here.
+
+    Args:
+        solver: the solver; pickled once into Ray's object store.
+        targets: one target per row, as for ``solver.solve_many`` (flange positions (N, 3), m,
+            base frame).
+        q0s: one start for all, shape (dof,), or one per target, shape (N, dof).
+        address: None uses the Ray already initialised in this process, else starts a local
+            one; ``"auto"`` or an address joins a cluster (see ``connect``).
+        chunk_size: targets per Ray task, >= 1.
+        progress: a progress bar with an ETA on stderr when it is a terminal.
+        cpus_per_task: CPUs Ray reserves for each task, >= 1; the task solves its chunk on that
+            many threads.
+        max_retries: retries of a task lost to a worker or node failure, >= 0 (Ray's own).
+
+    Returns:
+        One ``Solution`` per target, in input order, bit-identical to ``solver.solve_many``
+        (``solve_time`` aside: it is measured).
+
+    Raises:
+        InputError: as ``solver.solve_many`` (a wrong shape, a non-finite value, a start
+            outside the limits).
+        ValueError: ``chunk_size``, ``cpus_per_task`` or ``max_retries`` out of range.
+        KeyboardInterrupt: Ctrl-C; the outstanding tasks are cancelled first.
+    """
+    if chunk_size < 1:
+        raise ValueError(f"chunk_size must be >= 1, got {chunk_size}")
+    solver.check_batch(targets, q0s)
+    targets = np.asarray(targets, dtype=np.float64)
+    starts = np.asarray(q0s, dtype=np.float64)
+    per_target = starts.ndim == 2
+    count = len(targets)
+    chunks = []
+    sizes = []
+    for begin in range(0, count, chunk_size):
+        end = min(begin + chunk_size, count)
+        chunks.append((targets[begin:end], starts[begin:end] if per_target else starts))
+        sizes.append(end - begin)
+    parts = map_chunks(
+        _solve_chunk,
+        solver,
+        chunks,
+        sizes=sizes,
+        address=address,
+        cpus_per_task=cpus_per_task,
+        max_retries=max_retries,
+        progress=progress,
+        label="solve_many",
+    )
+    return [solution for part in parts for solution in part]
