@@ -31,6 +31,13 @@ t=$SECONDS
 python_env_setup
 elapsed "$t"
 
+# The `ray` extra: rnnik.distributed and `rnnik reach --ray`. Its tests (python/tests/
+# test_distributed.py) start one local Ray cluster of 2 CPUs and run with pytest below.
+t=$SECONDS; echo "==> pip install -r python/requirements-ray.txt (the ray extra)"
+python -m pip install --quiet --disable-pip-version-check -r python/requirements-ray.txt
+python -m pip check --disable-pip-version-check
+elapsed "$t"
+
 t=$SECONDS; echo "==> mypy.stubtest rnnik._rnnik"
 python -m mypy.stubtest rnnik._rnnik --allowlist python/stubtest-allowlist.txt
 elapsed "$t"

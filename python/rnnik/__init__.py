@@ -19,6 +19,10 @@ Modules:
     metrics: the scenario metrics (the same keys as the Rust example's JSON).
     plot: matplotlib figures of a tracked path (imported on demand: it needs matplotlib).
     cli: ``python -m rnnik demo`` (also the ``rnnik`` command).
+    reach: reachability maps (``rnnik.reach(robot, ...)``, ``python -m rnnik reach``).
+    distributed: ``solve_many`` over a Ray cluster (needs ``pip install rnnik[ray]``; not
+        imported by ``import rnnik``).
+    progress: the terminal progress bar of long batch work.
 """
 
 from __future__ import annotations
@@ -40,6 +44,7 @@ from rnnik._rnnik import (
     UrdfError,
     __version__,
 )
+from rnnik.reach import reach
 
 __all__ = [
     "INTEGRATORS",
@@ -56,5 +61,6 @@ __all__ = [
     "Trajectory",
     "UrdfError",
     "__version__",
+    "reach",
     "scenarios",
 ]

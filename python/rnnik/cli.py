@@ -24,6 +24,8 @@ every link keeps a safety margin from the obstacles.
 commands:
   demo    track the paper's scenarios (a circle past a sphere, a rectangle under one) with the
           PA-10, write figures and metrics.json, and print the metrics
+  reach   build a reachability map of an arm (PA-10 or a URDF) among a scene: reach.npz and
+          figures
 """
 
 _DEMO_DESCRIPTION = """\
@@ -69,6 +71,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     demo.add_argument("--no-figures", action="store_true", help="write metrics.json only")
     demo.add_argument("--dpi", type=int, default=120, help="resolution of the PNGs (default: 120)")
+    _add_reach_command(commands)
     return parser
 
 
@@ -139,8 +142,107 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     try:
         if args.command == "demo":
             return _demo(args)
+        if args.command == "reach":
+            return _reach(args)
     except RnnikError as error:
         print(f"error: {error}", file=sys.stderr)
         return 1
     parser.error(f"unknown command {args.command}")
     return 2
+
+
+_REACH_DESCRIPTION = """\
+Build a reachability map: a grid of positions over the arm's reach (a box around a sphere of
+the chain length about the shoulder, or --bounds), every cell solved cold from one start, as a
+position or with K tool orientations (approach directions x rolls), with restarts. Writes into OUT:
+  reach.npz           grid axes x, y, z (m), per-cell success fraction, best clearance (m),
+                      best manipulability sqrt(det(Jp Jp^T)) (m), and the settings
+  reach_overview.png  vertical and horizontal slices through the shoulder, manipulability,
+                      the share of cells by success and the reachable volume
+  reach_slices.png    horizontal slices of the success fraction
+"""
+
+
+def _add_reach_command(commands: Any) -> None:
+    """Registers ``python -m rnnik reach``."""
+    reach = commands.add_parser(
+        "reach",
+        help="build a reachability map (reach.npz and figures)",
+        description=_REACH_DESCRIPTION,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    reach.add_argument("--urdf", type=Path, help="the arm's URDF (default: the PA-10)")
+    reach.add_argument("--tip", help="the URDF's tip link (needed with --urdf)")
+    reach.add_argument("--base", help="the URDF's base link (default: its root)")
+    reach.add_argument("--scene", type=Path, help="obstacles from a scene JSON file")
+    reach.add_argument("--resolution", type=float, default=0.05, help="grid spacing, m (default: 0.05)")
+    reach.add_argument("--orientations", type=int, default=0, metavar="K",
+                       help="tool orientations per cell (default: 0, position only)")
+    reach.add_argument("--restarts", type=int, default=8, help="restarts per unconverged solve (default: 8)")
+    reach.add_argument("--seed", type=int, default=0, help="seed of the restart starts (default: 0)")
+    reach.add_argument("--bounds", type=float, nargs=6, metavar=("X0", "Y0", "Z0", "X1", "Y1", "Z1"),
+                       help="grid corners, m, base frame (default: around the reach sphere)")
+    reach.add_argument("--safety-margin", type=float, default=0.01, help="clearance to obstacles, m (default: 0.01)")
+    reach.add_argument("--ray", metavar="auto|local|ADDRESS",
+                       help="spread the cells over Ray: join a cluster (auto, ADDRESS) or start a local one")
+    reach.add_argument("--out", type=Path, default=Path("out"), help="output folder (default: out)")
+    reach.add_argument("--no-figures", action="store_true", help="write reach.npz only")
+    reach.add_argument("--no-progress", action="store_true", help="no progress bar")
+    reach.add_argument("--dpi", type=int, default=120, help="resolution of the PNGs (default: 120)")
+
+
+def _reach(args: argparse.Namespace) -> int:
+    import time
+
+    import rnnik
+    from rnnik.reach import reach, save_figures
+
+    if args.urdf is not None:
+        if args.tip is None:
+            print("error: --urdf needs --tip (the URDF's tip link)", file=sys.stderr)
+            return 2
+        robot = rnnik.Robot.from_urdf(args.urdf, tip_link=args.tip, base_link=args.base)
+    else:
+        robot = rnnik.Robot.pa10()
+    obstacles: Any = ()
+    if args.scene is not None:
+        load_scene = getattr(rnnik, "load_scene", None)
+        if load_scene is None:
+            print("error: --scene needs rnnik.load_scene, which this build lacks", file=sys.stderr)
+            return 2
+        scene = load_scene(args.scene)
+        obstacles = getattr(scene, "obstacles", scene)
+    started = time.perf_counter()
+    result = reach(
+        robot,
+        obstacles=obstacles,
+        resolution=args.resolution,
+        orientations=args.orientations,
+        restarts=args.restarts,
+        seed=args.seed,
+        bounds=None if args.bounds is None else [args.bounds[:3], args.bounds[3:]],
+        ray=args.ray,
+        progress=not args.no_progress,
+        safety_margin=args.safety_margin,
+    )
+    elapsed = time.perf_counter() - started
+    out: Path = args.out
+    out.mkdir(parents=True, exist_ok=True)
+    print(f"wrote {result.save(out / 'reach.npz')}")
+    if not args.no_figures:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        for path in save_figures(result, out, dpi=args.dpi):
+            print(f"wrote {path}")
+    cells = result.success.size
+    solves = cells * result.targets_per_cell
+    print(
+        f"{robot.name}: {result.shape[0]} x {result.shape[1]} x {result.shape[2]} = {cells:,} cells at "
+        f"{result.resolution:g} m, {result.targets_per_cell} target(s) each: {solves:,} solves in {elapsed:.2f} s"
+    )
+    print(
+        f"fully reachable: {int((result.success >= 1).sum()):,} cells ({result.reachable_volume():.4g} m^3); "
+        f"partly: {int(((result.success > 0) & (result.success < 1)).sum()):,}"
+    )
+    return 0

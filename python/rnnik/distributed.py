@@ -69,10 +69,10 @@ def connect(address: Optional[str] = None) -> None:
 def _assigned_cpus(default: int) -> int:
     """The CPUs Ray reserved for the running task (its ``num_cpus``), at least 1."""
     try:
-        cpus = ray.get_runtime_context().get_assigned_resources().get("CPU", default)
+        assigned: dict[str, float] = ray.get_runtime_context().get_assigned_resources()  # type: ignore[no-untyped-call]
     except Exception:  # outside a task (a local test of the chunk function): use the default
-        cpus = default
-    return max(1, int(cpus))
+        return max(1, default)
+    return max(1, int(assigned.get("CPU", default)))
 
 
 def _solve_chunk(solver: Solver, targets: np.ndarray, q0s: np.ndarray, cpus: int) -> list[Solution]:

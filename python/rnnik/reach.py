@@ -249,7 +249,7 @@ def summarise(
     manip = np.full(len(solutions), np.nan)
     hits = np.flatnonzero(converged)
     if len(hits):
-        manip[hits] = _manipulability(robot, np.stack([solutions[k].q for k in hits]))
+        manip[hits] = _manipulability(robot, np.stack([solutions[int(k)].q for k in hits]))
     clearance[~converged] = np.nan
     converged_2d = converged.reshape(cells, per_cell)
     success = converged_2d.mean(axis=1)
@@ -362,7 +362,12 @@ def reach(
     block = _check_count("block_cells", max(1, block) if block_cells is None else block, 1)
     start = default_start(robot) if q0 is None else np.asarray(q0, dtype=np.float64)
     options: dict[str, Any] = {"restarts": restarts, "seed": seed} if restarts > 0 else {}
-    solver = Solver(robot, obstacles=list(obstacles), safety_margin=safety_margin, **options)
+    try:
+        solver = Solver(robot, obstacles=list(obstacles), safety_margin=safety_margin, **options)
+    except TypeError as error:
+        if not options:
+            raise
+        raise SettingsError(f"restarts = {restarts}: this build's Solver takes no restarts ({error}); use 0") from error
     if start.shape != (robot.dof,):
         raise InputError(f"q0 must have shape ({robot.dof},), got {start.shape}")
     grid = np.stack(np.meshgrid(x, y, z, indexing="ij"), axis=-1).reshape(-1, 3)
