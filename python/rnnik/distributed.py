@@ -8,6 +8,12 @@ restart sequence, when the solver has restarts, is the same for every target), n
 chunk it ran in or on the thread count. Nodes with another build of the math library may differ
 in the last bits.
 
+Every ``Solution`` crosses the object store pickled, and the calling process unpickles them all:
+that, not the solving, bounds ``solve_many`` over Ray on a fast solver (see docs/scale.md). Work
+that needs less than the full solutions back (a map, a dataset of joint values) should reduce
+them in the tasks: ``map_chunks`` runs any module-level function over chunks the same way (the
+reach job does so).
+
 Ray is an optional dependency (``pip install rnnik[ray]``); ``import rnnik`` never imports it.
 
 Example:
@@ -35,12 +41,12 @@ except ImportError as error:  # pragma: no cover - exercised in a subprocess by 
 from rnnik._rnnik import Solution, Solver
 from rnnik.progress import ProgressBar
 
-__all__ = ["DEFAULT_CHUNK_SIZE", "connect", "solve_many"]
+__all__ = ["DEFAULT_CHUNK_SIZE", "connect", "map_chunks", "solve_many"]
 
 DEFAULT_CHUNK_SIZE = 2048
-"""Targets per Ray task by default. At tens of microseconds per solve a chunk takes tens of
-milliseconds, far above Ray's per-task overhead (about a millisecond), while a batch of some
-hundred thousand targets still gives every CPU of a small cluster many tasks to balance."""
+"""Targets per Ray task by default. A chunk then costs about a tenth of a second of solving and
+pickling its solutions, well above Ray's overhead of a few milliseconds per task, while a batch
+of some hundred thousand targets still gives every CPU of a small cluster tasks to balance."""
 
 _WAIT_INTERVAL = 0.1
 """Longest single wait for a finished task, s: Ctrl-C and the progress bar are served between
