@@ -104,6 +104,17 @@ def main() -> int:
               f"({len(targets) / one:,.0f}/s); {cores} threads {len(targets) / every:,.0f}/s")
     out["local"] = local
 
+    # What a Solution costs to cross the object store: pickled in the task, unpickled here.
+    import pickle
+
+    sols = solver.solve_many(reachable[:20_000], q0)
+    dump = median_time(lambda: pickle.dumps(sols, protocol=5), repeat)
+    blob = pickle.dumps(sols, protocol=5)
+    load = median_time(lambda: pickle.loads(blob), repeat)
+    out["pickle"] = {"us_dump": 1e6 * dump / len(sols), "us_load": 1e6 * load / len(sols), "bytes": len(blob) / len(sols)}
+    print(f"Solution pickle: {1e6 * dump / len(sols):.1f} us to pickle, {1e6 * load / len(sols):.1f} us to unpickle, "
+          f"{len(blob) / len(sols):.0f} bytes ({len(sols):,} in one list)")
+
     # Where the map's time goes: converged and unconverged solves apart.
     sols = solver.solve_many(cells, q0)
     hit = np.array([s.converged for s in sols])

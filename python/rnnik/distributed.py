@@ -11,8 +11,8 @@ in the last bits.
 Every ``Solution`` crosses the object store pickled, and the calling process unpickles them all:
 that, not the solving, bounds ``solve_many`` over Ray on a fast solver (see docs/scale.md). Work
 that needs less than the full solutions back (a map, a dataset of joint values) should reduce
-them in the tasks: ``map_chunks`` runs any module-level function over chunks the same way (the
-reach job does so).
+them in the tasks: ``map_chunks`` runs any function over chunks the same way (the reach job
+does so).
 
 Ray is an optional dependency (``pip install rnnik[ray]``); ``import rnnik`` never imports it.
 
@@ -75,7 +75,8 @@ def connect(address: Optional[str] = None) -> None:
 def _assigned_cpus(default: int) -> int:
     """The CPUs Ray reserved for the running task (its ``num_cpus``), at least 1."""
     try:
-        assigned: dict[str, float] = ray.get_runtime_context().get_assigned_resources()  # type: ignore[no-untyped-call]
+        context: Any = ray.get_runtime_context()
+        assigned: dict[str, float] = context.get_assigned_resources()
     except Exception:  # outside a task (a local test of the chunk function): use the default
         return max(1, default)
     return max(1, int(assigned.get("CPU", default)))
@@ -108,7 +109,8 @@ def map_chunks(
     every outstanding task (force: their workers are stopped) and raises ``KeyboardInterrupt``.
 
     Args:
-        function: a module-level function (Ray ships it to the workers by reference).
+        function: the work of one chunk (Ray ships a script's function by value, an installed
+            module's by reference).
         shared: the first argument of every call.
         chunks: the remaining arguments of each call.
         sizes: units of work in each chunk (the progress bar counts them).

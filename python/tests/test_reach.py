@@ -304,3 +304,20 @@ def test_summarise_several_targets_per_cell(pa10: rnnik.Robot) -> None:
     index = [np.prod(np.linalg.svd(pa10.jacobian(s.q)[:3], compute_uv=False)) for s in sols[:6]]
     np.testing.assert_allclose(manipulability[:2], [max(index[:4]), max(index[4:6])], rtol=1e-10)
     assert np.isnan(clearance[2]) and np.isnan(manipulability[2])
+
+
+def test_module_examples_run_and_names_are_documented() -> None:
+    import doctest
+    import inspect
+    import sys
+
+    import rnnik.progress
+
+    reach_module = sys.modules["rnnik.reach"]
+    for module in (reach_module, rnnik.progress):
+        result = doctest.testmod(module, verbose=False)
+        assert result.attempted >= 1 and result.failed == 0, module.__name__
+        for name in module.__all__:
+            obj = getattr(module, name)
+            if inspect.isclass(obj) or callable(obj):
+                assert (obj.__doc__ or "").strip(), f"{module.__name__}.{name}"
