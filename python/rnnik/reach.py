@@ -229,6 +229,14 @@ def _cell_targets(
     return poses
 
 
+def _block_centres(axes: tuple[_FloatArray, ...], begin: int, end: int) -> _FloatArray:
+    """The centres of cells ``begin..end`` of the grid on ``axes``, x-major (the order of
+    ``numpy.meshgrid(x, y, z, indexing="ij")``), shape (end - begin, 3), m."""
+    shape = tuple(len(a) for a in axes)
+    i, j, k = np.unravel_index(np.arange(begin, end), shape)
+    return np.column_stack([axes[0][i], axes[1][j], axes[2][k]])
+
+
 def _manipulability(robot: Robot, q: _FloatArray) -> _FloatArray:
     """``sqrt(det(Jp Jp^T))`` at each row of ``q`` (N, dof), m."""
     if len(q) == 0:
@@ -370,20 +378,18 @@ def reach(
         raise SettingsError(f"restarts = {restarts}: this build's Solver takes no restarts ({error}); use 0") from error
     if start.shape != (robot.dof,):
         raise InputError(f"q0 must have shape ({robot.dof},), got {start.shape}")
-    grid = np.stack(np.meshgrid(x, y, z, indexing="ij"), axis=-1).reshape(-1, 3)
     # Checked once here, as every block would check it, before anything is solved.
-    solver.check_batch(grid[:1], start)
-    blocks = [grid[k : k + block] for k in range(0, cells, block)]
-    sizes = [len(b) for b in blocks]
+    solver.check_batch(_block_centres((x, y, z), 0, 1), start)
+    # Blocks are made when they are needed: a 1 cm grid holds millions of cells.
+    ranges = [(k, min(k + block, cells)) for k in range(0, cells, block)]
+    sizes = [end - begin for begin, end in ranges]
     if ray is None:
         parts = []
         with ProgressBar(cells, "reach", progress) as bar:
             bar.update(0)
-            done = 0
-            for centres in blocks:
-                parts.append(_reach_block(solver, centres, start, rotations, threads))
-                done += len(centres)
-                bar.update(done)
+            for begin, end in ranges:
+                parts.append(_reach_block(solver, _block_centres((x, y, z), begin, end), start, rotations, threads))
+                bar.update(end)
     else:
         from rnnik import distributed
 
@@ -391,7 +397,7 @@ def reach(
         parts = distributed.map_chunks(
             _reach_task,
             solver,
-            [(centres, start, rotations) for centres in blocks],
+            [(_block_centres((x, y, z), begin, end), start, rotations) for begin, end in ranges],
             sizes=sizes,
             address=address,
             cpus_per_task=cpus_per_task,

@@ -222,14 +222,8 @@ def test_argument_checks(obstacle_solver: rnnik.Solver) -> None:
 
 def test_ctrl_c_cancels_the_tasks_quickly(cluster: str) -> None:
     code = f"""
-        import signal, sys, time
+        import time
         import numpy as np, ray, rnnik, rnnik.distributed
-
-        interrupted = []
-        def on_sigint(signum, frame):
-            interrupted.append(time.monotonic())
-            raise KeyboardInterrupt
-        signal.signal(signal.SIGINT, on_sigint)
 
         ray.init(address={cluster!r}, log_to_driver=False, configure_logging=False)
         solver = rnnik.Solver(rnnik.Robot.pa10(), obstacles=[rnnik.Sphere((0.6, 0.0, 0.5), 0.1)])
@@ -242,7 +236,7 @@ def test_ctrl_c_cancels_the_tasks_quickly(cluster: str) -> None:
             print("finished", time.monotonic() - started, flush=True)
         except KeyboardInterrupt:
             raised = time.monotonic()
-            print("interrupted", raised - interrupted[0], raised - started, flush=True)
+            print("interrupted", raised, raised - started, flush=True)
             # The cancelled tasks give their CPUs back.
             for _ in range(200):
                 if ray.available_resources().get("CPU", 0.0) == 2.0:
@@ -268,11 +262,12 @@ def test_ctrl_c_cancels_the_tasks_quickly(cluster: str) -> None:
             child.wait()
     lines = {line.split()[0]: line.split()[1:] for line in out.splitlines() if line.strip()}
     assert "interrupted" in lines, (out, err)
-    delay, ran = float(lines["interrupted"][0]), float(lines["interrupted"][1])
+    # time.monotonic is the system's monotonic clock on Linux, shared by both processes.
+    delay, ran = float(lines["interrupted"][0]) - sent, float(lines["interrupted"][1])
     freed_after, cpus = float(lines["freed"][0]), float(lines["freed"][1])
     print(f"Ctrl-C: KeyboardInterrupt {delay * 1000:.0f} ms after SIGINT (after {ran:.1f} s of solving); "
           f"CPUs back after {freed_after:.2f} s more; process gone {exited:.2f} s after SIGINT")
-    assert delay < 2.0
+    assert 0.0 < delay < 2.0
     assert cpus == 2.0 and freed_after < 5.0
     free_cpus_within(5.0)
 

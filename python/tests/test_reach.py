@@ -3,8 +3,14 @@
 from __future__ import annotations
 
 import io
+import json
 import math
+import signal
+import subprocess
+import sys
+import textwrap
 import threading
+import time
 from pathlib import Path
 
 import numpy as np
@@ -321,3 +327,57 @@ def test_module_examples_run_and_names_are_documented() -> None:
             obj = getattr(module, name)
             if inspect.isclass(obj) or callable(obj):
                 assert (obj.__doc__ or "").strip(), f"{module.__name__}.{name}"
+
+
+def test_cli_reach_with_a_scene(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    scene = tmp_path / "scene.json"
+    sphere = {"type": "sphere", "name": "ball", "center": [0.5, 0.0, 0.567], "radius": 0.2}
+    scene.write_text(json.dumps({"format": "rnnik-scene", "version": 1, "obstacles": [sphere]}), encoding="utf-8")
+    args = ["reach", "--scene", str(scene), "--resolution", "0.25", "--restarts", "0", "--out", str(tmp_path),
+            "--no-progress", "--no-figures"]
+    if not hasattr(rnnik, "load_scene"):
+        assert cli.main(args) == 2
+        assert "load_scene" in capsys.readouterr().err
+        return
+    assert cli.main(args) == 0
+    written = ReachMap.load(tmp_path / "reach.npz")
+    direct = rnnik.reach(rnnik.Robot.pa10(), obstacles=[rnnik.Sphere(center=(0.5, 0.0, 0.567), radius=0.2)],
+                         resolution=0.25, restarts=0, progress=False)
+    np.testing.assert_array_equal(written.success, direct.success)
+    assert written.success[6, 4, 5] == 0.0
+
+
+def test_ctrl_c_stops_a_local_map_quickly() -> None:
+    # time.monotonic is the system's monotonic clock on Linux, shared by both processes, so
+    # the delay runs from the signal sent here to the exception caught there.
+    code = """
+        import time
+        import rnnik
+
+        print("mapping", flush=True)
+        try:
+            rnnik.reach(rnnik.Robot.pa10(), resolution=0.01, restarts=0, progress=False)
+            print("finished", flush=True)
+        except KeyboardInterrupt:
+            print("interrupted", time.monotonic(), flush=True)
+    """
+    child = subprocess.Popen(
+        [sys.executable, "-c", textwrap.dedent(code)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+    )
+    try:
+        assert child.stdout is not None
+        assert child.stdout.readline().strip() == "mapping"
+        time.sleep(2.0)
+        assert child.poll() is None
+        sent = time.monotonic()
+        child.send_signal(signal.SIGINT)
+        out, err = child.communicate(timeout=60)
+    finally:
+        if child.poll() is None:
+            child.kill()
+            child.wait()
+    words = out.split()
+    assert "interrupted" in words, (out, err)
+    delay = float(words[words.index("interrupted") + 1]) - sent
+    print(f"Ctrl-C on a local map: KeyboardInterrupt {delay * 1000:.0f} ms after SIGINT")
+    assert 0.0 < delay < 2.0
