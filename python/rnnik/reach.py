@@ -49,8 +49,8 @@ __all__ = [
 _FloatArray = npt.NDArray[np.float64]
 
 MAX_TARGETS = 2**40
-"""Cap on cells x orientations of one map (a 1 cm map of a 1 m arm with 64 orientations holds
-about 5e8)."""
+"""Cap on the targets (cells x orientations) of one map; a 1 cm map of a 1 m arm with 64
+orientations holds about 5e8."""
 
 _BLOCK_TARGETS = 4096
 """Targets per block by default: a few tens of milliseconds of solving per block, so the
@@ -80,12 +80,15 @@ def default_bounds(robot: Robot) -> tuple[_FloatArray, float]:
     return shoulder, length
 
 
-def grid_axes(lower: npt.ArrayLike, upper: npt.ArrayLike, resolution: float) -> tuple[_FloatArray, ...]:
+def grid_axes(
+    lower: npt.ArrayLike, upper: npt.ArrayLike, resolution: float, max_cells: int = MAX_TARGETS
+) -> tuple[_FloatArray, ...]:
     """The cell centres along x, y and z: ``lower + resolution * k`` up to ``upper`` (inclusive
     within rounding), m.
 
     Raises:
         InputError: the bounds are not finite or ``upper < lower`` on an axis.
+        SettingsError: the grid would hold more than ``max_cells`` cells.
     """
     lo = np.asarray(lower, dtype=np.float64)
     hi = np.asarray(upper, dtype=np.float64)
@@ -94,7 +97,13 @@ def grid_axes(lower: npt.ArrayLike, upper: npt.ArrayLike, resolution: float) -> 
     if np.any(hi < lo):
         axis = "xyz"[int(np.argmax(hi < lo))]
         raise InputError(f"bounds: upper < lower on the {axis} axis ({hi.tolist()} < {lo.tolist()})")
-    counts = np.floor((hi - lo) / resolution + 1e-9).astype(np.int64) + 1
+    steps = [float(h - l) / resolution for l, h in zip(lo, hi)]
+    counts = [int(math.floor(step + 1e-9)) + 1 if math.isfinite(step) else max_cells + 1 for step in steps]
+    if math.prod(counts) > max_cells:
+        raise SettingsError(
+            f"a grid of {' x '.join(map(str, counts))} cells at {resolution} m is above the cap of "
+            f"{max_cells} cells: coarsen the resolution or shrink the bounds"
+        )
     return tuple(lo[i] + resolution * np.arange(counts[i], dtype=np.float64) for i in range(3))
 
 
@@ -344,6 +353,8 @@ def reach(
     """
     if not (isinstance(resolution, (int, float)) and math.isfinite(resolution) and resolution > 0.0):
         raise SettingsError(f"resolution must be a finite length > 0 (m), got {resolution!r}")
+    if ray is not None and not isinstance(ray, str):
+        raise SettingsError(f"ray must be None, 'local', 'auto' or a cluster address, got {ray!r}")
     orientations = _check_count("orientations", orientations, 0)
     restarts = _check_count("restarts", restarts, 0)
     seed = _check_count("seed", seed, 0)
@@ -357,15 +368,10 @@ def reach(
         if corners.shape != (2, 3):
             raise InputError(f"bounds must have shape (2, 3), got {corners.shape}")
         lower, upper = corners[0], corners[1]
-    x, y, z = grid_axes(lower, upper, float(resolution))
-    rotations = tool_orientations(orientations) if orientations else np.zeros((0, 3, 3))
     per_cell = max(1, orientations)
+    x, y, z = grid_axes(lower, upper, float(resolution), max_cells=MAX_TARGETS // per_cell)
+    rotations = tool_orientations(orientations) if orientations else np.zeros((0, 3, 3))
     cells = len(x) * len(y) * len(z)
-    if cells * per_cell > MAX_TARGETS:
-        raise SettingsError(
-            f"the map has {cells} cells x {per_cell} targets, above the cap of {MAX_TARGETS}: "
-            "coarsen the resolution or shrink the bounds"
-        )
     block = _BLOCK_TARGETS // per_cell if block_cells is None else block_cells
     block = _check_count("block_cells", max(1, block) if block_cells is None else block, 1)
     start = default_start(robot) if q0 is None else np.asarray(q0, dtype=np.float64)

@@ -157,7 +157,13 @@ def test_reach_argument_errors(pa10: rnnik.Robot) -> None:
     with pytest.raises(rnnik.SettingsError, match="restarts"):
         rnnik.reach(pa10, restarts=-2)
     with pytest.raises(rnnik.SettingsError, match="cap"):
-        rnnik.reach(pa10, resolution=1e-5, restarts=0)
+        rnnik.reach(pa10, resolution=1e-5, orientations=64, restarts=0)
+    with pytest.raises(rnnik.SettingsError, match="cap"):
+        rnnik.reach(pa10, resolution=1e-300, restarts=0)
+    with pytest.raises(rnnik.SettingsError, match="cap"):
+        rnnik.reach(pa10, resolution=5e-324, restarts=0)
+    with pytest.raises(rnnik.SettingsError, match="ray"):
+        rnnik.reach(pa10, ray=True, restarts=0)  # type: ignore[arg-type]
     with pytest.raises(rnnik.InputError, match="shape"):
         rnnik.reach(pa10, bounds=[0, 0, 0], restarts=0)
     with pytest.raises(rnnik.InputError, match="upper < lower on the y axis"):
