@@ -88,7 +88,8 @@ def grid_axes(
 
     Raises:
         InputError: the bounds are not finite or ``upper < lower`` on an axis.
-        SettingsError: the grid would hold more than ``max_cells`` cells.
+        SettingsError: ``resolution`` is not a finite length > 0, or the grid would hold more
+            than ``max_cells`` cells.
     """
     lo = np.asarray(lower, dtype=np.float64)
     hi = np.asarray(upper, dtype=np.float64)
@@ -97,6 +98,8 @@ def grid_axes(
     if np.any(hi < lo):
         axis = "xyz"[int(np.argmax(hi < lo))]
         raise InputError(f"bounds: upper < lower on the {axis} axis ({hi.tolist()} < {lo.tolist()})")
+    if not (math.isfinite(resolution) and resolution > 0.0):
+        raise SettingsError(f"resolution must be a finite length > 0 (m), got {resolution!r}")
     steps = [float(h - l) / resolution for l, h in zip(lo, hi)]
     counts = [int(math.floor(step + 1e-9)) + 1 if math.isfinite(step) else max_cells + 1 for step in steps]
     if math.prod(counts) > max_cells:
@@ -326,7 +329,7 @@ def reach(
     Args:
         robot: the arm.
         obstacles: the obstacles (as for ``rnnik.Solver``).
-        resolution: grid spacing, m, > 0.
+        resolution: grid spacing, m, >= 1e-6.
         orientations: tool orientations per cell, >= 0 (0: position only).
         restarts: restarts of an unconverged solve from other starts (the solver's
             ``restarts``), >= 0; passed to the solver only when > 0.
@@ -351,8 +354,8 @@ def reach(
         InputError: bad bounds or q0, or a bad obstacle.
         KeyboardInterrupt: Ctrl-C (between blocks locally; Ray tasks are cancelled).
     """
-    if not (isinstance(resolution, (int, float)) and math.isfinite(resolution) and resolution > 0.0):
-        raise SettingsError(f"resolution must be a finite length > 0 (m), got {resolution!r}")
+    if not (isinstance(resolution, (int, float)) and math.isfinite(resolution) and resolution >= 1e-6):
+        raise SettingsError(f"resolution must be a finite length >= 1e-6 m, got {resolution!r}")
     if ray is not None and not isinstance(ray, str):
         raise SettingsError(f"ray must be None, 'local', 'auto' or a cluster address, got {ray!r}")
     orientations = _check_count("orientations", orientations, 0)

@@ -159,9 +159,13 @@ def test_reach_argument_errors(pa10: rnnik.Robot) -> None:
     with pytest.raises(rnnik.SettingsError, match="cap"):
         rnnik.reach(pa10, resolution=1e-5, orientations=64, restarts=0)
     with pytest.raises(rnnik.SettingsError, match="cap"):
-        rnnik.reach(pa10, resolution=1e-300, restarts=0)
-    with pytest.raises(rnnik.SettingsError, match="cap"):
+        rnnik.reach(pa10, resolution=1e-6, restarts=0)
+    with pytest.raises(rnnik.SettingsError, match="resolution"):
         rnnik.reach(pa10, resolution=5e-324, restarts=0)
+    with pytest.raises(rnnik.SettingsError, match="cap"):
+        grid_axes([0, 0, 0], [1, 1, 1], 5e-324)
+    with pytest.raises(rnnik.SettingsError, match="resolution"):
+        grid_axes([0, 0, 0], [1, 1, 1], 0.0)
     with pytest.raises(rnnik.SettingsError, match="ray"):
         rnnik.reach(pa10, ray=True, restarts=0)  # type: ignore[arg-type]
     with pytest.raises(rnnik.InputError, match="shape"):
