@@ -38,7 +38,7 @@ except ImportError as error:  # pragma: no cover - exercised in a subprocess by 
         "rnnik.distributed needs Ray, an optional dependency: pip install rnnik[ray]"
     ) from error
 
-from rnnik._rnnik import Solution, Solver
+from rnnik._rnnik import SettingsError, Solution, Solver
 from rnnik.progress import ProgressBar
 
 __all__ = ["DEFAULT_CHUNK_SIZE", "connect", "map_chunks", "solve_many"]
@@ -125,15 +125,15 @@ def map_chunks(
         One result per chunk, in chunk order.
 
     Raises:
-        ValueError: ``cpus_per_task`` < 1, ``max_retries`` < 0, or ``sizes`` does not match.
+        SettingsError: ``cpus_per_task`` < 1, ``max_retries`` < 0, or ``sizes`` does not match.
         KeyboardInterrupt: interrupted while waiting (the tasks are cancelled).
     """
     if cpus_per_task < 1:
-        raise ValueError(f"cpus_per_task must be >= 1, got {cpus_per_task}")
+        raise SettingsError(f"cpus_per_task must be >= 1, got {cpus_per_task}")
     if max_retries < 0:
-        raise ValueError(f"max_retries must be >= 0, got {max_retries}")
+        raise SettingsError(f"max_retries must be >= 0, got {max_retries}")
     if len(sizes) != len(chunks):
-        raise ValueError(f"sizes has {len(sizes)} entries for {len(chunks)} chunks")
+        raise SettingsError(f"sizes has {len(sizes)} entries for {len(chunks)} chunks")
     if not chunks:
         return []
     connect(address)
@@ -201,11 +201,11 @@ def solve_many(
     Raises:
         InputError: as ``solver.solve_many`` (a wrong shape, a non-finite value, a start
             outside the limits).
-        ValueError: ``chunk_size``, ``cpus_per_task`` or ``max_retries`` out of range.
+        SettingsError: ``chunk_size``, ``cpus_per_task`` or ``max_retries`` out of range.
         KeyboardInterrupt: Ctrl-C; the outstanding tasks are cancelled first.
     """
     if chunk_size < 1:
-        raise ValueError(f"chunk_size must be >= 1, got {chunk_size}")
+        raise SettingsError(f"chunk_size must be >= 1, got {chunk_size}")
     solver.check_batch(targets, q0s)
     targets = np.asarray(targets, dtype=np.float64)
     starts = np.asarray(q0s, dtype=np.float64)

@@ -212,11 +212,11 @@ def test_reach_over_ray_equals_local() -> None:
 
 def test_argument_checks(obstacle_solver: rnnik.Solver) -> None:
     targets = workspace_targets(10, seed=99)
-    with pytest.raises(ValueError, match="chunk_size"):
+    with pytest.raises(rnnik.SettingsError, match="chunk_size"):
         rnnik.distributed.solve_many(obstacle_solver, targets, CIRCLE_Q0, chunk_size=0)
-    with pytest.raises(ValueError, match="cpus_per_task"):
+    with pytest.raises(rnnik.SettingsError, match="cpus_per_task"):
         rnnik.distributed.solve_many(obstacle_solver, targets, CIRCLE_Q0, cpus_per_task=0)
-    with pytest.raises(ValueError, match="max_retries"):
+    with pytest.raises(rnnik.SettingsError, match="max_retries"):
         rnnik.distributed.solve_many(obstacle_solver, targets, CIRCLE_Q0, max_retries=-1)
 
 
