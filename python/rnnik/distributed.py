@@ -52,6 +52,12 @@ _WAIT_INTERVAL = 0.1
 """Longest single wait for a finished task, s: Ctrl-C and the progress bar are served between
 waits, so this bounds how late either reacts."""
 
+_TASKS_PER_CPU = 4
+"""Tasks kept in flight per CPU of the cluster (at least ``_MIN_IN_FLIGHT``): enough that no CPU
+waits for the next chunk, few enough that a long batch is not all in the object store at once."""
+
+_MIN_IN_FLIGHT = 8
+
 T = TypeVar("T")
 
 
@@ -103,7 +109,8 @@ def map_chunks(
     results in chunk order.
 
     ``shared`` (a solver, say) goes into the object store once and every task reads it from
-    there. A task that fails through a lost worker or node is retried by Ray up to
+    there. Tasks are submitted as earlier ones finish, four per CPU of the cluster in flight
+    (at least eight). A task that fails through a lost worker or node is retried by Ray up to
     ``max_retries`` times; an exception raised by ``function`` is not retried (it would fail
     again) and propagates, with the outstanding tasks cancelled. Ctrl-C while waiting cancels
     every outstanding task (force: their workers are stopped) and raises ``KeyboardInterrupt``.
@@ -139,19 +146,28 @@ def map_chunks(
     connect(address)
     remote = ray.remote(function).options(num_cpus=cpus_per_task, max_retries=max_retries)
     shared_ref = ray.put(shared)
-    refs = [remote.remote(shared_ref, *chunk, cpus_per_task) for chunk in chunks]
-    index = {ref: k for k, ref in enumerate(refs)}
+    cluster_cpus = int(ray.cluster_resources().get("CPU", 1))
+    window = max(_MIN_IN_FLIGHT, _TASKS_PER_CPU * cluster_cpus // cpus_per_task)
+    index: dict[Any, int] = {}
     results: dict[int, T] = {}
-    pending = list(refs)
+    pending: list[Any] = []
+    submitted = 0
     done = 0
     with ProgressBar(sum(sizes), label, progress) as bar:
         bar.update(0)
         try:
-            while pending:
+            while pending or submitted < len(chunks):
+                # A window of tasks in flight: chunks leave this process as CPUs free up, and a
+                # Ctrl-C has few tasks to cancel.
+                while submitted < len(chunks) and len(pending) < window:
+                    ref = remote.remote(shared_ref, *chunks[submitted], cpus_per_task)
+                    index[ref] = submitted
+                    pending.append(ref)
+                    submitted += 1
                 # A short wait in a loop: Python runs its Ctrl-C handler between the waits.
                 ready, pending = ray.wait(pending, num_returns=len(pending), timeout=_WAIT_INTERVAL)
                 for ref, result in zip(ready, ray.get(ready)):
-                    k = index[ref]
+                    k = index.pop(ref)
                     results[k] = result
                     done += sizes[k]
                 bar.update(done)
@@ -160,7 +176,7 @@ def map_chunks(
             for ref in pending:
                 ray.cancel(ref, force=True)
             raise
-    return [results[k] for k in range(len(refs))]
+    return [results[k] for k in range(len(chunks))]
 
 
 def solve_many(
