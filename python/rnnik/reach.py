@@ -508,12 +508,20 @@ def plot_overview(m: ReachMap) -> Figure:
     fig.colorbar(im, ax=ax, shrink=0.85, label="m")
 
     ax = axes[1, 1]
-    levels = min(m.targets_per_cell, 20)
-    edges = (np.arange(levels + 2) - 0.5) / levels
-    ax.hist(m.success.ravel(), bins=edges, color="tab:blue")
+    per_cell = m.targets_per_cell
+    if per_cell <= 20:
+        # Every possible fraction j / K as its own bar.
+        levels = np.arange(per_cell + 1) / per_cell
+        counts = np.bincount(np.rint(m.success.ravel() * per_cell).astype(np.int64), minlength=per_cell + 1)
+        ax.bar(levels, counts, width=0.8 / per_cell, color="tab:blue")
+        ax.set_xlim(-0.6 / per_cell, 1.0 + 0.6 / per_cell)
+        if per_cell <= 10:
+            ax.set_xticks(levels)
+    else:
+        counts, _, _ = ax.hist(m.success.ravel(), bins=20, range=(0.0, 1.0), color="tab:blue")
+    ax.set_ylim(0, 1.45 * max(1.0, float(np.max(counts))))
     ax.set_xlabel("success fraction of a cell")
     ax.set_ylabel("cells")
-    ax.set_yscale("log")
     cells = m.success.size
     text = (
         f"cells: {m.shape[0]} x {m.shape[1]} x {m.shape[2]} = {cells:,} at {100 * m.resolution:.3g} cm\n"
@@ -521,11 +529,11 @@ def plot_overview(m: ReachMap) -> Figure:
         f"fully reachable: {np.count_nonzero(m.success >= 1):,} cells, {m.reachable_volume():.3f} m^3\n"
         f"partly reachable: {np.count_nonzero((m.success > 0) & (m.success < 1)):,} cells"
     )
-    ax.set_title("cells by success fraction")
     ax.text(
-        0.5, 0.5, text, transform=ax.transAxes, ha="center", va="center", fontsize=8, family="monospace",
+        0.5, 0.97, text, transform=ax.transAxes, ha="center", va="top", fontsize=8, family="monospace",
         bbox={"facecolor": "white", "alpha": 0.85, "edgecolor": "0.7"},
     )
+    ax.set_title("cells by success fraction")
     fig.suptitle(f"{m.robot}: reachability map")
     return fig
 
