@@ -12,6 +12,7 @@ import sys
 import textwrap
 import time
 from collections.abc import Iterator
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -20,7 +21,8 @@ import ray
 import rnnik
 import rnnik.distributed
 from conftest import CIRCLE_Q0, random_configurations, run_python
-from rnnik.reach import reach
+from rnnik import cli
+from rnnik.reach import ReachMap, reach
 
 # Every Solution field must take part in the comparison; solve_time is measured, so it varies.
 _CORE_FIELDS = {
@@ -208,6 +210,16 @@ def test_reach_over_ray_equals_local() -> None:
     for name in ("success", "clearance", "manipulability"):
         np.testing.assert_array_equal(getattr(remote, name), getattr(local, name), err_msg=name)
     assert 0.2 < local.success.mean() < 0.5
+
+
+def test_cli_reach_over_ray(tmp_path: Path) -> None:
+    args = ["reach", "--resolution", "0.25", "--restarts", "0", "--no-progress", "--no-figures"]
+    assert cli.main([*args, "--ray", "local", "--out", str(tmp_path / "ray")]) == 0
+    assert cli.main([*args, "--out", str(tmp_path / "local")]) == 0
+    remote, local = ReachMap.load(tmp_path / "ray" / "reach.npz"), ReachMap.load(tmp_path / "local" / "reach.npz")
+    np.testing.assert_array_equal(remote.success, local.success)
+    np.testing.assert_array_equal(remote.manipulability, local.manipulability)
+    assert remote.success.sum() > 100
 
 
 def test_argument_checks(obstacle_solver: rnnik.Solver) -> None:
