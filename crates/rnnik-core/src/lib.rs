@@ -1,25 +1,28 @@
 #![doc = include_str!("../../../README.md")]
 
+pub mod cancel;
 pub mod collision;
 pub mod error;
 pub mod format;
 pub mod integrate;
 pub mod kinematics;
+pub mod math;
 pub mod model;
 pub mod network;
 pub mod problem;
 pub mod scenarios;
 pub mod tracking;
 
-/// The scalar type used throughout (metres, radians, seconds).
-pub type Real = f64;
+pub use math::Real;
 
+pub use cancel::CancelToken;
 pub use collision::{Obstacle, Sphere};
 pub use error::{Error, InputError, ModelError, Result, SettingsError};
 pub use integrate::{IntegratorKind, IntegratorSettings, Statistics, StopReason};
 pub use model::{Joint, JointKind, LinkPoint, LinkSegment, Robot};
-pub use scenarios::{Scenario, paper_circle, paper_rectangle};
-pub use tracking::{Solution, Solver, SolverSettings, Status, Trajectory, WaypointReport, Workspace};
+pub use problem::{OrientationWeights, Pair, Target};
+pub use scenarios::{Scenario, paper_circle, paper_circle_pose, paper_rectangle};
+pub use tracking::{Diagnostics, Solution, Solver, SolverSettings, Status, Trajectory, Workspace};
 
 /// nalgebra, re-exported so users name the same `Point3` and `DVector` types rnnik uses.
 pub use nalgebra;
