@@ -161,23 +161,24 @@ def main() -> int:
     solves = len(grid) * 64
     sample = cells[:: max(1, len(cells) // 400)]
     try:
-        targets = _cell_targets(sample, tool_orientations(64))
+        targets: np.ndarray = _cell_targets(sample, tool_orientations(64))
         t = median_time(lambda: solver.solve_many(targets, q0, threads=1), repeat)
-        cost, kind = t / len(targets), "pose targets (measured)"
+        cost, kind = t / len(targets), f"pose targets (measured on {len(targets):,}: {len(sample)} cells x 64)"
     except rnnik.InputError:
+        targets = cells
         cost, kind = local["map"]["us_per_solve_1_thread"] * 1e-6, "position targets (this build takes no poses)"
     # Restarts (8, the reach job's default) rerun only unconverged solves.
     try:
         restarting = rnnik.Solver(robot, restarts=8, seed=0)  # type: ignore[call-arg]
-        t = median_time(lambda: restarting.solve_many(cells, q0, threads=1), repeat)
-        restart_factor, restart_kind = (t / len(cells)) / (local["map"]["us_per_solve_1_thread"] * 1e-6), "measured"
+        t = median_time(lambda: restarting.solve_many(targets, q0, threads=1), repeat)
+        restart_factor, restart_kind = (t / len(targets)) / cost, "measured on the same targets"
     except TypeError:
         split = out["map_split"]
         mean = split["converged_fraction"] * split["us_converged"] + (1 - split["converged_fraction"]) * split["us_unconverged"]
         worst = split["converged_fraction"] * split["us_converged"] + (1 - split["converged_fraction"]) * 9 * split["us_unconverged"]
         restart_factor, restart_kind = worst / mean, "upper bound: every unconverged solve runs 9 attempts"
     out["restarts_8_factor"] = {"factor": restart_factor, "kind": restart_kind}
-    print(f"restarts = 8 multiply the map's cost by {restart_factor:.2f} ({restart_kind})")
+    print(f"restarts = 8 multiply the cost by {restart_factor:.2f} ({restart_kind})")
     tasks = solves / 4096
     one_machine = solves * cost / cores
     cluster = solves * cost / 100 + tasks * out["task_overhead_ms_cpu"] * 1e-3 / 100
