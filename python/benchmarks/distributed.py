@@ -8,7 +8,7 @@ the repository root with the venv active::
     python python/benchmarks/distributed.py            # about two minutes on 2 cores
     python python/benchmarks/distributed.py --quick    # smaller batches, one timed pass
 
-Workloads (PA-10, no obstacle, every solve from ``rnnik.reach.default_start``):
+Workloads (PA-10, no obstacle, every solve from ``default_start`` of ``rnnik/reach.py``):
 
 * ``map``: the cell centres of the reach job's default grid at 5 cm (a box around the sphere of
   the chain length about the shoulder: reachable and unreachable cells as the job meets them).
