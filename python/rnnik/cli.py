@@ -184,7 +184,7 @@ def _add_reach_command(commands: Any) -> None:
     reach.add_argument("--restarts", type=int, default=8, help="restarts per unconverged solve (default: 8)")
     reach.add_argument("--seed", type=int, default=0, help="seed of the restart starts (default: 0)")
     reach.add_argument("--bounds", type=float, nargs=6, metavar=("X0", "Y0", "Z0", "X1", "Y1", "Z1"),
-                       help="grid corners, m, base frame (default: around the reach sphere)")
+                       help="grid corners, m, world frame (default: around the reach sphere)")
     reach.add_argument("--safety-margin", type=float, default=0.01, help="clearance to obstacles, m (default: 0.01)")
     reach.add_argument("--ray", metavar="auto|local|ADDRESS",
                        help="spread the cells over Ray: join a cluster (auto, ADDRESS) or start a local one")

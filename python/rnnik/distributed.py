@@ -199,8 +199,8 @@ def solve_many(
 
     Args:
         solver: the solver; pickled once into Ray's object store.
-        targets: one target per row, as for ``solver.solve_many`` (flange positions (N, 3), m,
-            base frame).
+        targets: one target per row, as for ``solver.solve_many``: positions (N, 3), m, world
+            frame, or poses (N, 4, 4).
         q0s: one start for all, shape (dof,), or one per target, shape (N, dof).
         address: None uses the Ray already initialised in this process, else starts a local
             one; ``"auto"`` or an address joins a cluster (see ``connect``).

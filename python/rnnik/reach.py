@@ -69,7 +69,7 @@ def default_start(robot: Robot) -> _FloatArray:
 
 
 def default_bounds(robot: Robot) -> tuple[_FloatArray, float]:
-    """The shoulder (the first moving point of the chain, m, base frame) and the chain's length
+    """The shoulder (the first moving point of the chain, m, world frame) and the chain's length
     from it to the flange (the sum of the link segments and the flange offset, m), which bounds
     every reachable flange position for a chain whose segments meet end to end."""
     q = default_start(robot)
@@ -111,7 +111,7 @@ def grid_axes(
 
 
 def tool_orientations(count: int) -> _FloatArray:
-    """``count`` tool rotations (base frame), shape (count, 3, 3): approach directions (the tool
+    """``count`` tool rotations (world frame), shape (count, 3, 3): approach directions (the tool
     z axis) spread over the sphere on a golden spiral, times rolls about each, evenly spaced.
 
     ``count`` = directions x rolls with rolls the largest divisor of ``count`` not above its
@@ -145,7 +145,7 @@ def tool_orientations(count: int) -> _FloatArray:
 
 @dataclasses.dataclass
 class ReachMap:
-    """A reachability map on a grid of cells (x, y, z cell centres, m, base frame).
+    """A reachability map on a grid of cells (x, y, z cell centres, m, world frame).
 
     Per-cell arrays have shape (len(x), len(y), len(z)).
 
@@ -334,7 +334,7 @@ def reach(
         restarts: restarts of an unconverged solve from other starts (the solver's
             ``restarts``), >= 0; passed to the solver only when > 0.
         seed: scrambles the restart starts (the solver's ``seed``).
-        bounds: the grid's corners ``[[x0, y0, z0], [x1, y1, z1]]``, m, base frame; None: the
+        bounds: the grid's corners ``[[x0, y0, z0], [x1, y1, z1]]``, m, world frame; None: the
             box around the sphere of the chain length about the shoulder.
         ray: None solves in this process; ``"local"`` uses the Ray of this process or starts a
             local one; ``"auto"`` or an address joins a Ray cluster.
