@@ -9,15 +9,15 @@ use pyo3::types::PyTuple;
 use rnnik_core::kinematics::KinematicsData;
 use rnnik_core::{
     CancelToken, IntegratorKind, IntegratorSettings, Obstacle, OrientationWeights, Robot, SettingsError, Solution,
-    Solver, SolverSettings, Sphere, Trajectory, Workspace,
+    Solver, SolverSettings, Trajectory, Workspace,
 };
 
 use crate::convert;
 use crate::errors::{ArgumentError, BindingError, guarded};
 use crate::interrupt;
+use crate::obstacles;
 use crate::results::{PySolution, PyTrajectory};
 use crate::robot::PyRobot;
-use crate::sphere::{PySphere, sphere_repr};
 use crate::targets;
 
 /// Plans joint values for tool targets (positions or full poses) with the projection recurrent
@@ -29,7 +29,7 @@ use crate::targets;
 ///
 /// Args:
 ///     robot (Robot): the arm.
-///     obstacles (Iterable[Sphere]): the obstacles (none by default).
+///     obstacles (Iterable[Obstacle]): the obstacles, any shapes (none by default).
 ///     safety_margin (float): clearance kept between links and obstacles, m, >= 0.
 ///     link_radius (float): if > 0, every link becomes a capsule of this radius (m); 0 keeps
 ///         the robot's own link radii.
@@ -59,7 +59,7 @@ use crate::targets;
 pub(crate) struct PySolver {
     solver: Solver,
     robot: Py<PyRobot>,
-    spheres: Vec<Sphere>,
+    obstacles: Vec<Obstacle>,
     link_radius: f64,
     /// The workspace and solution reused by `solve` and `track`; a call that finds it taken (by
     /// another thread) solves with a fresh one instead of waiting.
@@ -75,18 +75,9 @@ impl PySolver {
     /// The Python object around a core solver.
     fn wrap(py: Python<'_>, solver: Solver, link_radius: f64) -> PyResult<Self> {
         let robot = Py::new(py, PyRobot { inner: solver.robot().clone() })?;
-        let spheres = solver
-            .problem()
-            .obstacles()
-            .iter()
-            .filter_map(|o| match o {
-                Obstacle::Sphere(s) => Some(*s),
-                #[allow(unreachable_patterns)]
-                _ => None,
-            })
-            .collect();
+        let obstacles = solver.problem().obstacles().to_vec();
         let cache = Mutex::new((solver.workspace(), solver.empty_solution()));
-        Ok(Self { solver, robot, spheres, link_radius, cache })
+        Ok(Self { solver, robot, obstacles, link_radius, cache })
     }
 
     /// Runs `f` with the cached workspace, or a fresh one when another thread holds it, watched
@@ -152,20 +143,10 @@ impl PySolver {
         restarts: i64,
         seed: u64,
     ) -> PyResult<Self> {
-        let mut spheres = Vec::new();
-        if let Some(obstacles) = obstacles {
-            for (index, item) in obstacles.try_iter()?.enumerate() {
-                let item = item?;
-                match item.cast::<PySphere>() {
-                    Ok(sphere) => spheres.push(sphere.get().inner),
-                    Err(_) => {
-                        let reason =
-                            format!("item {index} has type {}, expected rnnik.Sphere", item.get_type().name()?);
-                        return Err(ArgumentError::Invalid { name: "obstacles", reason }.into());
-                    }
-                }
-            }
-        }
+        let obstacles = match obstacles {
+            Some(o) => obstacles::from_python(o, "obstacles")?,
+            None => Vec::new(),
+        };
         let kind = IntegratorKind::from_name(integrator).map_err(BindingError::from)?;
         let (w0, w1, w2) = orientation_weights.unwrap_or((1.0, 1.0, 1.0));
         let orientation_weights = OrientationWeights::new([w0, w1, w2]).map_err(BindingError::from)?;
@@ -200,7 +181,6 @@ impl PySolver {
         if link_radius != 0.0 {
             model.set_link_radius(link_radius).map_err(BindingError::from)?;
         }
-        let obstacles: Vec<Obstacle> = spheres.iter().copied().map(Obstacle::from).collect();
         let solver = guarded(|| Solver::new(model, obstacles, settings).map_err(BindingError::from))?;
         Self::wrap(py, solver, link_radius)
     }
@@ -366,10 +346,10 @@ impl PySolver {
         self.robot.clone_ref(py)
     }
 
-    /// The obstacles (list of Sphere).
+    /// The obstacles (list of Obstacle).
     #[getter]
-    fn obstacles(&self) -> Vec<PySphere> {
-        self.spheres.iter().map(|&inner| PySphere { inner }).collect()
+    fn obstacles<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyAny>>> {
+        self.obstacles.iter().map(|o| obstacles::to_python(py, o)).collect()
     }
 
     /// Clearance kept between every link and every obstacle (float), m.
@@ -470,7 +450,7 @@ impl PySolver {
         format!(
             "Solver(robot={}, obstacles=[{}], safety_margin={:?}, integrator='{}', gain={:?}, alpha={:?}, tol={:?}, position_tol={:?})",
             convert::py_repr(self.solver.robot().name()),
-            self.spheres.iter().map(sphere_repr).collect::<Vec<_>>().join(", "),
+            self.obstacles.iter().map(obstacles::obstacle_repr).collect::<Vec<_>>().join(", "),
             s.safety_margin,
             s.integrator.kind.as_str(),
             s.gain,
