@@ -215,6 +215,12 @@ class Robot:
             InputError: not a (4, 4) rigid transform.
         """
     @property
+    def base_column(self) -> Optional[_FloatArray]:
+        """The fixed base column's end points, shape (2, 3), m, world frame (None without one)."""
+    @property
+    def base_radius(self) -> Optional[float]:
+        """The base column's capsule radius, m (None without one)."""
+    @property
     def tool(self) -> _FloatArray:
         """The tool frame in the flange frame, shape (4, 4)."""
     @property
@@ -510,6 +516,9 @@ class Solution:
     def position_error(self) -> float:
         """Distance from the tool to the target position, m."""
     @property
+    def min_self_clearance(self) -> float:
+        """Smallest link-link clearance, m (``inf`` without self-collision)."""
+    @property
     def orientation_error(self) -> float:
         """Angle between tool and target orientation, rad (of the constrained axis when one is
         free); 0 for a position target."""
@@ -585,6 +594,19 @@ class Trajectory:
     @property
     def orientation_error(self) -> _FloatArray:
         """Orientation error at each waypoint, shape (N,), rad (0 for position targets)."""
+    @property
+    def min_self_clearance(self) -> _FloatArray:
+        """Smallest link-link clearance at each waypoint, shape (N,), m."""
+    @property
+    def swept_clearance(self) -> _FloatArray:
+        """Certified lower bound of every clearance along the motion to each waypoint, shape
+        (N,), m (NaN without ``swept_check``)."""
+    @property
+    def swept_status(self) -> list[str]:
+        """``"clear"``, ``"contact"``, ``"undecided"`` or ``"off"`` for each motion."""
+    @property
+    def swept_unclear(self) -> int:
+        """How many motions were not certified clear."""
     @property
     def min_clearance(self) -> _FloatArray:
         """Smallest signed link-obstacle clearance at each waypoint, shape (N,), m."""
@@ -670,12 +692,23 @@ class Solver:
         position_tol: ... and the tool is within position_tol of the target position, m, > 0.
         max_steps: cap on integrator steps per waypoint, >= 1.
         max_rhs_evals: cap on right-hand-side evaluations per waypoint, >= 1.
+        pair_clearances: whether a trajectory keeps the clearance and multiplier of every
+            link-obstacle pair at every waypoint (two (N, m) arrays, 16 m bytes a waypoint);
+            False keeps only each waypoint's smallest clearance (the arrays have 0 columns), so
+            huge scenes tracked along long paths fit in memory. Solves are the same either way.
         orientation_weights: for pose targets, the weights of the orientation error about the
             tool's x, y, z axes, m/rad, >= 0 (None: 1, 1, 1); one weight 0 frees that axis.
         orientation_tol: a pose converges only with an orientation error <= this, rad, > 0.
         restarts: restarts of a cold solve (``solve``, ``solve_many``; never ``track``) that
             ends unconverged, from a seeded low-discrepancy sequence over the joint limits.
         seed: scrambles the restart sequence (>= 0).
+        self_collision: keep the arm's own links (and the base column) at least ``self_margin``
+            apart; the pairs are listed by ``pairs`` and ``excluded_pairs``.
+        self_margin: clearance kept between links, m, >= 0.
+        ignore_pairs: unordered pairs of link names (``Robot.link_names`` or ``"base"``) left
+            out of self-collision.
+        swept_check: certify, for each waypoint of a track, the clearance along the straight
+            joint-space motion from the previous one (``Trajectory.swept_clearance``).
 
     Raises:
         SettingsError: a setting is out of range or the integrator is unknown.
@@ -696,10 +729,15 @@ class Solver:
         position_tol: float = 1e-9,
         max_steps: int = 20000,
         max_rhs_evals: int = 200000,
+        pair_clearances: bool = True,
         orientation_weights: Optional[tuple[float, float, float]] = None,
         orientation_tol: float = 1e-9,
         restarts: int = 0,
         seed: int = 0,
+        self_collision: bool = False,
+        self_margin: float = 0.01,
+        ignore_pairs: Optional[Iterable[tuple[str, str]]] = None,
+        swept_check: bool = False,
     ) -> Solver: ...
     def solve(self, target: npt.ArrayLike, q0: npt.ArrayLike) -> Solution:
         """Solves for one flange target from ``q0``, with the joint limits as the box.
@@ -732,6 +770,8 @@ class Solver:
 
         Raises:
             InputError: a wrong shape, a non-finite value, q0 outside the limits, or dt <= 0.
+            MemoryError: the trajectory's arrays do not fit in memory (the message names their
+                size in bytes; ``pair_clearances=False`` drops the two (N, m) ones).
             KeyboardInterrupt: Ctrl-C during the call (it stops within a waypoint).
         """
     def solve_many(
@@ -747,12 +787,14 @@ class Solver:
         Args:
             targets: shape (N, 3), positions (m, world frame), or (N, 4, 4), poses.
             q0s: one start for all, shape (dof,), or one per target, shape (N, dof).
-            threads: worker threads, >= 1; None: one per core.
+            threads: worker threads, 1 to 1024 (never more are started than there are
+                targets); None: one per core.
             progress: draw a progress bar on stderr while it runs (only on a terminal).
 
         Raises:
+            InputError: a wrong shape, a non-finite value, a start outside the limits.
+            SettingsError: threads is not an int in 1..=1024.
             KeyboardInterrupt: Ctrl-C during the call (every worker stops within a solve).
-            InputError: a wrong shape, a non-finite value, a start outside the limits, threads < 1.
         """
     def clearances(self, q: npt.ArrayLike) -> _FloatArray:
         """Signed clearance of every link-obstacle pair at a configuration, e.g. to measure a path
@@ -798,12 +840,36 @@ class Solver:
     def max_rhs_evals(self) -> int:
         """Cap on right-hand-side evaluations per waypoint."""
     @property
+    def pair_clearances(self) -> bool:
+        """Whether trajectories keep the clearance and multiplier of every link-obstacle pair."""
+    @property
     def constraint_count(self) -> int:
         """Number of constraints, one per pair."""
     @property
     def pairs(self) -> list[tuple[str, str]]:
         """The clearance constraints as ``(link, other)`` names, in the order of every per-pair
         array: each link segment against each obstacle (``obstacle<i>``), link by link."""
+    @property
+    def excluded_pairs(self) -> list[tuple[str, str, str]]:
+        """Link pairs left out of self-collision: ``(link, link, reason)``, reason ``"adjacent"``,
+        ``"never_apart"`` or ``"ignored"``."""
+    @property
+    def self_collision(self) -> bool:
+        """Whether the arm's own links are kept apart."""
+    @property
+    def self_margin(self) -> float:
+        """Clearance kept between the arm's links, m."""
+    @property
+    def swept_check(self) -> bool:
+        """Whether tracks certify the clearance between waypoints."""
+    def certify_path(self, qs: npt.ArrayLike) -> tuple[_FloatArray, list[str]]:
+        """Certifies the clearance along each straight joint-space motion of a path (N, dof):
+        the certified lower bound (m) and the status (``"clear"``, ``"contact"``,
+        ``"undecided"``) of each of the N - 1 motions.
+
+        Raises:
+            InputError: a wrong shape, a non-finite value or a configuration outside the limits.
+        """
     @property
     def orientation_weights(self) -> tuple[float, float, float]:
         """Orientation weights about the tool's x, y, z axes, m/rad."""

@@ -77,11 +77,11 @@ pub(crate) fn bodies(robot: &Robot) -> Vec<&LinkSegment> {
     robot.segments().iter().chain(robot.base_column()).collect()
 }
 
+/// Link pairs kept as constraints, and those left out with the reason.
+type LinkPairs = (Vec<Pair>, Vec<(Pair, Exclusion)>);
+
 /// The self-collision pairs of `robot` under `rule`, and the excluded ones with the reason.
-pub(crate) fn link_link_pairs(
-    robot: &Robot,
-    rule: &SelfCollision,
-) -> Result<(Vec<Pair>, Vec<(Pair, Exclusion)>), ModelError> {
+pub(crate) fn link_link_pairs(robot: &Robot, rule: &SelfCollision) -> Result<LinkPairs, ModelError> {
     let bodies = bodies(robot);
     let index_of = |name: &str| {
         bodies
@@ -145,6 +145,17 @@ fn sample_configurations(robot: &Robot) -> Vec<Vec<Real>> {
                 .collect()
         })
         .collect()
+}
+
+/// Body `index`: segment `index`, or the base column for `index == segments.len()`.
+#[inline]
+pub(crate) fn body(robot: &Robot, index: usize) -> &LinkSegment {
+    match (robot.segments().get(index), robot.base_column()) {
+        (Some(segment), _) => segment,
+        (None, Some(column)) => column,
+        // Pairs are built from the robot's own bodies: no other index reaches here.
+        (None, None) => &robot.segments()[index],
+    }
 }
 
 /// The name of body `index` (a segment, or the base column).

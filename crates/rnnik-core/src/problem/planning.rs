@@ -4,7 +4,7 @@
 use nalgebra::DVector;
 
 use super::evaluation::{Evaluation, EvaluationState};
-use super::pairs::{Exclusion, Pair, SelfCollision, bodies, body_name, link_link_pairs, link_obstacle_pairs};
+use super::pairs::{Exclusion, Pair, SelfCollision, body, body_name, link_link_pairs, link_obstacle_pairs};
 use super::target::Goal;
 use super::tasks::{OrientationWeights, orientation_task, position_task};
 use crate::Real;
@@ -247,9 +247,8 @@ impl Problem {
         }
         let robot = &self.robot;
         let kin = &out.kinematics;
-        let bodies = bodies(robot);
-        for (points, body) in out.segment_points.iter_mut().zip(&bodies) {
-            *points = (point_position(kin, &body.start), point_position(kin, &body.end));
+        for (points, link) in out.segment_points.iter_mut().zip(robot.segments().iter().chain(robot.base_column())) {
+            *points = (point_position(kin, &link.start), point_position(kin, &link.end));
         }
         let dof = robot.dof();
         let self_margin = self.self_collision.as_ref().map_or(0.0, |s| s.margin);
@@ -291,7 +290,7 @@ impl Problem {
                     }
                 }
                 Pair::LinkLink { a, b } => {
-                    let (x, y) = (bodies[a], bodies[b]);
+                    let (x, y) = (body(robot, a), body(robot, b));
                     let (x0, x1) = &out.segment_points[a];
                     let (y0, y1) = &out.segment_points[b];
                     let p = capsule_capsule(x0, x1, x.radius, y0, y1, y.radius);
@@ -325,7 +324,8 @@ impl Problem {
     /// (no pair is culled). Used to measure a path against obstacles it was not planned with.
     pub fn clearances(&self, kinematics: &mut KinematicsData, q: &[Real], out: &mut DVector<Real>) {
         forward_kinematics(&self.robot, kinematics, q);
-        let bodies = bodies(&self.robot);
+        let bodies: Vec<&crate::model::LinkSegment> =
+            self.robot.segments().iter().chain(self.robot.base_column()).collect();
         let ends =
             |i: usize| (point_position(kinematics, &bodies[i].start), point_position(kinematics, &bodies[i].end));
         for (j, pair) in self.pairs.iter().enumerate() {

@@ -33,8 +33,16 @@ pub struct SolverSettings {
     pub self_collision: bool,
     /// Clearance kept between the arm's links when `self_collision` is on (m).
     pub self_margin: Real,
+    /// Certify the clearance between consecutive waypoints of a track (see
+    /// [`Diagnostics::swept_clearance`](super::Diagnostics::swept_clearance)).
+    pub swept_check: bool,
     /// Integrator choice, stop criteria and caps.
     pub integrator: IntegratorSettings,
+    /// Whether a [`Trajectory`](super::Trajectory) keeps the clearance and multiplier of every
+    /// link-obstacle pair at every waypoint (`N x m` each, 16 m bytes a waypoint), or only the
+    /// smallest clearance in each waypoint's report. Solves and their results are the same
+    /// either way; off, huge scenes tracked along long paths fit in memory.
+    pub pair_clearances: bool,
 }
 
 impl Default for SolverSettings {
@@ -50,7 +58,9 @@ impl Default for SolverSettings {
             seed: 0,
             self_collision: false,
             self_margin: 0.01,
+            swept_check: false,
             integrator: IntegratorSettings::default(),
+            pair_clearances: true,
         }
     }
 }

@@ -9,6 +9,7 @@ use super::restarts::restart_start;
 use super::settings::SolverSettings;
 use super::solution::Solution;
 use super::status::Status;
+use super::swept::{SweptBuffers, SweptReport, certify, joint_reach, pair_ranges};
 use super::trajectory::Trajectory;
 use super::workspace::Workspace;
 use crate::Real;
@@ -32,6 +33,9 @@ use crate::problem::{Bounds, Evaluation, Goal, Pair, Problem, SelfCollision, Tar
 pub struct Solver {
     problem: Problem,
     settings: SolverSettings,
+    /// Per-joint motion bounds and per-pair joint ranges of the swept check.
+    reach: Vec<Real>,
+    ranges: Vec<(usize, usize, usize)>,
 }
 
 /// The serialised form of a [`Solver`]: what it was built from, checked again when read back.
@@ -90,7 +94,9 @@ impl Solver {
             problem =
                 problem.with_self_collision(SelfCollision { margin: settings.self_margin, ignore: ignore_pairs })?;
         }
-        Ok(Self { problem, settings })
+        let reach = joint_reach(problem.robot());
+        let ranges = pair_ranges(&problem);
+        Ok(Self { problem, settings, reach, ranges })
     }
 
     /// Encodes the solver (robot, obstacles, settings) in rnnik's format ([`crate::format`]).
@@ -222,8 +228,7 @@ impl Solver {
     /// [`InputError`] for a non-finite waypoint, a bad start or `dt <= 0`.
     pub fn track<T: Copy + Into<Target>>(&self, waypoints: &[T], q0: &[Real], dt: Option<Real>) -> Result<Trajectory> {
         let mut workspace = self.workspace();
-        let mut trajectory =
-            Trajectory::with_capacity(waypoints.len(), self.problem.dof(), self.problem.constraint_count());
+        let mut trajectory = Trajectory::try_with_capacity(waypoints.len(), self.problem.dof(), self.pair_columns())?;
         self.track_with(&mut workspace, waypoints, q0, dt, &mut trajectory)?;
         Ok(trajectory)
     }
@@ -253,13 +258,15 @@ impl Solver {
                 InputError::OutOfRange { name: "dt", value: dt, requirement: "must be finite and > 0 (s)" }.into()
             );
         }
-        let (n, m) = (self.problem.dof(), self.problem.constraint_count());
+        let (n, m) = (self.problem.dof(), self.pair_columns());
         let len = waypoints.len();
-        if out.q.shape() != (len, n) || out.multipliers.shape() != (len, m) {
-            *out = Trajectory::with_capacity(len, n, m);
+        if out.q.shape() != (len, n) || out.multipliers.shape() != (len, m) || out.clearances.shape() != (len, m) {
+            *out = Trajectory::try_with_capacity(len, n, m)?;
         }
         out.waypoints.clear();
-        out.waypoints.reserve(len);
+        if out.waypoints.capacity() < len {
+            *out = Trajectory::try_with_capacity(len, n, m)?;
+        }
         out.dt = dt;
         // The per-waypoint solution lives in the workspace, so tracking allocates nothing per call.
         let mut solution = std::mem::replace(&mut workspace.solution, Solution::new(0, 0));
@@ -267,6 +274,7 @@ impl Solver {
         workspace.integrator.reset();
         workspace.z.as_mut_slice()[..n].copy_from_slice(q0);
         workspace.z.as_mut_slice()[n..].fill(0.0);
+        workspace.previous.copy_from_slice(q0);
         for (k, waypoint) in waypoints.iter().enumerate() {
             if workspace.cancel.as_ref().is_some_and(CancelToken::is_cancelled) {
                 workspace.solution = solution;
@@ -287,10 +295,25 @@ impl Solver {
                 cancel.add_done();
             }
             solution.diagnostics.attempts = 1;
+            if self.settings.swept_check {
+                let report = certify(
+                    &self.problem,
+                    &self.reach,
+                    &self.ranges,
+                    &mut workspace.swept,
+                    &workspace.previous,
+                    solution.q.as_slice(),
+                );
+                solution.diagnostics.swept_clearance = report.bound;
+                solution.diagnostics.swept_status = report.status;
+                workspace.previous.copy_from_slice(solution.q.as_slice());
+            }
             solution.diagnostics.solve_time = started.elapsed().as_secs_f64();
             out.q.row_mut(k).tr_copy_from(&solution.q);
-            out.multipliers.row_mut(k).tr_copy_from(&solution.multipliers);
-            out.clearances.row_mut(k).tr_copy_from(&solution.clearances);
+            if m > 0 {
+                out.multipliers.row_mut(k).tr_copy_from(&solution.multipliers);
+                out.clearances.row_mut(k).tr_copy_from(&solution.clearances);
+            }
             out.waypoints.push(solution.diagnostics);
         }
         workspace.solution = solution;
@@ -298,13 +321,16 @@ impl Solver {
     }
 
     /// Solves every target (world frame) independently, as [`Solver::solve`] does (restarts
-    /// included), in parallel across `threads` worker threads (`None`: rayon's global pool, one
-    /// per core). `q0s` is either one configuration (`dof` values, the seed of every solve) or one
-    /// per target (`targets.len() * dof` values, row-major). Results come in input order and are
-    /// bit-identical to solving one by one, whatever the thread count or batch split.
+    /// included), in parallel across `threads` worker threads (`None`: one per core; at most
+    /// [`MAX_THREADS`](super::MAX_THREADS), and never more than there are targets), on a pool that
+    /// a process forked after a batch rebuilds for itself. `q0s` is either one configuration
+    /// (`dof` values, the seed of every solve) or one per target (`targets.len() * dof` values,
+    /// row-major). Results come in input order and are bit-identical to solving one by one,
+    /// whatever the thread count or batch split.
     ///
     /// # Errors
-    /// [`InputError`] for a bad target or start (before anything is solved), or `threads == 0`.
+    /// [`InputError`] for a bad target or start (before anything is solved),
+    /// [`crate::SettingsError`] for a thread count out of range.
     pub fn solve_many<T: Copy + Into<Target> + Sync>(
         &self,
         targets: &[T],
@@ -327,64 +353,58 @@ impl Solver {
         threads: Option<usize>,
         cancel: Option<&CancelToken>,
     ) -> Result<Vec<Solution>> {
-        use rayon::prelude::*;
         self.check_batch(targets, q0s)?;
         let n = self.problem.dof();
         let shared_seed = q0s.len() == n;
         let seed = |k: usize| if shared_seed { q0s } else { &q0s[k * n..(k + 1) * n] };
-        let work = || {
-            targets
-                .par_iter()
-                .enumerate()
-                .map_init(
-                    || {
-                        let mut workspace = self.workspace();
-                        workspace.set_cancel(cancel.cloned());
-                        (workspace, self.empty_solution())
-                    },
-                    |(workspace, solution), (k, target)| {
-                        if cancel.is_some_and(CancelToken::is_cancelled) {
-                            return Err(Error::Cancelled);
-                        }
-                        self.solve_checked(workspace, &(*target).into(), seed(k), solution)?;
-                        if let Some(cancel) = cancel {
-                            cancel.add_done();
-                        }
-                        Ok(solution.clone())
-                    },
-                )
-                .collect::<Result<Vec<_>>>()
-        };
-        match threads {
-            None => work(),
-            Some(count) => {
-                if count == 0 {
-                    return Err(
-                        InputError::OutOfRange { name: "threads", value: 0.0, requirement: "must be >= 1" }.into()
-                    );
+        let solutions = super::parallel::map_init(
+            targets.len(),
+            threads,
+            || {
+                let mut workspace = self.workspace();
+                workspace.set_cancel(cancel.cloned());
+                (workspace, self.empty_solution())
+            },
+            |(workspace, solution), k| {
+                if cancel.is_some_and(CancelToken::is_cancelled) {
+                    return Err(Error::Cancelled);
                 }
-                match rayon::ThreadPoolBuilder::new().num_threads(count).build() {
-                    Ok(pool) => pool.install(work),
-                    // No threads could be started: solve on this one, with the same results.
-                    Err(_) => {
-                        let (mut workspace, mut solution) = (self.workspace(), self.empty_solution());
-                        workspace.set_cancel(cancel.cloned());
-                        (0..targets.len())
-                            .map(|k| {
-                                if cancel.is_some_and(CancelToken::is_cancelled) {
-                                    return Err(Error::Cancelled);
-                                }
-                                self.solve_checked(&mut workspace, &targets[k].into(), seed(k), &mut solution)?;
-                                if let Some(cancel) = cancel {
-                                    cancel.add_done();
-                                }
-                                Ok(solution.clone())
-                            })
-                            .collect()
-                    }
+                self.solve_checked(workspace, &targets[k].into(), seed(k), solution)?;
+                if let Some(cancel) = cancel {
+                    cancel.add_done();
                 }
-            }
+                Ok(solution.clone())
+            },
+        )?;
+        solutions.into_iter().collect()
+    }
+
+    /// Certifies the clearance (obstacles and self) along each straight joint-space motion of a
+    /// path: one report per consecutive pair of rows of `qs` (`rows x dof`, row-major), as the
+    /// swept check of a track does (see [`SweptReport`]).
+    ///
+    /// # Errors
+    /// [`InputError`] for a wrong length, a non-finite value or a configuration outside the limits.
+    pub fn certify_path(&self, qs: &[Real]) -> Result<Vec<SweptReport>> {
+        let n = self.problem.dof();
+        if qs.len() % n != 0 {
+            return Err(InputError::SizeMismatch { name: "qs", got: qs.len(), expected: (qs.len() / n + 1) * n }.into());
         }
+        for row in qs.chunks_exact(n) {
+            self.robot().check_configuration("qs", row)?;
+        }
+        let mut buffers = SweptBuffers::new(&self.problem);
+        Ok(qs
+            .chunks_exact(n)
+            .zip(qs.chunks_exact(n).skip(1))
+            .map(|(a, b)| certify(&self.problem, &self.reach, &self.ranges, &mut buffers, a, b))
+            .collect())
+    }
+
+    /// Columns of a trajectory's per-pair matrices: every pair, or none (see
+    /// [`SolverSettings::pair_clearances`]).
+    fn pair_columns(&self) -> usize {
+        if self.settings.pair_clearances { self.problem.constraint_count() } else { 0 }
     }
 
     /// Makes `workspace` and `out` fit this solver (allocates only when they do not).
