@@ -20,6 +20,10 @@ Modules:
     metrics: the scenario metrics (the same keys as the Rust example's JSON).
     plot: matplotlib figures of a tracked path (imported on demand: it needs matplotlib).
     cli: ``python -m rnnik demo`` (also the ``rnnik`` command).
+    reach: reachability maps (``rnnik.reach(robot, ...)``, ``python -m rnnik reach``).
+    distributed: ``solve_many`` over a Ray cluster (needs ``pip install rnnik[ray]``; not
+        imported by ``import rnnik``).
+    progress: the terminal progress bar of long batch work.
 """
 
 from __future__ import annotations
@@ -51,6 +55,7 @@ from rnnik._rnnik import (
     load_scene,
     pose,
 )
+from rnnik.reach import reach
 
 __all__ = [
     "INTEGRATORS",
@@ -77,5 +82,6 @@ __all__ = [
     "__version__",
     "load_scene",
     "pose",
+    "reach",
     "scenarios",
 ]

@@ -885,6 +885,17 @@ class Solver:
     def __reduce__(self) -> tuple[Any, ...]: ...
     @classmethod
     def _from_bytes(cls, data: bytes, link_radius: float) -> Solver: ...
+    def check_batch(self, targets: npt.ArrayLike, q0s: npt.ArrayLike) -> None:
+        """Checks a batch as ``solve_many`` does, without solving: the same conversion, the same
+        checks, the same errors, so a caller that splits the batch rejects bad input first.
+
+        Args:
+            targets: shape (N, 3), positions (m, world frame), or (N, 4, 4), poses.
+            q0s: one start for all, shape (dof,), or one per target, shape (N, dof).
+
+        Raises:
+            InputError: a wrong shape, a non-finite value, or a start outside the limits.
+        """
 
 def _paper_scenario(name: str) -> dict[str, Any]:
     """The data of a scenario (``"circle"``, ``"rectangle"`` or ``"circle_pose"``) as a dict."""
