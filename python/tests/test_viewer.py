@@ -280,7 +280,9 @@ def test_page_is_self_contained_and_says_what_it_holds(tmp_path: Path, circle: A
     assert data["status"] == ["converged"] * 100
     assert set(data["traces"]) == {"arm", "flange", "capsules", "baseColumn", "obstacles"}
     assert data["traces"]["capsules"] is None and len(data["traces"]["obstacles"]) == 1
-    assert set(data["fields"]) == {"stop_reason", "residual", "steps", "rhs_evals"}
+    # The trajectory carries the self-collision and swept-check fields (inf, NaN and "off" here).
+    assert set(data["fields"]) == {"stop_reason", "residual", "steps", "rhs_evals", "min_self_clearance",
+                                   "swept_clearance", "swept_status"}
     scene = page_data(page, "rnnik-scene-figure")
     assert len(scene["frames"]) == 100 and len(scene["layout"]["sliders"][0]["steps"]) == 100
     assert [t["type"] for t in scene["data"]].count("mesh3d") == 1
