@@ -216,10 +216,16 @@ fn bad_input_is_an_error_that_names_it() {
 
     let e = Solver::new(robot.clone(), vec![Sphere::new([0.0, 0.0, 0.0], -0.1).into()], SolverSettings::default())
         .unwrap_err();
-    assert!(matches!(e, Error::Input(InputError::InvalidObstacle { index: 0, .. })), "{e:?}");
+    assert!(
+        matches!(&e, Error::Input(InputError::InvalidShape { index: Some(0), field, .. }) if field == "radius"),
+        "{e:?}"
+    );
     let e = Solver::new(robot.clone(), vec![Sphere::new([0.0, f64::NAN, 0.0], 0.1).into()], SolverSettings::default())
         .unwrap_err();
-    assert!(matches!(e, Error::Input(InputError::InvalidObstacle { .. })), "{e:?}");
+    assert!(
+        matches!(&e, Error::Input(InputError::InvalidShape { index: Some(0), field, .. }) if field == "center"),
+        "{e:?}"
+    );
     let e = Solver::new(robot.clone(), Vec::new(), SolverSettings { safety_margin: -0.01, ..Default::default() })
         .unwrap_err();
     assert!(matches!(e, Error::Settings(SettingsError::Invalid { field: "safety_margin", .. })), "{e:?}");
