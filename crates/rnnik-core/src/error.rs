@@ -171,6 +171,32 @@ pub enum InputError {
         /// What is wrong with it.
         problem: crate::math::RotationProblem,
     },
+    /// A name (of a status, a stop reason, ...) that is not one of the known ones.
+    #[error("unknown {name} `{value}` (known: {known})")]
+    UnknownName {
+        /// What kind of name.
+        name: &'static str,
+        /// The name given.
+        value: String,
+        /// The known names.
+        known: &'static str,
+    },
+    /// A file could not be read or written.
+    #[error("cannot access `{}`: {reason}", .path.display())]
+    Io {
+        /// The file.
+        path: std::path::PathBuf,
+        /// What the operating system reported.
+        reason: String,
+    },
+    /// Bytes or a file in rnnik's own format could not be read back.
+    #[error("cannot read {what} from rnnik's format: {reason}")]
+    Format {
+        /// What was being read (`trajectory`, `robot`, ...).
+        what: &'static str,
+        /// Why.
+        reason: String,
+    },
     /// An obstacle's field is invalid (a negative size, a non-finite or out-of-scale value, a
     /// bad pose, a degenerate hull, a mesh face past the vertices, an unreadable mesh file...),
     /// or a scene gives an unknown type or field for it.
@@ -190,14 +216,6 @@ pub enum InputError {
     /// A scene document is not one (not JSON, another format or version, no obstacle list).
     #[error("invalid scene: {reason}")]
     Scene {
-        /// Why.
-        reason: String,
-    },
-    /// Bytes or a file in rnnik's own format could not be read back.
-    #[error("cannot read {what} from rnnik's format: {reason}")]
-    Format {
-        /// What was being read (`trajectory`, `robot`, ...).
-        what: &'static str,
         /// Why.
         reason: String,
     },
@@ -240,6 +258,9 @@ pub enum Error {
     /// A problem with settings.
     #[error(transparent)]
     Settings(#[from] SettingsError),
+    /// The call was cancelled through its [`crate::CancelToken`] before it finished.
+    #[error("cancelled")]
+    Cancelled,
 }
 
 /// How an error names an obstacle: `3 \`table\` (box)`, `\`table\` (box)`, `3 (box)` or `(box)`.

@@ -65,11 +65,6 @@ impl Dopri5 {
         integrator.resize(dof, constraints);
         integrator
     }
-
-    /// Forgets the step size carried over from the previous run.
-    pub fn reset(&mut self) {
-        self.last_step = None;
-    }
 }
 
 /// `out = z + h * sum(w_i k_i)`.
@@ -96,6 +91,10 @@ fn error_norm(v: &DVector<Real>, a: &DVector<Real>, b: &DVector<Real>, settings:
 impl Integrator for Dopri5 {
     fn name(&self) -> &'static str {
         "dopri5"
+    }
+
+    fn reset(&mut self) {
+        self.last_step = None;
     }
 
     fn resize(&mut self, dof: usize, constraints: usize) {
@@ -168,7 +167,7 @@ impl Integrator for Dopri5 {
                 h *= FACTOR_MIN;
                 stats.rejected += 1;
                 rejected_last = true;
-                if let Some(stop) = check_caps(settings, stats) {
+                if let Some(stop) = check_caps(network, settings, stats) {
                     network.rhs(eval, z, dz);
                     stats.rhs_evals += 1;
                     return stop;
@@ -198,7 +197,7 @@ impl Integrator for Dopri5 {
                 stats.rejected += 1;
                 h *= factor.min(1.0);
                 rejected_last = true;
-                if let Some(stop) = check_caps(settings, stats) {
+                if let Some(stop) = check_caps(network, settings, stats) {
                     network.rhs(eval, z, dz);
                     stats.rhs_evals += 1;
                     return stop;
