@@ -353,7 +353,7 @@ fn solid_mesh_matches_parry_outside_and_dense_sampling_inside() {
     );
     assert!(separated >= 200 && penetrating >= 200);
     assert!(worst_outside < 1e-9, "outside: off parry by {worst_outside}");
-    assert!(worst_inside < 1e-4, "inside: off the dense sampling by {worst_inside}");
+    assert!(worst_inside < 5e-5, "inside: off the dense sampling by {worst_inside}");
     assert!(failures <= 10, "{failures} gradient failures outside the mesh");
 }
 

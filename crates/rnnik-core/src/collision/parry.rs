@@ -12,7 +12,7 @@ use parry3d_f64::shape::{
     TriMeshFlags,
 };
 
-use super::segment::{Proximity, closest_point_on_segment, perpendicular};
+use super::segment::{Proximity, closest_point_on_segment};
 use super::shape::{Shape, ShapeProblem};
 use crate::math::Real;
 
@@ -20,8 +20,10 @@ use crate::math::Real;
 const MESH_SAMPLES: usize = 65;
 /// How many local minima of the samples are refined.
 const MESH_REFINED_MINIMA: usize = 4;
-/// Golden-section iterations refining the deepest sample (the bracket shrinks by 0.618 each).
-const REFINE_ITERATIONS: usize = 80;
+/// Cap on the iterations of the line search along a link.
+const LINE_ITERATIONS: usize = 100;
+/// Width of the parameter bracket at which the line search stops.
+const LINE_TOLERANCE: Real = 1e-14;
 
 /// A point or vector from nalgebra to parry.
 #[inline]
@@ -138,16 +140,16 @@ pub(crate) fn convex_proximity<G: SupportMap + PointQuery>(
         return Proximity { clearance: contact.dist - link_radius, t, point, normal: -outward };
     }
     // EPA can fail on (nearly) degenerate overlaps; the signed distance of a point to a convex
-    // solid is convex along the segment, so a golden-section search finds its minimum exactly.
+    // solid is convex along the segment, so a line search on its slope finds the minimum.
     let signed = |p: &Point3<Real>| signed_point(shape, pose, p, true);
-    let (t, (distance, normal)) = golden_minimum(a, b, 0.0, 1.0, &signed);
+    let (t, (distance, normal)) = line_minimum(a, b, 0.0, 1.0, &signed);
     Proximity { clearance: distance - link_radius, t, point: a + (b - a) * t, normal }
 }
 
 /// Proximity to a curved convex shape (the cylinder), on which GJK stops at a relative
 /// precision of about 1e-7 and EPA is worse: the minimum along the link of parry's exact signed
-/// point distance, by a golden-section search (the signed distance to a convex solid is convex
-/// along a segment, so the search converges to rounding). Apart, this is the exact distance;
+/// point distance, by a line search on its slope (the signed distance to a convex solid is
+/// convex along a segment, so the search finds the global minimum, to rounding). Apart, this is the exact distance;
 /// overlapping, the depth of the link's deepest axis point.
 pub(crate) fn curved_proximity<G: PointQuery>(
     a: &Point3<Real>,
@@ -157,7 +159,7 @@ pub(crate) fn curved_proximity<G: PointQuery>(
     pose: &Pose,
 ) -> Proximity {
     let signed = |p: &Point3<Real>| signed_point(shape, pose, p, true);
-    let (t, (distance, normal)) = golden_minimum(a, b, 0.0, 1.0, &signed);
+    let (t, (distance, normal)) = line_minimum(a, b, 0.0, 1.0, &signed);
     Proximity { clearance: distance - link_radius, t, point: a + (b - a) * t, normal }
 }
 
@@ -203,7 +205,7 @@ fn signed_point_mesh(mesh: &ParryTriMesh, pose: &Pose, p: &Point3<Real>, solid: 
 /// Apart from the mesh (and, for a solid one, outside it): parry's closest points, exact. When
 /// the link crosses the surface or lies inside a solid mesh, the clearance is the signed
 /// distance of the link's deepest axis point to the surface: the minimum over the segment of
-/// parry's signed point distance, found by sampling and a golden-section refinement.
+/// parry's signed point distance, found by sampling and a line search on the slope.
 pub(crate) fn mesh_proximity(
     a: &Point3<Real>,
     b: &Point3<Real>,
@@ -237,10 +239,13 @@ pub(crate) fn mesh_proximity(
     minima.sort_by(|&i, &j| samples[i].total_cmp(&samples[j]));
     let mut best: Option<(Real, (Real, Vector3<Real>))> = None;
     for &i in minima.iter().take(MESH_REFINED_MINIMA) {
+        // Each side of the sample separately: the distance need not be convex across it.
         let t = i as Real * step;
-        let candidate = golden_minimum(a, b, (t - step).max(0.0), (t + step).min(1.0), &signed);
-        if best.as_ref().is_none_or(|b| candidate.1.0 < b.1.0) {
-            best = Some(candidate);
+        for (lo, hi) in [((t - step).max(0.0), t), (t, (t + step).min(1.0))] {
+            let candidate = line_minimum(a, b, lo, hi, &signed);
+            if best.as_ref().is_none_or(|b| candidate.1.0 < b.1.0) {
+                best = Some(candidate);
+            }
         }
     }
     let (t, (distance, normal)) = best.unwrap_or_else(|| (0.0, signed(a)));
@@ -250,37 +255,64 @@ pub(crate) fn mesh_proximity(
 /// A signed distance and its direction at a point.
 type SignedDistance<'a> = dyn Fn(&Point3<Real>) -> (Real, Vector3<Real>) + 'a;
 
-/// Golden-section search of the minimum of `f(a + t (b - a))` for t in [lo, hi], with the end
-/// points compared too (the minimum of a convex function may sit at an end).
-fn golden_minimum(
+/// The minimum of `f(a + t (b - a))` for t in [lo, hi], where `f` gives a signed distance and
+/// its gradient (the normal): the slope along the segment is `normal . (b - a)`, so the minimum
+/// is at an end whose slope points inward, else at the root of the slope, found by the Illinois
+/// variant of regula falsi (superlinear where the distance is smooth, never slower than halving
+/// the bracket at a kink). For a convex `f` (a point's signed distance to a convex solid) this
+/// is the global minimum; otherwise the minimum in the bracket's basin. Capped.
+fn line_minimum(
     a: &Point3<Real>,
     b: &Point3<Real>,
     lo: Real,
     hi: Real,
     f: &SignedDistance<'_>,
 ) -> (Real, (Real, Vector3<Real>)) {
-    let at = |t: Real| f(&(a + (b - a) * t));
-    let ratio = 0.5 * (5.0_f64.sqrt() - 1.0);
-    let (mut lo, mut hi) = (lo, hi);
-    let mut x1 = hi - ratio * (hi - lo);
-    let mut x2 = lo + ratio * (hi - lo);
-    let (mut f1, mut f2) = (at(x1).0, at(x2).0);
-    for _ in 0..REFINE_ITERATIONS {
-        if f1 <= f2 {
-            hi = x2;
-            (x2, f2) = (x1, f1);
-            x1 = hi - ratio * (hi - lo);
-            f1 = at(x1).0;
+    let d = b - a;
+    let at = |t: Real| {
+        let value = f(&(a + d * t));
+        let slope = value.1.dot(&d);
+        (t, value, slope)
+    };
+    let first = at(lo);
+    if hi <= lo {
+        return (first.0, first.1);
+    }
+    let last = at(hi);
+    let mut best = if last.1.0 < first.1.0 { (last.0, last.1) } else { (first.0, first.1) };
+    // No sign change of the slope: the better end (for a convex function, the one the slope
+    // points to).
+    if first.2 >= 0.0 || last.2 <= 0.0 {
+        return best;
+    }
+    let (mut lo, mut g_lo, mut hi, mut g_hi) = (lo, first.2, hi, last.2);
+    let mut side = 0_i8;
+    for _ in 0..LINE_ITERATIONS {
+        if hi - lo <= LINE_TOLERANCE {
+            break;
+        }
+        let secant = lo - g_lo * (hi - lo) / (g_hi - g_lo);
+        let t = if secant > lo && secant < hi { secant } else { 0.5 * (lo + hi) };
+        let (t, value, slope) = at(t);
+        if value.0 < best.1.0 {
+            best = (t, value);
+        }
+        if slope == 0.0 {
+            break;
+        }
+        if slope < 0.0 {
+            (lo, g_lo) = (t, slope);
+            if side < 0 {
+                g_hi *= 0.5;
+            }
+            side = -1;
         } else {
-            lo = x1;
-            (x1, f1) = (x2, f2);
-            x2 = lo + ratio * (hi - lo);
-            f2 = at(x2).0;
+            (hi, g_hi) = (t, slope);
+            if side > 0 {
+                g_lo *= 0.5;
+            }
+            side = 1;
         }
     }
-    let middle = 0.5 * (lo + hi);
-    [lo, middle, hi]
-        .into_iter()
-        .map(|t| (t, at(t)))
-        .fold((middle, (Real::INFINITY, perpendicular(&(b - a)))), |best, c| if c.1.0 < best.1.0 { c } else { best })
+    best
 }

@@ -266,7 +266,7 @@ fn check_coordinate(field: &str, value: Real) -> Result<(), ShapeProblem> {
         return Err(ShapeProblem::new(field, format!("has a non-finite value {value}")));
     }
     if value.abs() > MAX_COORDINATE {
-        return Err(ShapeProblem::new(field, format!("has the coordinate {value}, beyond +-{MAX_COORDINATE:e} m")));
+        return Err(ShapeProblem::new(field, format!("has the coordinate {value:e}, beyond +-{MAX_COORDINATE:e} m")));
     }
     Ok(())
 }
