@@ -101,6 +101,52 @@ pub enum ModelError {
         /// The radius given (m).
         radius: Real,
     },
+    /// A URDF attribute holds text that is not the number (or the count of numbers) it must be.
+    #[error("URDF line {line}: <{element}> of {owner} has {attribute}=\"{value}\", which is not {expected}")]
+    InvalidUrdfValue {
+        /// Line of the attribute in the document (1-based).
+        line: u32,
+        /// The element holding it (`limit`, `origin`, ...).
+        element: &'static str,
+        /// The joint, link or material it belongs to (``joint `j2` ``).
+        owner: String,
+        /// The attribute's name.
+        attribute: &'static str,
+        /// The text found.
+        value: String,
+        /// What it must be (`a number`, `3 numbers`).
+        expected: &'static str,
+    },
+    /// A revolute or prismatic joint on the chain has a `<limit>` that gives lower = upper = 0 (and
+    /// no speed limit), so it cannot move.
+    #[error(
+        "joint `{joint}` of type `{kind}` has an explicit <limit> with lower = upper = 0 (line {line}), so it cannot move: give it a range, or make it `fixed`"
+    )]
+    ZeroRangeLimits {
+        /// The joint's name.
+        joint: String,
+        /// Its URDF type.
+        kind: String,
+        /// Line of its `<limit>` element (1-based).
+        line: u32,
+    },
+    /// No base link was named and the tip link has no joint above it: it is the root of its
+    /// tree, or a link no joint connects, so no chain leads to it.
+    #[error("{}", tip_without_chain(.tip, *.isolated))]
+    TipWithoutChain {
+        /// The tip link.
+        tip: String,
+        /// Whether no joint at all connects it (rather than it being the root of a tree).
+        isolated: bool,
+    },
+}
+
+fn tip_without_chain(tip: &str, isolated: bool) -> String {
+    if isolated {
+        format!("tip link `{tip}` is connected to no joint (an isolated link), so no chain leads to it")
+    } else {
+        format!("tip link `{tip}` is the root of the URDF tree: no joint lies above it, so no chain leads to it")
+    }
 }
 
 /// Problems in the data a user passes to a solve: targets, configurations, obstacles, settings.
@@ -189,14 +235,6 @@ pub enum InputError {
         /// What the operating system reported.
         reason: String,
     },
-    /// Bytes or a file in rnnik's own format could not be read back.
-    #[error("cannot read {what} from rnnik's format: {reason}")]
-    Format {
-        /// What was being read (`trajectory`, `robot`, ...).
-        what: &'static str,
-        /// Why.
-        reason: String,
-    },
     /// An obstacle's field is invalid (a negative size, a non-finite or out-of-scale value, a
     /// bad pose, a degenerate hull, a mesh face past the vertices, an unreadable mesh file...),
     /// or a scene gives an unknown type or field for it.
@@ -216,6 +254,14 @@ pub enum InputError {
     /// A scene document is not one (not JSON, another format or version, no obstacle list).
     #[error("invalid scene: {reason}")]
     Scene {
+        /// Why.
+        reason: String,
+    },
+    /// Bytes or a file in rnnik's own format could not be read back.
+    #[error("cannot read {what} from rnnik's format: {reason}")]
+    Format {
+        /// What was being read (`trajectory`, `robot`, ...).
+        what: &'static str,
         /// Why.
         reason: String,
     },
@@ -245,6 +291,16 @@ pub enum SettingsError {
     },
 }
 
+/// A result buffer could not be allocated: the memory asked for is not to be had.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("cannot allocate {bytes} bytes for {what}")]
+pub struct AllocationError {
+    /// The buffer: `trajectory clearances (20000 x 30000)`, say.
+    pub what: String,
+    /// Its size in bytes (beyond `usize` when the size itself overflows).
+    pub bytes: u128,
+}
+
 /// Every error rnnik returns.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
@@ -261,6 +317,9 @@ pub enum Error {
     /// The call was cancelled through its [`crate::CancelToken`] before it finished.
     #[error("cancelled")]
     Cancelled,
+    /// A result too large for the memory available.
+    #[error(transparent)]
+    Allocation(#[from] AllocationError),
 }
 
 /// How an error names an obstacle: `3 \`table\` (box)`, `\`table\` (box)`, `3 (box)` or `(box)`.

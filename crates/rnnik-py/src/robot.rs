@@ -103,8 +103,13 @@ impl PyRobot {
     ///         is unsupported or lacks limits.
     #[staticmethod]
     #[pyo3(signature = (path, tip_link, base_link = None))]
-    fn from_urdf(path: PathBuf, tip_link: &str, base_link: Option<&str>) -> PyResult<Self> {
-        let robot = guarded(|| Robot::from_urdf_file(&path, base_link, tip_link).map_err(BindingError::Urdf))?;
+    fn from_urdf(
+        #[pyo3(from_py_with = convert::argument::path)] path: PathBuf,
+        #[pyo3(from_py_with = convert::argument::tip_link)] tip_link: String,
+        #[pyo3(from_py_with = convert::argument::base_link)] base_link: Option<String>,
+    ) -> PyResult<Self> {
+        let robot =
+            guarded(|| Robot::from_urdf_file(&path, base_link.as_deref(), &tip_link).map_err(BindingError::Urdf))?;
         Ok(Self { inner: robot })
     }
 
@@ -123,8 +128,13 @@ impl PyRobot {
     ///     UrdfError: malformed text, an unknown link, an unsupported joint, missing limits.
     #[staticmethod]
     #[pyo3(signature = (xml, tip_link, base_link = None))]
-    fn from_urdf_string(xml: &str, tip_link: &str, base_link: Option<&str>) -> PyResult<Self> {
-        let robot = guarded(|| Robot::from_urdf_str(xml, base_link, tip_link).map_err(BindingError::Urdf))?;
+    fn from_urdf_string(
+        #[pyo3(from_py_with = convert::argument::xml)] xml: String,
+        #[pyo3(from_py_with = convert::argument::tip_link)] tip_link: String,
+        #[pyo3(from_py_with = convert::argument::base_link)] base_link: Option<String>,
+    ) -> PyResult<Self> {
+        let robot =
+            guarded(|| Robot::from_urdf_str(&xml, base_link.as_deref(), &tip_link).map_err(BindingError::Urdf))?;
         Ok(Self { inner: robot })
     }
 
@@ -180,6 +190,26 @@ impl PyRobot {
     #[getter]
     fn link_radii<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray1<f64>> {
         convert::array1(py, &self.inner.segments().iter().map(|s| s.radius).collect::<Vec<_>>())
+    }
+
+    /// The fixed base column (named `base`): its end points, shape (2, 3), m, world frame, or None
+    /// when the chain has none. It never moves, so it takes part in self-collision only; its
+    /// radius is set with `with_link_radius(r, link="base")`.
+    #[getter]
+    fn base_column<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, numpy::PyArrayDyn<f64>>>> {
+        let Some(column) = self.inner.base_column() else {
+            return Ok(None);
+        };
+        let mut data = KinematicsData::new(&self.inner);
+        forward_kinematics(&self.inner, &mut data, &vec![0.0; self.inner.dof()]);
+        let (a, b) = (point_position(&data, &column.start), point_position(&data, &column.end));
+        Ok(Some(convert::array(py, &[2, 3], a.iter().chain(b.iter()).copied().collect())?))
+    }
+
+    /// Radius of the base column's capsule (float), m; None without a base column.
+    #[getter]
+    fn base_radius(&self) -> Option<f64> {
+        self.inner.base_column().map(|c| c.radius)
     }
 
     /// Flange position in the world frame.
@@ -256,9 +286,13 @@ impl PyRobot {
     /// Raises:
     ///     ModelError: the radius is negative or not finite, or the robot has no such link.
     #[pyo3(signature = (radius, link = None))]
-    fn with_link_radius(&self, radius: f64, link: Option<&str>) -> PyResult<Self> {
+    fn with_link_radius(
+        &self,
+        #[pyo3(from_py_with = convert::argument::radius)] radius: f64,
+        #[pyo3(from_py_with = convert::argument::link)] link: Option<String>,
+    ) -> PyResult<Self> {
         let mut robot = self.inner.clone();
-        match link {
+        match link.as_deref() {
             None => robot.set_link_radius(radius),
             Some(name) => robot.set_segment_radius(name, radius),
         }

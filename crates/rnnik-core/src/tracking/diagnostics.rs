@@ -2,6 +2,7 @@
 //! [`Trajectory`](super::Trajectory): a new diagnostic is one field here.
 
 use super::status::Status;
+use super::swept::SweptStatus;
 use crate::Real;
 use crate::integrate::{Statistics, StopReason};
 
@@ -21,6 +22,9 @@ pub struct Diagnostics {
     /// Smallest signed clearance of any link to any obstacle (m); `inf` without obstacles. The
     /// constraints hold when it is >= the safety margin.
     pub min_clearance: Real,
+    /// Smallest signed clearance between two of the arm's links (m); `inf` without
+    /// self-collision.
+    pub min_self_clearance: Real,
     /// The network residual at the end: `|| [P(x - alpha F) - x ; (y + alpha g)^+ - y] || / alpha`.
     pub residual: Real,
     /// KKT stationarity: `|| x - P_Omega(x - grad L) ||` with `grad L = grad f + G^T y` (m^2 scale).
@@ -31,6 +35,12 @@ pub struct Diagnostics {
     pub complementarity: Real,
     /// How many constraints are active (`g >= -active_tol`).
     pub active_constraints: usize,
+    /// Certified lower bound of every clearance (obstacles and self, m) along the straight
+    /// joint-space motion from the previous waypoint (the start for the first) to this one, when
+    /// [`SolverSettings::swept_check`](super::SolverSettings::swept_check) is on; NaN otherwise.
+    pub swept_clearance: Real,
+    /// What that check found ([`SweptStatus::Off`] without it).
+    pub swept_status: SweptStatus,
     /// Integrator counters, summed over every attempt.
     pub stats: Statistics,
     /// Attempts made: 1, plus the restarts used ([`SolverSettings::restarts`](super::SolverSettings::restarts)).
@@ -47,11 +57,14 @@ impl Default for Diagnostics {
             position_error: Real::INFINITY,
             orientation_error: Real::INFINITY,
             min_clearance: Real::INFINITY,
+            min_self_clearance: Real::INFINITY,
             residual: Real::INFINITY,
             stationarity: Real::INFINITY,
             max_violation: 0.0,
             complementarity: 0.0,
             active_constraints: 0,
+            swept_clearance: Real::NAN,
+            swept_status: SweptStatus::Off,
             stats: Statistics::default(),
             attempts: 0,
             solve_time: 0.0,

@@ -29,8 +29,20 @@ pub struct SolverSettings {
     pub restarts: usize,
     /// Scrambles the restart sequence (any value; the same seed gives the same starts).
     pub seed: u64,
+    /// Keep the arm's own links apart (pairs chosen as [`Problem::with_self_collision`](crate::problem::Problem::with_self_collision) says).
+    pub self_collision: bool,
+    /// Clearance kept between the arm's links when `self_collision` is on (m).
+    pub self_margin: Real,
+    /// Certify the clearance between consecutive waypoints of a track (see
+    /// [`Diagnostics::swept_clearance`](super::Diagnostics::swept_clearance)).
+    pub swept_check: bool,
     /// Integrator choice, stop criteria and caps.
     pub integrator: IntegratorSettings,
+    /// Whether a [`Trajectory`](super::Trajectory) keeps the clearance and multiplier of every
+    /// link-obstacle pair at every waypoint (`N x m` each, 16 m bytes a waypoint), or only the
+    /// smallest clearance in each waypoint's report. Solves and their results are the same
+    /// either way; off, huge scenes tracked along long paths fit in memory.
+    pub pair_clearances: bool,
 }
 
 impl Default for SolverSettings {
@@ -44,7 +56,11 @@ impl Default for SolverSettings {
             orientation_weights: OrientationWeights::default(),
             restarts: 0,
             seed: 0,
+            self_collision: false,
+            self_margin: 0.01,
+            swept_check: false,
             integrator: IntegratorSettings::default(),
+            pair_clearances: true,
         }
     }
 }
@@ -80,6 +96,13 @@ impl SolverSettings {
             }
         }
         self.orientation_weights.validate()?;
+        if !(self.self_margin.is_finite() && self.self_margin >= 0.0) {
+            return Err(SettingsError::Invalid {
+                field: "self_margin",
+                value: self.self_margin,
+                requirement: "must be finite and >= 0 (m)",
+            });
+        }
         if self.restarts > MAX_RESTARTS {
             return Err(SettingsError::Invalid {
                 field: "restarts",

@@ -5,16 +5,24 @@ use nalgebra::DMatrix;
 use super::diagnostics::Diagnostics;
 use super::status::Status;
 use crate::Real;
-use crate::error::InputError;
+use crate::error::{AllocationError, InputError};
 
 /// A tracked path: row `k` of `q` is the solution at waypoint `k`, reached at time `(k + 1) dt`.
+///
+/// Memory per waypoint: `8 (dof + 2 m)` bytes for the three matrices plus
+/// `size_of::<Diagnostics>()` (144 bytes) for the diagnostics, with `m` the number of
+/// pairs (link-obstacle and link-link). With [`SolverSettings::pair_clearances`](super::SolverSettings) off the
+/// two `N x m` matrices have no columns (`8 dof + 144` bytes a waypoint) and each waypoint keeps
+/// the smallest clearance only: 10,000 spheres around the PA-10's 3 links take 480 kB a waypoint
+/// with pairs and 200 bytes without.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Trajectory {
     /// Joint values, `N x dof` (rad or m).
     pub q: DMatrix<Real>,
-    /// Multipliers, `N x m`.
+    /// Multipliers, `N x m` (`N x 0` without per-pair results).
     pub multipliers: DMatrix<Real>,
-    /// Signed clearances of every link-obstacle pair, `N x m` (m).
+    /// Signed clearances of every link-obstacle pair, `N x m` (m) (`N x 0` without per-pair
+    /// results).
     pub clearances: DMatrix<Real>,
     /// Diagnostics per waypoint.
     pub waypoints: Vec<Diagnostics>,
@@ -23,7 +31,9 @@ pub struct Trajectory {
 }
 
 impl Trajectory {
-    /// An empty trajectory with room for `len` waypoints.
+    /// An empty trajectory with room for `len` waypoints. Aborts the process when the memory is
+    /// not to be had, as any `Vec` does: for sizes that come from a user, use
+    /// [`Trajectory::try_with_capacity`].
     pub fn with_capacity(len: usize, dof: usize, constraints: usize) -> Self {
         Self {
             q: DMatrix::zeros(len, dof),
@@ -32,6 +42,26 @@ impl Trajectory {
             waypoints: Vec::with_capacity(len),
             dt: None,
         }
+    }
+
+    /// [`Trajectory::with_capacity`], allocated fallibly: `pairs` columns of multipliers and
+    /// clearances (the constraint count, or 0 to keep no per-pair results).
+    ///
+    /// # Errors
+    /// [`AllocationError`] naming the buffer and its size in bytes when it cannot be allocated.
+    pub fn try_with_capacity(len: usize, dof: usize, pairs: usize) -> Result<Self, AllocationError> {
+        let mut waypoints = Vec::new();
+        waypoints.try_reserve_exact(len).map_err(|_| AllocationError {
+            what: format!("trajectory reports ({len} waypoints)"),
+            bytes: len as u128 * std::mem::size_of::<Diagnostics>() as u128,
+        })?;
+        Ok(Self {
+            q: try_zeros("trajectory q", len, dof)?,
+            multipliers: try_zeros("trajectory multipliers", len, pairs)?,
+            clearances: try_zeros("trajectory clearances", len, pairs)?,
+            waypoints,
+            dt: None,
+        })
     }
 
     /// Number of waypoints.
@@ -64,9 +94,26 @@ impl Trajectory {
         self.waypoints.iter().map(|w| w.orientation_error).fold(0.0, Real::max)
     }
 
+    /// Smallest link-link clearance over the path (m), `inf` without self-collision.
+    pub fn min_self_clearance(&self) -> Real {
+        self.waypoints.iter().map(|w| w.min_self_clearance).fold(Real::INFINITY, Real::min)
+    }
+
     /// Smallest clearance over the path (m), `inf` without obstacles.
     pub fn min_clearance(&self) -> Real {
         self.waypoints.iter().map(|w| w.min_clearance).fold(Real::INFINITY, Real::min)
+    }
+
+    /// How many waypoints' motions the swept check did not certify clear (`contact` or
+    /// `undecided`), and the smallest certified bound (m; NaN without the check).
+    pub fn swept_summary(&self) -> (usize, Real) {
+        let unclear = self
+            .waypoints
+            .iter()
+            .filter(|w| matches!(w.swept_status, super::SweptStatus::Contact | super::SweptStatus::Undecided))
+            .count();
+        let worst = self.waypoints.iter().map(|w| w.swept_clearance).filter(|b| !b.is_nan()).fold(Real::NAN, Real::min);
+        (unclear, worst)
     }
 
     /// The statuses, in order.
@@ -106,4 +153,17 @@ impl Trajectory {
             std::fs::read(path).map_err(|e| InputError::Io { path: path.to_path_buf(), reason: e.to_string() })?;
         Self::from_bytes(&bytes)
     }
+}
+
+/// A `rows x cols` matrix of zeros, or the error naming `what` when it cannot be allocated.
+fn try_zeros(what: &str, rows: usize, cols: usize) -> Result<DMatrix<Real>, AllocationError> {
+    let too_large = || AllocationError {
+        what: format!("{what} ({rows} x {cols})"),
+        bytes: rows as u128 * cols as u128 * std::mem::size_of::<Real>() as u128,
+    };
+    let count = rows.checked_mul(cols).ok_or_else(too_large)?;
+    let mut values = Vec::new();
+    values.try_reserve_exact(count).map_err(|_| too_large())?;
+    values.resize(count, 0.0);
+    Ok(DMatrix::from_vec(rows, cols, values))
 }
