@@ -94,7 +94,7 @@ fn samples(joints: &[Joint]) -> Vec<Vec<Real>> {
         .collect()
 }
 
-/// The name of the fixed base column (see [`derive_segments`]).
+/// The name of the fixed base column (see `derive_segments`).
 pub const BASE_COLUMN: &str = "base";
 
 /// Derives the link segments of a chain (see the module doc), and the base column: the part of
