@@ -8,7 +8,7 @@ use super::pairs::{Exclusion, Pair, SelfCollision, body, body_name, link_link_pa
 use super::target::Goal;
 use super::tasks::{OrientationWeights, orientation_task, position_task};
 use crate::Real;
-use crate::collision::{Obstacle, Shape, capsule_capsule};
+use crate::collision::{Obstacle, Shape, capsule_capsule, segment_sphere};
 use crate::error::{InputError, ModelError};
 use crate::kinematics::{
     KinematicsData, add_point_hessian_along, add_point_jacobian_transpose, for_each_linear_column, forward_kinematics,
@@ -247,7 +247,9 @@ impl Problem {
         }
         let robot = &self.robot;
         let kin = &out.kinematics;
-        for (points, link) in out.segment_points.iter_mut().zip(robot.segments().iter().chain(robot.base_column())) {
+        // The base column never moves and only self-collision pairs use it.
+        let column = robot.base_column().filter(|_| self.self_collision.is_some());
+        for (points, link) in out.segment_points.iter_mut().zip(robot.segments().iter().chain(column)) {
             *points = (point_position(kin, &link.start), point_position(kin, &link.end));
         }
         let dof = robot.dof();
@@ -270,7 +272,11 @@ impl Problem {
                             continue;
                         }
                     }
-                    let proximity = obstacle.proximity(a, b, segment.radius);
+                    // Spheres (the common case) by their closed form here, inlined.
+                    let proximity = match obstacle.shape() {
+                        Shape::Sphere(s) => segment_sphere(a, b, segment.radius, &s.center, s.radius),
+                        _ => obstacle.proximity(a, b, segment.radius),
+                    };
                     out.clearances[j] = proximity.clearance;
                     out.constraints[j] = self.safety_margin - proximity.clearance;
                     if derivatives {
