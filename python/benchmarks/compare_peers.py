@@ -211,13 +211,13 @@ def circle_waypoints(n: int = CIRCLE_N) -> np.ndarray:
 # --------------------------------------------------------------------------------------------------
 # URDF generated from the DH table.
 # --------------------------------------------------------------------------------------------------
-def pa10_urdf(collision: str | None = None) -> str:
+def pa10_urdf(collision: str | None = None, radii: dict[int, float] | None = None) -> str:
     """The PA-10 as a URDF, generated from the DH table.
 
     base_link -> joint1 (at the base origin, axis z) -> link1 -> joint2 at xyz=(0,0,d1),
     rpy=(alpha1,0,0) -> ... -> link7 -> fixed flange joint at (0,0,d7) -> flange.
     ``collision="drake"`` adds thin capsules (``drake:capsule``) along the links S->E (in link3),
-    E->W (in link5) and W->T (in link7).
+    E->W (in link5) and W->T (in link7), of radius ``radii[k]`` for link k (default CAPSULE_RADIUS).
     """
     seg_len = {3: DH_D[2], 5: DH_D[4], 7: DH_D[6]}
     ns = ' xmlns:drake="http://drake.mit.edu"' if collision == "drake" else ""
@@ -232,9 +232,10 @@ def pa10_urdf(collision: str | None = None) -> str:
             )
         if collision == "drake" and k in seg_len:
             length = seg_len[k]
+            radius = (radii or {}).get(k, CAPSULE_RADIUS)
             out.append(
                 f'    <collision name="capsule{k}"><origin xyz="0 0 {length / 2:.17g}" rpy="0 0 0"/>'
-                f'<geometry><drake:capsule radius="{CAPSULE_RADIUS:.17g}" length="{length:.17g}"/>'
+                f'<geometry><drake:capsule radius="{radius:.17g}" length="{length:.17g}"/>'
                 "</geometry></collision>"
             )
         out.append("  </link>")
@@ -1230,6 +1231,444 @@ def pose_target_summary(results: list[Result]) -> dict[str, Any]:
     return out
 
 
+# --------------------------------------------------------------------------------------------------
+# The workcell workload: rnnik.scenarios.workcell() (floor, table, shelf, pole, capsule links, base
+# column, tool pointing down and free about its axis, self-collision), the same scene for each peer.
+# --------------------------------------------------------------------------------------------------
+WORKCELL_SEGMENT_LINK = {"upper_arm": 3, "forearm": 5, "hand": 7}  # rnnik segment -> URDF link
+WORKCELL_SELF_PAIRS = [("upper_arm", "hand"), ("forearm", "base"), ("hand", "base")]  # as rnnik's pairs
+WORKCELL_DETECTION = 0.2  # m: mink's collision_detection_distance
+WORKCELL_INFLUENCE = 0.05  # m: Drake's influence_distance_offset
+WORKCELL_SLAB_HALF = (5.0, 5.0, 0.5)  # m: half extents of the box Drake gets for a half-space
+
+
+@dataclass
+class WorkcellScene:
+    """The workcell's data, read from rnnik.scenarios.workcell() and handed to every library."""
+
+    positions: np.ndarray  # (N, 3) flange positions
+    rotation: np.ndarray  # (3, 3) flange orientation of every waypoint (z down); its z axis is free
+    q0: np.ndarray
+    dt: float
+    margin: float
+    radii: dict[str, float]  # segment -> capsule radius
+    base: tuple[np.ndarray, np.ndarray, float]  # base column end points and radius
+    obstacles: list[dict[str, Any]]  # {"kind", "name", ...}: half-space, box, capsule
+    scenario: Any  # the rnnik scenario itself (for rnnik and the independent clearance check)
+
+
+def workcell_scene() -> WorkcellScene:
+    """The workcell from rnnik's scenario data, turned into plain arrays for the peers."""
+    import rnnik
+
+    sc = rnnik.scenarios.workcell()
+    wp = np.asarray(sc.waypoints, dtype=float)
+    rots = wp[:, :3, :3]
+    if not np.allclose(rots, rots[0], atol=1e-15):
+        raise RuntimeError("workcell: the waypoints do not share one orientation")
+    robot = sc.robot
+    radii = dict(zip(robot.link_names, (float(r) for r in robot.link_radii)))
+    if set(radii) != set(WORKCELL_SEGMENT_LINK):
+        raise RuntimeError(f"workcell: unexpected link segments {list(radii)}")
+    col = np.asarray(robot.base_column, dtype=float)
+    obstacles: list[dict[str, Any]] = []
+    for i, ob in enumerate(sc.obstacles):
+        name = ob.name or f"obstacle{i}"
+        if ob.kind == "half_space":
+            obstacles.append({"kind": "halfspace", "name": name, "point": np.asarray(ob.point, dtype=float),
+                              "normal": np.asarray(ob.normal, dtype=float)})
+        elif ob.kind == "box":
+            obstacles.append({"kind": "box", "name": name, "half_extents": np.asarray(ob.half_extents, dtype=float),
+                              "pose": np.asarray(ob.pose, dtype=float)})
+        elif ob.kind == "capsule":
+            obstacles.append({"kind": "capsule", "name": name, "a": np.asarray(ob.a, dtype=float),
+                              "b": np.asarray(ob.b, dtype=float), "radius": float(ob.radius)})
+        else:
+            raise RuntimeError(f"workcell: obstacle {name} is a {ob.kind}, which the peers' scenes do not build")
+    return WorkcellScene(
+        positions=wp[:, :3, 3].copy(), rotation=rots[0].copy(), q0=np.asarray(sc.q0, dtype=float),
+        dt=float(sc.dt), margin=float(sc.safety_margin), radii=radii,
+        base=(col[0], col[1], float(robot.base_radius)), obstacles=obstacles, scenario=sc,
+    )
+
+
+def frame_with_z(z: np.ndarray) -> np.ndarray:
+    """A rotation whose z axis is the unit vector along ``z``."""
+    z = z / np.linalg.norm(z)
+    x = np.cross([0.0, 1.0, 0.0], z) if abs(z[1]) < 0.9 else np.cross([1.0, 0.0, 0.0], z)
+    x /= np.linalg.norm(x)
+    return np.column_stack([x, np.cross(z, x), z])
+
+
+def quat_wxyz(r: np.ndarray) -> list[float]:
+    x, y, z, w = quat_xyzw(r)
+    return [w, x, y, z]
+
+
+class WorkcellChecker:
+    """Clearances of returned joints, measured with a separate rnnik Solver on the same scene
+    (``Solver.clearances``: exact link-obstacle and link-link distances, nothing solved)."""
+
+    def __init__(self, scene: WorkcellScene) -> None:
+        import rnnik
+
+        sc = scene.scenario
+        self.solver = rnnik.Solver(sc.robot, obstacles=sc.obstacles, orientation_weights=sc.orientation_weights,
+                                   self_collision=True, self_margin=sc.safety_margin, safety_margin=sc.safety_margin)
+        self.pairs = list(self.solver.pairs)
+        self.n_obstacle_pairs = len(self.pairs) - len(WORKCELL_SELF_PAIRS)
+        got_self = [tuple(p) for p in self.pairs[self.n_obstacle_pairs:]]
+        if got_self != WORKCELL_SELF_PAIRS:
+            raise RuntimeError(f"workcell: rnnik's self pairs are {got_self}, the peers' scenes use {WORKCELL_SELF_PAIRS}")
+
+    def clearances(self, q: np.ndarray) -> np.ndarray:
+        return np.asarray(self.solver.clearances(np.asarray(q, dtype=float)), dtype=float)
+
+
+def tool_axis_angle(q: np.ndarray, rotation: np.ndarray) -> float:
+    """Angle between the flange z axis (own FK) and the target's z axis, rad (atan2 form)."""
+    z = fk_pose(q)[:3, 2]
+    zt = rotation[:, 2]
+    return float(math.atan2(np.linalg.norm(np.cross(z, zt)), float(z @ zt)))
+
+
+def judge_workcell(res: Result, q: np.ndarray | None, target: np.ndarray, scene: WorkcellScene,
+                   checker: WorkcellChecker, worst: dict[str, float]) -> None:
+    """Position error and tool-axis angle (own FK), joint limits, and the clearance of every
+    link-obstacle and link-link pair (checker); success needs all within tolerance."""
+    if q is None or q.shape != (DOF,) or not np.all(np.isfinite(q)):
+        res.returned_none += 1
+        res.pos_err.append(float("nan"))
+        res.rot_err.append(float("nan"))
+        res.limits_ok.append(False)
+        res.clearance.append(float("nan"))
+        res.ok.append(False)
+        return
+    e = float(np.linalg.norm(fk_pos(q) - target))
+    r = tool_axis_angle(q, scene.rotation)
+    lim = bool(np.all(q >= LOWER - LIMIT_SLACK) and np.all(q <= UPPER + LIMIT_SLACK))
+    c = checker.clearances(q)
+    for name, v in zip(checker.pairs, c):
+        key = f"{name[0]}-{name[1]}"
+        worst[key] = min(worst.get(key, math.inf), float(v))
+    cmin = float(np.min(c))
+    res.pos_err.append(e)
+    res.rot_err.append(r)
+    res.limits_ok.append(lim)
+    res.clearance.append(cmin)
+    res.ok.append(e < POS_TOL and r < ROT_TOL and lim and cmin >= scene.margin - CLEARANCE_SLACK)
+
+
+def workcell_note(res: Result, scene: WorkcellScene, worst: dict[str, float], extra: str = "") -> None:
+    """Clearance violations (waypoints with some pair below the margin) and the tightest pairs."""
+    c = np.array(res.clearance, dtype=float)
+    viol = int(np.sum(~(c >= scene.margin - CLEARANCE_SLACK)))
+    tight = sorted(worst.items(), key=lambda kv: kv[1])[:2]
+    parts = [f"{viol} waypoints with a clearance violation (< {scene.margin} m, independent check)",
+             "tightest: " + ", ".join(f"{k} {v:.5f} m" for k, v in tight)]
+    if extra:
+        parts.insert(0, extra)
+    res.note = "; ".join(parts)
+    res.workcell_violations = viol  # type: ignore[attr-defined]
+
+
+def run_workcell(name: str, version: str, step: Callable[[np.ndarray, np.ndarray], np.ndarray | None],
+                 scene: WorkcellScene, checker: WorkcellChecker, warmup: int, repeat: int = 1) -> Result:
+    """Each waypoint solved from the previous solution, the first from the scenario's q0; judged on
+    the first pass, times pooled over ``repeat`` passes."""
+    res = Result(name, "workcell", version)
+    q = scene.q0.copy()
+    for wp in scene.positions[:warmup]:
+        qn = step(wp, q)
+        q = qn if qn is not None and np.all(np.isfinite(qn)) else q
+    qs: list[np.ndarray | None] = []
+    for rep in range(repeat):
+        gc.collect()
+        q = scene.q0.copy()
+        pass_qs: list[np.ndarray | None] = []
+        for wp in scene.positions:
+            t0 = time.perf_counter()
+            qn = step(wp, q)
+            res.times_s.append(time.perf_counter() - t0)
+            pass_qs.append(qn)
+            if qn is not None and np.all(np.isfinite(qn)):
+                q = qn
+        if rep == 0:
+            qs = pass_qs
+    worst: dict[str, float] = {}
+    for qn, wp in zip(qs, scene.positions):
+        judge_workcell(res, qn, wp, scene, checker, worst)
+    res.max_speed_ratio = speed_ratio(qs, scene.q0)
+    res.n = len(scene.positions)
+    workcell_note(res, scene, worst)
+    return res
+
+
+def rnnik_workcell(scene: WorkcellScene, checker: WorkcellChecker, version: str, warmup: int,
+                   repeat: int) -> tuple[list[Result], dict[str, Any]]:
+    """rnnik on the workcell: ``track`` (its own solve time per waypoint) and warm ``solve``."""
+    import rnnik
+
+    sc = scene.scenario
+    solver = rnnik.Solver(sc.robot, obstacles=sc.obstacles, orientation_weights=sc.orientation_weights,
+                          self_collision=True, self_margin=sc.safety_margin)
+    poses = np.asarray(sc.waypoints, dtype=float)
+    by_pos = {tuple(p[:3, 3]): p for p in poses}
+    out: list[Result] = []
+
+    def warm_step(wp: np.ndarray, q: np.ndarray) -> np.ndarray:
+        return np.asarray(solver.solve(by_pos[tuple(wp)], q).q, dtype=float)
+
+    out.append(run_workcell("rnnik.solve(warm)", version, warm_step, scene, checker, warmup, repeat))
+
+    solver.track(sc.waypoints, sc.q0, dt=sc.dt)  # warm-up
+    trajs, walls = [], []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        trajs.append(solver.track(sc.waypoints, sc.q0, dt=sc.dt))
+        walls.append(time.perf_counter() - t0)
+    traj, wall = trajs[0], float(np.median(walls))
+    qs = np.asarray(traj.q, dtype=float)
+    res = Result("rnnik.track", "workcell", version)
+    worst: dict[str, float] = {}
+    for q, wp in zip(qs, scene.positions):
+        judge_workcell(res, q, wp, scene, checker, worst)
+    res.times_s = [float(x) for t in trajs for x in np.asarray(t.solve_time)]
+    res.max_speed_ratio = speed_ratio(list(qs), scene.q0)
+    res.n = len(scene.positions)
+    conv = np.asarray(traj.converged, dtype=bool)
+    workcell_note(res, scene, worst, extra=(
+        f"times: traj.solve_time per waypoint; whole call {wall * 1e6 / len(qs):.1f} us/waypoint; "
+        f"rnnik says converged {int(conv.sum())}/{conv.size}, its min clearance "
+        f"{float(np.min(traj.min_clearance)):.5f} m, min self clearance {float(np.min(traj.min_self_clearance)):.5f} m"))
+    res.whole_call_us = wall * 1e6 / len(qs)  # type: ignore[attr-defined]
+    out.append(res)
+    settings = {
+        "solver": "rnnik.Solver(robot, obstacles, orientation_weights=(1, 1, 0), self_collision=True, "
+        "self_margin=0.01), otherwise the defaults (safety_margin 0.01 m)",
+        "track": f"track(waypoints, q0, dt={sc.dt})",
+        "solve(warm)": "solve(pose, previous q) per waypoint",
+    }
+    return out, settings
+
+
+class MinkWorkcell:
+    """mink on the workcell: MuJoCo capsule geoms for the links (the scenario's radii) and the base
+    column, a plane, boxes and a capsule for the obstacles, a CollisionAvoidanceLimit over every
+    link-obstacle pair and rnnik's three self pairs at the margin; a FrameTask with orientation
+    cost (1, 1, 0) (mink's orientation error is a twist in the local frame, so cost 0 on its z
+    component leaves the tool free about its axis)."""
+
+    name = "mink"
+
+    def __init__(self, urdf: str, scene: WorkcellScene) -> None:
+        import mink
+        import mujoco
+
+        self.mink, self.scene = mink, scene
+        self.version = f"mink {_dist_version('mink')}, mujoco {mujoco.__version__}"
+        spec = mujoco.MjSpec.from_string(urdf)
+        lengths = {3: DH_D[2], 5: DH_D[4], 7: DH_D[6]}
+        geom = {}
+        for seg, k in WORKCELL_SEGMENT_LINK.items():
+            geom[seg] = f"capsule{k}"
+            spec.body(f"link{k}").add_geom(
+                name=geom[seg], type=mujoco.mjtGeom.mjGEOM_CAPSULE, fromto=[0, 0, 0, 0, 0, float(lengths[k])],
+                size=[scene.radii[seg], 0, 0], contype=1, conaffinity=1)
+        spec.body("link7").add_site(name="flange", pos=[0.0, 0.0, float(DH_D[6])])
+        a, b, r = scene.base
+        geom["base"] = "base_column"
+        spec.worldbody.add_geom(name="base_column", type=mujoco.mjtGeom.mjGEOM_CAPSULE,
+                                fromto=[*a.tolist(), *b.tolist()], size=[r, 0, 0], contype=1, conaffinity=1)
+        obstacle_names = []
+        for ob in scene.obstacles:
+            name = f"ob_{ob['name']}"
+            obstacle_names.append(name)
+            if ob["kind"] == "halfspace":
+                spec.worldbody.add_geom(name=name, type=mujoco.mjtGeom.mjGEOM_PLANE, pos=ob["point"].tolist(),
+                                        quat=quat_wxyz(frame_with_z(ob["normal"])), size=[0, 0, 1],
+                                        contype=1, conaffinity=1)
+            elif ob["kind"] == "box":
+                spec.worldbody.add_geom(name=name, type=mujoco.mjtGeom.mjGEOM_BOX, pos=ob["pose"][:3, 3].tolist(),
+                                        quat=quat_wxyz(ob["pose"][:3, :3]), size=ob["half_extents"].tolist(),
+                                        contype=1, conaffinity=1)
+            else:
+                spec.worldbody.add_geom(name=name, type=mujoco.mjtGeom.mjGEOM_CAPSULE,
+                                        fromto=[*ob["a"].tolist(), *ob["b"].tolist()], size=[ob["radius"], 0, 0],
+                                        contype=1, conaffinity=1)
+        self.model = spec.compile()
+        self.cfg = mink.Configuration(self.model)
+        links = [geom[s] for s in WORKCELL_SEGMENT_LINK]
+        pairs = [(links, obstacle_names)] + [([geom[x]], [geom[y]]) for x, y in WORKCELL_SELF_PAIRS]
+        self.limits = [
+            mink.ConfigurationLimit(self.model),
+            mink.CollisionAvoidanceLimit(self.model, geom_pairs=pairs, minimum_distance_from_collisions=scene.margin,
+                                         collision_detection_distance=WORKCELL_DETECTION),
+        ]
+        self.task = mink.FrameTask("flange", "site", position_cost=1.0, orientation_cost=[1.0, 1.0, 0.0], gain=1.0)
+        self.max_iter, self.eps, self.dt, self.solver = 200, 1e-9, 1.0, "daqp"
+        self.sid = self.model.site("flange").id
+        self.settings = {
+            "task": "FrameTask(site 'flange', position_cost=1, orientation_cost=(1, 1, 0), gain=1): the "
+            "orientation error is a local-frame twist, zero cost on its z component frees the tool axis",
+            "limits": "ConfigurationLimit(gain=0.95), CollisionAvoidanceLimit(gain=0.85, "
+            f"minimum_distance_from_collisions={scene.margin}, collision_detection_distance={WORKCELL_DETECTION})",
+            "geometry": "capsule geoms with the scenario's radii on link3/link5/link7 and the base column; "
+            "obstacles as MuJoCo plane (floor), box (table, shelf), capsule (pole)",
+            "pairs": "every link capsule x every obstacle, plus upper_arm-hand, forearm-base column, hand-base column",
+            "qp solver": self.solver, "damping": 1e-12, "dt": self.dt, "max_iter": self.max_iter,
+            "stop": "|position error| < 1e-9 m and tool-axis angle < 1e-9 rad",
+        }
+
+    def fk(self, q: np.ndarray) -> np.ndarray:
+        self.cfg.update(q)
+        return self.cfg.get_transform_frame_to_world("flange", "site").translation().copy()
+
+    def solve(self, target: np.ndarray, q0: np.ndarray) -> np.ndarray:
+        mink, cfg = self.mink, self.cfg
+        cfg.update(np.asarray(q0, dtype=float))
+        pose = np.eye(4)
+        pose[:3, :3], pose[:3, 3] = self.scene.rotation, target
+        self.task.set_target(mink.SE3.from_matrix(pose))
+        data, zt = cfg.data, self.scene.rotation[:, 2]
+        for _ in range(self.max_iter):
+            err = data.site_xpos[self.sid] - target
+            z = data.site_xmat[self.sid].reshape(3, 3)[:, 2]
+            ang = math.atan2(float(np.linalg.norm(np.cross(z, zt))), float(z @ zt))
+            if math.sqrt(float(err @ err)) < self.eps and ang < self.eps:
+                break
+            try:
+                vel = mink.solve_ik(cfg, [self.task], self.dt, self.solver, damping=1e-12, limits=self.limits)
+            except mink.NoSolutionFound:
+                break  # judged from the q reached
+            cfg.integrate_inplace(vel, self.dt)
+        return cfg.q.copy()
+
+
+class DrakeWorkcell:
+    """Drake on the workcell: InverseKinematics with the position fixed, the flange z axis along the
+    target's (AngleBetweenVectorsConstraint, 0 rad: z free), and a minimum-distance constraint over
+    every link-obstacle pair and rnnik's three self pairs (the others filtered), SNOPT."""
+
+    name = "drake.IK"
+
+    def __init__(self, urdf: str, scene: WorkcellScene) -> None:
+        import pydrake
+        from pydrake.geometry import Box, Capsule, CollisionFilterDeclaration, GeometrySet
+        from pydrake.math import RigidTransform, RotationMatrix
+        from pydrake.multibody.inverse_kinematics import InverseKinematics
+        from pydrake.multibody.parsing import Parser
+        from pydrake.multibody.plant import AddMultibodyPlantSceneGraph, CoulombFriction
+        from pydrake.solvers import SnoptSolver, SolverOptions
+        from pydrake.systems.framework import DiagramBuilder
+
+        self.scene = scene
+        self.version = _dist_version("drake") or getattr(pydrake, "__version__", "?")
+        builder = DiagramBuilder()
+        plant, scene_graph = AddMultibodyPlantSceneGraph(builder, 0.0)
+        Parser(plant).AddModelsFromString(urdf, "urdf")
+        plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("base_link"))
+        friction = CoulombFriction(0.9, 0.5)
+
+        def capsule_pose(a: np.ndarray, b: np.ndarray) -> Any:
+            return RigidTransform(RotationMatrix(frame_with_z(b - a)), (a + b) / 2)
+
+        a, b, r = scene.base
+        base_id = plant.RegisterCollisionGeometry(plant.world_body(), capsule_pose(a, b),
+                                                  Capsule(r, float(np.linalg.norm(b - a))), "base_column", friction)
+        for ob in scene.obstacles:
+            if ob["kind"] == "halfspace":
+                # Drake has no capsule-half-space signed distance: a slab whose top face is the plane,
+                # far wider than the arm's reach, stands in for it.
+                n = ob["normal"] / np.linalg.norm(ob["normal"])
+                shape = Box(2 * WORKCELL_SLAB_HALF[0], 2 * WORKCELL_SLAB_HALF[1], 2 * WORKCELL_SLAB_HALF[2])
+                pose = RigidTransform(RotationMatrix(frame_with_z(n)), ob["point"] - WORKCELL_SLAB_HALF[2] * n)
+            elif ob["kind"] == "box":
+                shape = Box(*(2 * ob["half_extents"]).tolist())
+                pose = RigidTransform(RotationMatrix(ob["pose"][:3, :3].copy()), ob["pose"][:3, 3].copy())
+            else:
+                shape = Capsule(ob["radius"], float(np.linalg.norm(ob["b"] - ob["a"])))
+                pose = capsule_pose(ob["a"], ob["b"])
+            plant.RegisterCollisionGeometry(plant.world_body(), pose, shape, f"ob_{ob['name']}", friction)
+        plant.Finalize()
+        ids = {}
+        for seg, k in WORKCELL_SEGMENT_LINK.items():
+            (ids[seg],) = plant.GetCollisionGeometriesForBody(plant.GetBodyByName(f"link{k}"))
+        ids["base"] = base_id
+        # Only rnnik's self pairs stay: the adjacent link pairs (they share a joint) are filtered.
+        mgr = scene_graph.collision_filter_manager()
+        for x, y in (("upper_arm", "forearm"), ("forearm", "hand"), ("upper_arm", "base")):
+            mgr.Apply(CollisionFilterDeclaration().ExcludeBetween(GeometrySet(ids[x]), GeometrySet(ids[y])))
+        self.diagram = builder.Build()
+        self.plant = plant
+        self.flange = plant.GetFrameByName("flange")
+        self.world = plant.world_frame()
+        self.ctx = self.diagram.CreateDefaultContext()
+        pctx = plant.GetMyMutableContextFromRoot(self.ctx)
+        self.ik = InverseKinematics(plant, pctx, with_joint_limits=True)
+        self.pos = self.ik.AddPositionConstraint(self.flange, np.zeros(3), self.world, np.zeros(3), np.zeros(3)).evaluator()
+        self.ik.AddAngleBetweenVectorsConstraint(self.world, scene.rotation[:, 2].copy(), self.flange,
+                                                 np.array([0.0, 0.0, 1.0]), 0.0, 0.0)
+        self.ik.AddMinimumDistanceLowerBoundConstraint(scene.margin, WORKCELL_INFLUENCE)
+        self.snopt = SnoptSolver()
+        self.opts = SolverOptions()
+        sid = SnoptSolver.id()
+        self.feasibility = 1e-14
+        self.opts.SetOption(sid, "Major feasibility tolerance", self.feasibility)
+        self.opts.SetOption(sid, "Major optimality tolerance", 1e-9)
+        self.opts.SetOption(sid, "Major iterations limit", 500)
+        self.fk_ctx = plant.CreateDefaultContext()
+        self.settings = {
+            "solver": "SNOPT (drake's bundled)",
+            "Major feasibility tolerance": self.feasibility,
+            "Major optimality tolerance": 1e-9,
+            "Major iterations limit": 500,
+            "cost": "none (feasibility problem)",
+            "constraints": "joint limits; PositionConstraint lower = upper = target; "
+            "AngleBetweenVectorsConstraint(world, target z, flange, z, 0, 0) (tool axis only: z free); "
+            f"AddMinimumDistanceLowerBoundConstraint(bound={scene.margin}, influence_distance_offset="
+            f"{WORKCELL_INFLUENCE})",
+            "geometry": "drake:capsule with the scenario's radii on link3/link5/link7, base column capsule, "
+            f"the floor as a Box of half extents {WORKCELL_SLAB_HALF} whose top face is the plane (Drake has no "
+            "capsule-HalfSpace distance), Box (table, shelf), Capsule (pole) on the world body; adjacent link pairs "
+            "filtered, so the pairs are rnnik's",
+            "reuse": "one program, built once; per solve only the target bounds and the initial guess change",
+        }
+
+    def fk(self, q: np.ndarray) -> np.ndarray:
+        self.plant.SetPositions(self.fk_ctx, q)
+        return np.asarray(self.plant.CalcRelativeTransform(self.fk_ctx, self.world, self.flange).translation())
+
+    def solve(self, target: np.ndarray, q0: np.ndarray) -> np.ndarray:
+        self.pos.set_bounds(target, target)
+        result = self.snopt.Solve(self.ik.prog(), q0, self.opts)
+        return np.asarray(result.GetSolution(self.ik.q()), dtype=float)
+
+
+def workcell_target_summary(results: list[Result]) -> dict[str, Any]:
+    """rnnik's speed-up per waypoint over mink and Drake on the workcell, and its violations."""
+    rows = {r.solver: r for r in results if r.workload == "workcell"}
+    lines, out = [], {}
+    for via in ("rnnik.track", "rnnik.solve(warm)"):
+        own = rows.get(via)
+        if own is None or not own.times_s:
+            continue
+        med = float(np.median(own.times_s))
+        viol = getattr(own, "workcell_violations", None)
+        out[via] = {"median_us": med * 1e6, "violations": viol, "success": int(sum(own.ok)), "n": own.n}
+        lines.append(f"workcell {via}: {med * 1e6:.1f} us per waypoint, {int(sum(own.ok))}/{own.n} success, "
+                     f"{viol} clearance violations (target 0): {'met' if viol == 0 else 'MISSED'}")
+        for peer in ("mink", "drake.IK"):
+            pr = rows.get(peer)
+            if pr is None or not pr.times_s:
+                continue
+            x = float(np.median(pr.times_s)) / med
+            out[via][peer] = x
+            lines.append(f"  vs {peer}: {x:.1f}x faster per waypoint (target >= 10x): "
+                         f"{'met' if x >= 10 else 'MISSED'}")
+    return {"lines": lines, **out}
+
+
 def cpu_model() -> str:
     try:
         with open("/proc/cpuinfo") as f:
@@ -1248,6 +1687,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--json", metavar="PATH", help="write machine-readable results to PATH")
     ap.add_argument("--only", default="", help="comma-separated subset of: rnnik,rtb,pinocchio,mink,drake,tracik")
     ap.add_argument("--warmup", type=int, default=5, help="untimed warm-up solves before each timed loop")
+    ap.add_argument("--workcell-only", action="store_true",
+                    help="run only the workcell workload (rnnik, mink, Drake)")
+    ap.add_argument("--no-workcell", action="store_true", help="leave out the workcell workload")
     ap.add_argument("--repeat", type=int, default=None,
                     help="timed passes over each workload, times pooled (default 3, 1 with --quick)")
     args = ap.parse_args(argv)
@@ -1287,8 +1729,51 @@ def main(argv: list[str] | None = None) -> int:
     status: dict[str, str] = {}
     settings: dict[str, Any] = {}
 
+    # ---- the workcell (rnnik's scenario data, the same shapes for mink and Drake)
+    workcell_summary: dict[str, Any] | None = None
+    if not args.no_workcell:
+        try:
+            scene = workcell_scene()
+            checker = WorkcellChecker(scene)
+        except Exception as exc:
+            status["workcell"] = f"not run: the scene comes from rnnik.scenarios.workcell(): {type(exc).__name__}: {exc}"
+            print(f"workcell: {status['workcell']}")
+        else:
+            print(f"workcell: {len(scene.positions)} waypoints, {len(scene.obstacles)} obstacles "
+                  f"({', '.join(o['kind'] + ' ' + o['name'] for o in scene.obstacles)}), link radii "
+                  f"{scene.radii}, base column r={scene.base[2]}, margin {scene.margin} m, "
+                  f"{len(checker.pairs)} pairs checked with a separate rnnik Solver.clearances")
+            radii = {WORKCELL_SEGMENT_LINK[s_]: r_ for s_, r_ in scene.radii.items()}
+            wc_makers: list[tuple[str, Callable[[], Any]]] = [
+                ("mink", lambda: MinkWorkcell(urdf, scene)),
+                ("drake", lambda: DrakeWorkcell(pa10_urdf(collision="drake", radii=radii), scene)),
+            ]
+            if want("rnnik"):
+                try:
+                    rows_, settings["rnnik workcell"] = rnnik_workcell(scene, checker, _dist_version("rnnik"),
+                                                                       args.warmup, repeat)
+                    results.extend(rows_)
+                except Exception as exc:
+                    status["rnnik workcell"] = f"failed: {type(exc).__name__}: {exc}"
+                    traceback.print_exc()
+            for key, make in wc_makers:
+                if not want(key):
+                    continue
+                try:
+                    wpeer = make()
+                    print(check_fk(wpeer.name + " (workcell)", wpeer.fk))
+                    print(f"running {wpeer.name} on the workcell ...", flush=True)
+                    results.append(run_workcell(wpeer.name, wpeer.version, wpeer.solve, scene, checker,
+                                                args.warmup, repeat))
+                    settings[f"{wpeer.name} workcell"] = wpeer.settings
+                    status[f"{key} workcell"] = f"ok ({wpeer.version})"
+                except Exception as exc:
+                    status[f"{key} workcell"] = f"failed: {type(exc).__name__}: {exc}"
+                    traceback.print_exc()
+            workcell_summary = workcell_target_summary(results)
+
     # ---- rnnik
-    if want("rnnik"):
+    if want("rnnik") and not args.workcell_only:
         try:
             side = RnnikSide()
         except Exception as exc:
@@ -1315,7 +1800,7 @@ def main(argv: list[str] | None = None) -> int:
         ("tracik", lambda: TracIkPeer(urdf)),
     ]
     for key, make in factories:
-        if not want(key):
+        if not want(key) or args.workcell_only:
             continue
         try:
             peer = make()
@@ -1371,7 +1856,8 @@ def main(argv: list[str] | None = None) -> int:
         if base and r.times_s:
             r.ratio = float(np.median(r.times_s)) / base
 
-    order = {"cold": 0, "cold_pose": 1, "track": 2, "track_pose": 3, "track_obstacle": 4, "circle_pose": 5}
+    order = {"cold": 0, "cold_pose": 1, "track": 2, "track_pose": 3, "track_obstacle": 4, "circle_pose": 5,
+             "workcell": 6}
     rows = [r.summary() for r in sorted(results, key=lambda r: order.get(r.workload, 9))]
     print()
     print_table(rows)
@@ -1385,6 +1871,10 @@ def main(argv: list[str] | None = None) -> int:
     print()
     for line in pose_summary["lines"]:
         print(line)
+    if workcell_summary is not None:
+        print()
+        for line in workcell_summary["lines"]:
+            print(line)
 
     if args.json:
         doc = {
@@ -1399,6 +1889,7 @@ def main(argv: list[str] | None = None) -> int:
             "status": status,
             "settings": settings,
             "pose_targets": pose_summary,
+            "workcell_targets": workcell_summary,
             "results": rows,
         }
         with open(args.json, "w") as f:
