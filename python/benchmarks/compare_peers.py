@@ -1239,6 +1239,7 @@ WORKCELL_SEGMENT_LINK = {"upper_arm": 3, "forearm": 5, "hand": 7}  # rnnik segme
 WORKCELL_SELF_PAIRS = [("upper_arm", "hand"), ("forearm", "base"), ("hand", "base")]  # as rnnik's pairs
 WORKCELL_DETECTION = 0.2  # m: mink's collision_detection_distance
 WORKCELL_INFLUENCE = 0.05  # m: Drake's influence_distance_offset
+WORKCELL_AXIS_LEVER = 1.0  # m: Drake holds the point this far along the flange z axis
 WORKCELL_SLAB_HALF = (5.0, 5.0, 0.5)  # m: half extents of the box Drake gets for a half-space
 
 
@@ -1325,6 +1326,43 @@ class WorkcellChecker:
         return np.asarray(self.solver.clearances(np.asarray(q, dtype=float)), dtype=float)
 
 
+def segment_segment_distance(p1: np.ndarray, q1: np.ndarray, p2: np.ndarray, q2: np.ndarray) -> float:
+    """Distance between the segments p1-q1 and p2-q2 (closed form, clamped parameters)."""
+    d1, d2, r = q1 - p1, q2 - p2, p1 - p2
+    a, e, f = float(d1 @ d1), float(d2 @ d2), float(d2 @ r)
+    c, b = float(d1 @ r), float(d1 @ d2)
+    denom = a * e - b * b
+    s = min(max((b * f - c * e) / denom, 0.0), 1.0) if denom > 1e-18 * a * e and a > 0 else 0.0
+    t = (b * s + f) / e if e > 0 else 0.0
+    if t < 0.0:
+        t, s = 0.0, (min(max(-c / a, 0.0), 1.0) if a > 0 else 0.0)
+    elif t > 1.0:
+        t, s = 1.0, (min(max((b - c) / a, 0.0), 1.0) if a > 0 else 0.0)
+    return float(np.linalg.norm(p1 + s * d1 - (p2 + t * d2)))
+
+
+def own_workcell_clearances(q: np.ndarray, scene: WorkcellScene) -> dict[str, float]:
+    """This file's own clearances (own FK, closed forms) of the pairs it can compute without a
+    geometry library: each link against the floor (half-space) and the pole (capsule), and the
+    three self pairs; keyed as ``link-other``. Boxes are left to the rnnik check."""
+    pts = link_points(q)  # shoulder, elbow, wrist, flange
+    segs = {"upper_arm": (pts[0], pts[1]), "forearm": (pts[1], pts[2]), "hand": (pts[2], pts[3]),
+            "base": (scene.base[0], scene.base[1])}
+    rad = dict(scene.radii, base=scene.base[2])
+    out: dict[str, float] = {}
+    for ob in scene.obstacles:
+        for link in WORKCELL_SEGMENT_LINK:
+            a, b = segs[link]
+            if ob["kind"] == "halfspace":
+                n = ob["normal"] / np.linalg.norm(ob["normal"])
+                out[f"{link}-{ob['name']}"] = float(min((a - ob["point"]) @ n, (b - ob["point"]) @ n)) - rad[link]
+            elif ob["kind"] == "capsule":
+                out[f"{link}-{ob['name']}"] = segment_segment_distance(a, b, ob["a"], ob["b"]) - rad[link] - ob["radius"]
+    for x, y in WORKCELL_SELF_PAIRS:
+        out[f"{x}-{y}"] = segment_segment_distance(*segs[x], *segs[y]) - rad[x] - rad[y]
+    return out
+
+
 def tool_axis_angle(q: np.ndarray, rotation: np.ndarray) -> float:
     """Angle between the flange z axis (own FK) and the target's z axis, rad (atan2 form)."""
     z = fk_pose(q)[:3, 2]
@@ -1348,9 +1386,12 @@ def judge_workcell(res: Result, q: np.ndarray | None, target: np.ndarray, scene:
     r = tool_axis_angle(q, scene.rotation)
     lim = bool(np.all(q >= LOWER - LIMIT_SLACK) and np.all(q <= UPPER + LIMIT_SLACK))
     c = checker.clearances(q)
+    own = own_workcell_clearances(q, scene)
     for name, v in zip(checker.pairs, c):
         key = f"{name[0]}-{name[1]}"
         worst[key] = min(worst.get(key, math.inf), float(v))
+        if key in own:
+            worst["own check |diff|"] = max(worst.get("own check |diff|", 0.0), abs(own[key] - float(v)))
     cmin = float(np.min(c))
     res.pos_err.append(e)
     res.rot_err.append(r)
@@ -1363,9 +1404,14 @@ def workcell_note(res: Result, scene: WorkcellScene, worst: dict[str, float], ex
     """Clearance violations (waypoints with some pair below the margin) and the tightest pairs."""
     c = np.array(res.clearance, dtype=float)
     viol = int(np.sum(~(c >= scene.margin - CLEARANCE_SLACK)))
+    diff = worst.pop("own check |diff|", None)
     tight = sorted(worst.items(), key=lambda kv: kv[1])[:2]
+    if diff is not None:
+        worst["own check |diff|"] = diff
     parts = [f"{viol} waypoints with a clearance violation (< {scene.margin} m, independent check)",
              "tightest: " + ", ".join(f"{k} {v:.5f} m" for k, v in tight)]
+    if diff is not None:
+        parts.append(f"own closed forms (floor, pole, self pairs) agree to {diff:.1e} m")
     if extra:
         parts.insert(0, extra)
     res.note = "; ".join(parts)
@@ -1508,6 +1554,8 @@ class MinkWorkcell:
         self.task = mink.FrameTask("flange", "site", position_cost=1.0, orientation_cost=[1.0, 1.0, 0.0], gain=1.0)
         self.max_iter, self.eps, self.dt, self.solver = 200, 1e-9, 1.0, "daqp"
         self.sid = self.model.site("flange").id
+        # Whether the last solve of each target met its stop test (False: QP failure or iteration cap).
+        self.reported: dict[tuple[float, ...], bool] = {}
         self.settings = {
             "task": "FrameTask(site 'flange', position_cost=1, orientation_cost=(1, 1, 0), gain=1): the "
             "orientation error is a local-frame twist, zero cost on its z component frees the tool axis",
@@ -1526,6 +1574,7 @@ class MinkWorkcell:
 
     def solve(self, target: np.ndarray, q0: np.ndarray) -> np.ndarray:
         mink, cfg = self.mink, self.cfg
+        self.reported.pop(tuple(target), None)
         cfg.update(np.asarray(q0, dtype=float))
         pose = np.eye(4)
         pose[:3, :3], pose[:3, 3] = self.scene.rotation, target
@@ -1540,14 +1589,19 @@ class MinkWorkcell:
             try:
                 vel = mink.solve_ik(cfg, [self.task], self.dt, self.solver, damping=1e-12, limits=self.limits)
             except mink.NoSolutionFound:
+                self.reported[tuple(target)] = False
                 break  # judged from the q reached
             cfg.integrate_inplace(vel, self.dt)
+        else:
+            self.reported[tuple(target)] = False  # iteration cap
+            return cfg.q.copy()
+        self.reported.setdefault(tuple(target), True)
         return cfg.q.copy()
 
 
 class DrakeWorkcell:
     """Drake on the workcell: InverseKinematics with the position fixed, the flange z axis along the
-    target's (AngleBetweenVectorsConstraint, 0 rad: z free), and a minimum-distance constraint over
+    target's (a point on it held in place: z free), and a minimum-distance constraint over
     every link-obstacle pair and rnnik's three self pairs (the others filtered), SNOPT."""
 
     name = "drake.IK"
@@ -1607,17 +1661,21 @@ class DrakeWorkcell:
         pctx = plant.GetMyMutableContextFromRoot(self.ctx)
         self.ik = InverseKinematics(plant, pctx, with_joint_limits=True)
         self.pos = self.ik.AddPositionConstraint(self.flange, np.zeros(3), self.world, np.zeros(3), np.zeros(3)).evaluator()
-        self.ik.AddAngleBetweenVectorsConstraint(self.world, scene.rotation[:, 2].copy(), self.flange,
-                                                 np.array([0.0, 0.0, 1.0]), 0.0, 0.0)
+        # The tool axis: the point 1 m along the flange z axis held at target + z_target (lower = upper).
+        # Its error is linear in the angle, unlike the cosine of AngleBetweenVectorsConstraint, and it
+        # leaves the flange free about its z axis.
+        self.axis = self.ik.AddPositionConstraint(self.flange, np.array([0.0, 0.0, WORKCELL_AXIS_LEVER]), self.world,
+                                                  np.zeros(3), np.zeros(3)).evaluator()
         self.ik.AddMinimumDistanceLowerBoundConstraint(scene.margin, WORKCELL_INFLUENCE)
         self.snopt = SnoptSolver()
         self.opts = SolverOptions()
         sid = SnoptSolver.id()
-        self.feasibility = 1e-14
+        self.feasibility = 1e-10
         self.opts.SetOption(sid, "Major feasibility tolerance", self.feasibility)
         self.opts.SetOption(sid, "Major optimality tolerance", 1e-9)
         self.opts.SetOption(sid, "Major iterations limit", 500)
         self.fk_ctx = plant.CreateDefaultContext()
+        self.reported: dict[tuple[float, ...], bool] = {}  # the library's own success flag, last solve per target
         self.settings = {
             "solver": "SNOPT (drake's bundled)",
             "Major feasibility tolerance": self.feasibility,
@@ -1625,7 +1683,8 @@ class DrakeWorkcell:
             "Major iterations limit": 500,
             "cost": "none (feasibility problem)",
             "constraints": "joint limits; PositionConstraint lower = upper = target; "
-            "AngleBetweenVectorsConstraint(world, target z, flange, z, 0, 0) (tool axis only: z free); "
+            f"a second PositionConstraint holding the point (0, 0, {WORKCELL_AXIS_LEVER}) of the flange frame at "
+            f"target + {WORKCELL_AXIS_LEVER} z_target (the tool axis, linear in its angle; z free); "
             f"AddMinimumDistanceLowerBoundConstraint(bound={scene.margin}, influence_distance_offset="
             f"{WORKCELL_INFLUENCE})",
             "geometry": "drake:capsule with the scenario's radii on link3/link5/link7, base column capsule, "
@@ -1641,7 +1700,10 @@ class DrakeWorkcell:
 
     def solve(self, target: np.ndarray, q0: np.ndarray) -> np.ndarray:
         self.pos.set_bounds(target, target)
+        tip = target + WORKCELL_AXIS_LEVER * self.scene.rotation[:, 2]
+        self.axis.set_bounds(tip, tip)
         result = self.snopt.Solve(self.ik.prog(), q0, self.opts)
+        self.reported[tuple(target)] = bool(result.is_success())
         return np.asarray(result.GetSolution(self.ik.q()), dtype=float)
 
 
@@ -1765,6 +1827,9 @@ def main(argv: list[str] | None = None) -> int:
                     print(f"running {wpeer.name} on the workcell ...", flush=True)
                     results.append(run_workcell(wpeer.name, wpeer.version, wpeer.solve, scene, checker,
                                                 args.warmup, repeat))
+                    own = [wpeer.reported.get(tuple(p_), False) for p_ in scene.positions]
+                    results[-1].note += (f"; the library's own success flag: {sum(own)}/{len(own)}"
+                                         if key == "drake" else f"; stop test met: {sum(own)}/{len(own)}")
                     settings[f"{wpeer.name} workcell"] = wpeer.settings
                     status[f"{key} workcell"] = f"ok ({wpeer.version})"
                 except Exception as exc:
