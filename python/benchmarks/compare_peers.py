@@ -17,9 +17,14 @@ Workloads (identical inputs for every library, see docs/method.md sections 1 and
 * ``track``: the paper's circle, 100 waypoints, each solved from the previous solution, no obstacle.
 * ``track_obstacle``: the same circle with the sphere obstacle (centre (0.6, 0, 0.5), r0 = 0.10,
   safety margin 0.01 m), only for libraries that avoid obstacles (rnnik, mink, Drake).
+* ``workcell``: ``rnnik.scenarios.workcell()`` (floor, table, shelf, pole; capsule links and base
+  column; tool pointing down, free about its axis; self-collision; margin 0.01 m), the same shapes
+  built for mink (MuJoCo geoms) and Drake (collision geometry) from the scenario's obstacle objects.
 
 Every figure of merit is recomputed here from the returned joint angles with this file's own numpy
-forward kinematics and segment-sphere distance, independently of every library measured.
+forward kinematics and segment-sphere distance, independently of every library measured; the
+workcell's clearances by a separate rnnik ``Solver.clearances`` on the returned joints (exact
+distances, the same for every library) beside this file's own closed forms where they exist.
 """
 
 from __future__ import annotations
@@ -1771,6 +1776,9 @@ def main(argv: list[str] | None = None) -> int:
     print(f"machine: {os.cpu_count()} cpus, {cpu_model()}, Python {platform.python_version()}, numpy {np.__version__}")
     print(f"success: |position error| < {POS_TOL:g} m and within joint limits (+{LIMIT_SLACK:g} rad)"
           f"; obstacle workload also clearance >= {SAFETY_MARGIN} - {CLEARANCE_SLACK:g} m (own numpy check)")
+    if not args.no_workcell:
+        print(f"workcell: also tool-axis angle < {ROT_TOL:g} rad and every pair's clearance >= 0.01 - "
+              f"{CLEARANCE_SLACK:g} m (a separate rnnik Solver.clearances, and own closed forms where they exist)")
 
     # The URDFs are written to a temporary directory (removed at exit) and read back from there.
     tmpdir = tempfile.TemporaryDirectory(prefix="rnnik-peers-")
@@ -1933,9 +1941,10 @@ def main(argv: list[str] | None = None) -> int:
     for key, st in status.items():
         print(f"  {key}: {st}")
     pose_summary = pose_target_summary(results)
-    print()
-    for line in pose_summary["lines"]:
-        print(line)
+    if len(pose_summary["lines"]) > 1:
+        print()
+        for line in pose_summary["lines"]:
+            print(line)
     if workcell_summary is not None:
         print()
         for line in workcell_summary["lines"]:
