@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
-from rnnik._rnnik import Robot, Sphere, _paper_scenario
+from rnnik._rnnik import Obstacle, Robot, _paper_scenario
 
 __all__ = [
     "Scenario",
@@ -38,7 +38,7 @@ class Scenario:
     Attributes:
         name: ``"circle"``, ``"rectangle"``, ``"circle_pose"`` or ``"workcell"``.
         robot: the robot (the PA-10).
-        obstacles: the obstacle spheres.
+        obstacles: the obstacles.
         waypoints: the targets, what ``Solver.track`` takes (read-only): positions, shape
             (N, 3), m, world frame, or poses, shape (N, 4, 4); waypoint k is reached at time
             (k + 1) dt.
@@ -54,7 +54,7 @@ class Scenario:
 
     name: str
     robot: Robot
-    obstacles: tuple[Sphere, ...]
+    obstacles: tuple[Obstacle, ...]
     waypoints: npt.NDArray[np.float64]
     positions: npt.NDArray[np.float64]
     q0: npt.NDArray[np.float64]
