@@ -58,3 +58,24 @@ fn alpha_changes_no_status() {
         assert!(solutions.iter().all(|s| s.position_error <= 1e-9));
     }
 }
+
+#[test]
+fn dopri5_at_the_workspace_boundary_says_why_it_stops() {
+    let robot = Robot::pa10();
+    let settings = SolverSettings {
+        integrator: rnnik::IntegratorSettings { kind: rnnik::IntegratorKind::Dopri5, ..Default::default() },
+        ..Default::default()
+    };
+    let solver = Solver::new(robot.clone(), vec![], settings).unwrap();
+    let mut rng = Rng::new(3);
+    for _ in 0..3 {
+        let mut q = rng.configuration(&robot);
+        q[3] = 0.0;
+        q[5] = 0.0;
+        let s = solver.solve(flange(&robot, &q), &[0.1, 0.4, 0.0, 0.8, 0.0, 0.5, 0.0]).unwrap();
+        // Not a bare cap: the cap was reached creeping towards a singular configuration.
+        assert!(matches!(s.stop, StopReason::Singular { .. }), "{:?} ({:?})", s.stop, s.stats);
+        assert!(s.position_error < 1e-3);
+        assert_eq!(s.status, Status::TargetNotReached);
+    }
+}

@@ -21,6 +21,10 @@ use crate::model::Robot;
 use crate::network::Network;
 use crate::problem::{Bounds, Evaluation, Goal, Pair, Problem, SelfCollision, Target};
 
+/// Below this ratio of the task Jacobian's smallest to largest singular value a run stopped by
+/// a cap short of the target is reported as singular: it was closing in on a singularity.
+pub const CAPPED_SINGULAR_RATIO: Real = 0.05;
+
 /// Plans joint values for tool targets (positions or poses) with the projection network: joint
 /// position limits, speed limits (when tracking with a time step) and link-obstacle clearance are
 /// kept.
@@ -432,9 +436,21 @@ impl Solver {
         // The start may lie outside this waypoint's box only through rounding; the network needs it inside.
         network.project(z);
         let mut stats = Statistics::default();
-        let stop = integrator.integrate(&network, eval, z, dz, &self.settings.integrator, &mut stats);
+        let mut stop = integrator.integrate(&network, eval, z, dz, &self.settings.integrator, &mut stats);
         if stop == StopReason::Cancelled {
             return Err(Error::Cancelled);
+        }
+        // A cap reached near a singular configuration short of the target: the singularity is
+        // why (an explicit integrator creeps towards the workspace's edge, where the cost's
+        // gradient vanishes, until its caps stop it; measured on the PA-10's boundary: a ratio
+        // of 0.004 with 1.7e-4 m still to go).
+        if matches!(stop, StopReason::StepCap | StopReason::EvaluationCap)
+            && eval.position_error() > self.settings.integrator.position_tol
+        {
+            let ratio = eval.conditioning();
+            if ratio < CAPPED_SINGULAR_RATIO {
+                stop = StopReason::Singular { ratio };
+            }
         }
         let n = self.problem.dof();
         out.q.copy_from_slice(&z.as_slice()[..n]);
