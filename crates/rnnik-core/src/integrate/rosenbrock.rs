@@ -134,14 +134,26 @@ impl Rosenbrock {
         n: usize,
         (h, c, damped): (Real, Real, Real),
     ) -> bool {
-        let jac = &eval.task_jacobian;
+        let jac = eval.task_jacobian.as_slice(); // column i: 6 values, the first K used
         let mut jjt = SMatrix::<Real, K, K>::identity();
         let mut t = SVector::<Real, K>::zeros();
         for (i, &f) in dzs[..n].iter().enumerate() {
-            let column = jac.fixed_view::<K, 1>(0, i);
-            jjt += column * column.transpose() * c;
-            t += column * (h * f);
+            let column = &jac[6 * i..6 * i + K];
+            // The upper triangle only (the matrix is symmetric), mirrored below afterwards.
+            for a in 0..K {
+                let ca = c * column[a];
+                for b in a..K {
+                    jjt[(a, b)] += ca * column[b];
+                }
+                t[a] += column[a] * (h * f);
+            }
         }
+        for a in 0..K {
+            for b in 0..a {
+                jjt[(a, b)] = jjt[(b, a)];
+            }
+        }
+        let jac = &eval.task_jacobian;
         let Some(cholesky) = jjt.cholesky() else {
             return false;
         };
