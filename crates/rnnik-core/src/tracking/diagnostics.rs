@@ -45,7 +45,8 @@ pub struct Diagnostics {
     pub stats: Statistics,
     /// Attempts made: 1, plus the restarts used ([`SolverSettings::restarts`](super::SolverSettings::restarts)).
     pub attempts: usize,
-    /// Wall time of the solve (s); the only field that varies between identical runs.
+    /// Wall time of the solve (s; the swept check's time is not in it); the only field that
+    /// varies between identical runs.
     pub solve_time: Real,
 }
 

@@ -299,6 +299,8 @@ impl Solver {
                 cancel.add_done();
             }
             solution.diagnostics.attempts = 1;
+            // The solve's own time: the swept check below is certification, not solving.
+            solution.diagnostics.solve_time = started.elapsed().as_secs_f64();
             if self.settings.swept_check {
                 let report = certify(
                     &self.problem,
@@ -312,7 +314,6 @@ impl Solver {
                 solution.diagnostics.swept_status = report.status;
                 workspace.previous.copy_from_slice(solution.q.as_slice());
             }
-            solution.diagnostics.solve_time = started.elapsed().as_secs_f64();
             out.q.row_mut(k).tr_copy_from(&solution.q);
             if m > 0 {
                 out.multipliers.row_mut(k).tr_copy_from(&solution.multipliers);
