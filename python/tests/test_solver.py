@@ -77,7 +77,8 @@ def test_unreachable_target_is_a_status_not_an_error(pa10: rnnik.Robot) -> None:
     solver = rnnik.Solver(pa10)
     sol = solver.solve([3.0, 0.0, 0.5], CIRCLE_Q0)  # 3 m away: out of reach
     assert not sol.converged
-    assert sol.status == "target_not_reached" and sol.stop_reason == "equilibrium"
+    # The arm stretches towards it: an equilibrium at the singular stretched arm, and it says so.
+    assert sol.status == "target_not_reached" and sol.stop_reason == "singular"
     # The flange stretches towards the target: about 3 m - reach.
     assert 1.5 < sol.position_error < 3.0
 
