@@ -12,9 +12,9 @@ use crate::collision::{Obstacle, Shape, capsule_capsule, segment_sphere};
 use crate::error::{InputError, ModelError};
 use crate::kinematics::{
     KinematicsData, add_point_hessian_along, add_point_jacobian_transpose, for_each_linear_column, forward_kinematics,
-    jacobian, point_position,
+    point_position,
 };
-use crate::model::Robot;
+use crate::model::{JointKind, Robot};
 
 /// Link-obstacle pairs whose clearance is provably (by the obstacle's bounding sphere) more than
 /// this beyond the safety margin are not queried exactly (m): their constraint is inactive with a
@@ -218,19 +218,23 @@ impl Problem {
             }
             Some(target) => {
                 out.rows = 6;
-                jacobian(&self.robot, &mut out.kinematics);
-                let jac = &out.kinematics.jacobian;
                 let (r, a, error) = orientation_task(&self.orientation, &out.rotation, target);
                 out.residual.fixed_rows_mut::<3>(3).copy_from(&r);
                 out.orientation_error = error;
                 out.cost = 0.5 * (residual.norm_squared() + r.norm_squared());
-                for i in 0..n {
-                    let linear = jac.fixed_view::<3, 1>(0, i);
-                    let angular = a * jac.fixed_view::<3, 1>(3, i);
-                    out.task_jacobian.fixed_view_mut::<3, 1>(0, i).copy_from(&linear);
-                    out.task_jacobian.fixed_view_mut::<3, 1>(3, i).copy_from(&angular);
-                    out.gradient[i] = -(linear.dot(&residual) + angular.dot(&r));
-                }
+                // The geometric Jacobian's columns straight into place: linear rows as they are,
+                // angular rows (the joint axes of revolute joints, 0 for prismatic ones) through A.
+                let (task_jacobian, gradient) = (&mut out.task_jacobian, &mut out.gradient);
+                let kin = &out.kinematics;
+                for_each_linear_column(&self.robot, kin, &out.position, n, |i, linear| {
+                    let angular = match self.robot.joints()[i].kind {
+                        JointKind::Revolute => a * kin.joint_axes[i],
+                        JointKind::Prismatic => nalgebra::Vector3::zeros(),
+                    };
+                    task_jacobian.fixed_view_mut::<3, 1>(0, i).copy_from(&linear);
+                    task_jacobian.fixed_view_mut::<3, 1>(3, i).copy_from(&angular);
+                    gradient[i] = -(linear.dot(&residual) + angular.dot(&r));
+                });
             }
         }
     }
