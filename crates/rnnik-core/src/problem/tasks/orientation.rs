@@ -84,6 +84,12 @@ const SMALL_ANGLE: Real = 1e-6;
 /// The rotation vector `log(m)` (axis times angle, angle in [0, pi]), computed through the
 /// quaternion with `atan2`, so it is exact at small angles and well defined up to pi.
 pub fn log_so3(m: &Rotation3<Real>) -> Vector3<Real> {
+    log_and_half_angle(m).0
+}
+
+/// `log(m)`, its angle `theta`, and `cot(theta / 2)` from the same quaternion (`w / |v|`,
+/// infinite at angle 0), so the inverse left Jacobian needs no trigonometric call.
+fn log_and_half_angle(m: &Rotation3<Real>) -> (Vector3<Real>, Real, Real) {
     let q = UnitQuaternion::from_rotation_matrix(m);
     let (mut w, mut v) = (q.w, q.imag());
     if w < 0.0 {
@@ -91,9 +97,14 @@ pub fn log_so3(m: &Rotation3<Real>) -> Vector3<Real> {
         v = -v;
     }
     let s = v.norm();
-    // angle / s, with angle = 2 atan2(s, w); its series where s is tiny.
-    let scale = if s > SMALL_ANGLE { 2.0 * s.atan2(w) / s } else { 2.0 / w * (1.0 - s * s / (3.0 * w * w)) };
-    v * scale
+    if s > SMALL_ANGLE {
+        let theta = 2.0 * s.atan2(w);
+        (v * (theta / s), theta, w / s)
+    } else {
+        // angle / s by its series where s is tiny.
+        let phi = v * (2.0 / w * (1.0 - s * s / (3.0 * w * w)));
+        (phi, phi.norm(), if s > 0.0 { w / s } else { Real::INFINITY })
+    }
 }
 
 /// `[v]x`, the cross-product matrix.
@@ -108,9 +119,15 @@ fn skew(v: &Vector3<Real>) -> Matrix3<Real> {
 /// on the left, `exp(d) exp(phi)`, to the change of `log`: `Jl^-1(phi) d`.
 pub fn inverse_left_jacobian(phi: &Vector3<Real>) -> Matrix3<Real> {
     let theta = phi.norm();
+    inverse_left_jacobian_with(phi, theta, 1.0 / (0.5 * theta).tan())
+}
+
+/// [`inverse_left_jacobian`] with the angle and `cot(theta / 2)` already known.
+#[inline]
+fn inverse_left_jacobian_with(phi: &Vector3<Real>, theta: Real, cot_half: Real) -> Matrix3<Real> {
     let k = skew(phi);
     let c = if theta > SMALL_ANGLE {
-        1.0 / (theta * theta) - 1.0 / ((0.5 * theta).tan() * 2.0 * theta)
+        1.0 / (theta * theta) - cot_half / (2.0 * theta)
     } else {
         1.0 / 12.0 + theta * theta / 720.0
     };
@@ -130,11 +147,14 @@ pub(crate) fn orientation_task(
     let rt = rotation.matrix().transpose();
     match weights.free_axis() {
         None => {
-            let e = log_so3(&m);
+            let (e, theta, cot_half) = log_and_half_angle(&m);
             let w = Vector3::from(weights.weights);
             let residual = e.component_mul(&w);
-            let a = Matrix3::from_diagonal(&w) * inverse_left_jacobian(&e) * rt;
-            (residual, a, e.norm())
+            let mut a = inverse_left_jacobian_with(&e, theta, cot_half) * rt;
+            for (row, weight) in w.iter().enumerate() {
+                a.row_mut(row).scale_mut(*weight);
+            }
+            (residual, a, theta)
         }
         Some(k) => {
             let [w0, w1, w2] = weights.weights;
