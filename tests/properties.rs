@@ -218,11 +218,22 @@ fn check_solution(solver: &Solver, target: &Point3<f64>, solution: &Solution) ->
     let mut clearances = DVector::zeros(problem.constraint_count());
     problem.clearances(&mut KinematicsData::new(robot), q, &mut clearances);
     prop_assert_eq!(clearances.len(), solution.clearances.len());
+    // Exact below the culling distance; a culled (far) pair reports a bound, never above the truth
+    // and itself beyond the culling distance.
+    let cull = settings.safety_margin + rnnik::problem::CULL_DISTANCE;
     for (k, (c, reported)) in clearances.iter().zip(solution.clearances.iter()).enumerate() {
-        prop_assert!((c - reported).abs() <= 1e-12, "clearance {k}: {c} reported {reported}");
+        if *c <= cull {
+            prop_assert!((c - reported).abs() <= 1e-12, "clearance {k}: {c} reported {reported}");
+        } else {
+            prop_assert!(*reported <= c + 1e-12 && *reported > cull, "far clearance {k}: {c} reported {reported}");
+        }
     }
     let min = clearances.iter().copied().fold(f64::INFINITY, f64::min);
-    prop_assert!(min == solution.min_clearance || (min - solution.min_clearance).abs() <= 1e-12);
+    if min <= cull {
+        prop_assert!(min == solution.min_clearance || (min - solution.min_clearance).abs() <= 1e-12);
+    } else {
+        prop_assert!(solution.min_clearance <= min + 1e-12 && solution.min_clearance > cull);
+    }
 
     if solution.status.is_converged() {
         let tol = settings.integrator.position_tol;

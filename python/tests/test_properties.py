@@ -123,10 +123,18 @@ def check(solver: rnnik.Solver, target: np.ndarray, q: np.ndarray, status: str, 
     error = float(np.linalg.norm(robot.fk(q) - target))
     assert abs(error - position_error) <= 1e-12, (error, position_error)
     recomputed = solver.clearances(q)
+    # Exact below the culling distance (margin + 0.05 m); a far pair reports a bound, never above
+    # the truth and itself beyond the culling distance.
+    cull = solver.safety_margin + 0.05
     if clearances is not None:
-        np.testing.assert_allclose(clearances, recomputed, rtol=0, atol=1e-12)
+        near = recomputed <= cull
+        np.testing.assert_allclose(clearances[near], recomputed[near], rtol=0, atol=1e-12)
+        assert np.all(clearances[~near] <= recomputed[~near] + 1e-12) and np.all(clearances[~near] > cull)
     smallest = float(recomputed.min()) if recomputed.size else float("inf")
-    assert smallest == min_clearance or abs(smallest - min_clearance) <= 1e-12, (smallest, min_clearance)
+    if smallest <= cull:
+        assert smallest == min_clearance or abs(smallest - min_clearance) <= 1e-12, (smallest, min_clearance)
+    else:
+        assert cull < min_clearance <= smallest + 1e-12, (smallest, min_clearance)
     if status == "converged":
         assert error <= solver.position_tol, f"converged with flange error {error:e}"
         assert smallest >= solver.safety_margin - 1e-9, f"converged with clearance {smallest} < margin"

@@ -35,6 +35,25 @@ pub struct Problem {
     obstacle_pairs: usize,
     self_collision: Option<SelfCollision>,
     excluded: Vec<(Pair, Exclusion)>,
+    /// For each pair, a lower bound of its clearance over every configuration when that bound is
+    /// beyond the margin by more than [`CULL_DISTANCE`]: the obstacle is out of the arm's reach,
+    /// and the pair is never evaluated.
+    out_of_reach: Vec<Option<Real>>,
+}
+
+/// A sphere (centre, world frame, and radius, m) holding every link point at every
+/// configuration: about the base's origin, the chain's lengths (prismatic joints at their largest
+/// travel) plus the largest link radius.
+fn reach_sphere(robot: &Robot) -> (nalgebra::Point3<Real>, Real) {
+    let mut radius = robot.tip().translation.vector.norm();
+    for joint in robot.joints() {
+        radius += joint.origin.translation.vector.norm();
+        if joint.kind == JointKind::Prismatic {
+            radius += joint.lower.abs().max(joint.upper.abs());
+        }
+    }
+    let thickest = robot.segments().iter().map(|s| s.radius).fold(0.0, Real::max);
+    (nalgebra::Point3::from(robot.base().translation.vector), radius + thickest)
 }
 
 impl Problem {
@@ -56,6 +75,19 @@ impl Problem {
         }
         let pairs = link_obstacle_pairs(robot.segments().len(), obstacles.len());
         let obstacle_pairs = pairs.len();
+        let (center, reach) = reach_sphere(&robot);
+        let out_of_reach = pairs
+            .iter()
+            .map(|pair| match *pair {
+                Pair::LinkObstacle { obstacle, .. } => {
+                    let (c, r) = obstacles[obstacle].bounding_sphere();
+                    // The same relative slack as the per-evaluation bound, against rounding.
+                    let bound = (c - center).norm() - r * (1.0 + 1e-9) - 1e-9 - reach;
+                    (bound > safety_margin + CULL_DISTANCE).then_some(bound)
+                }
+                Pair::LinkLink { .. } => None,
+            })
+            .collect();
         Ok(Self {
             robot,
             obstacles,
@@ -65,6 +97,7 @@ impl Problem {
             obstacle_pairs,
             self_collision: None,
             excluded: Vec::new(),
+            out_of_reach,
         })
     }
 
@@ -82,6 +115,8 @@ impl Problem {
         }
         let (active, excluded) = link_link_pairs(&self.robot, &rule)?;
         self.pairs.truncate(self.obstacle_pairs);
+        self.out_of_reach.truncate(self.obstacle_pairs);
+        self.out_of_reach.extend(active.iter().map(|_| None));
         self.pairs.extend(active);
         self.excluded = excluded;
         self.self_collision = Some(rule);
@@ -166,13 +201,21 @@ impl Problem {
     /// A workspace for [`Problem::evaluate`].
     pub fn evaluation(&self) -> Evaluation {
         let segments = self.robot.segments().len() + usize::from(self.robot.base_column().is_some());
-        Evaluation::new(
+        let mut eval = Evaluation::new(
             KinematicsData::new(&self.robot),
             self.dof(),
             segments,
             self.constraint_count(),
             self.obstacle_pairs,
-        )
+        );
+        // Pairs out of the arm's reach hold their bound for good (their gradients stay zero).
+        for (j, bound) in self.out_of_reach.iter().enumerate() {
+            if let Some(bound) = *bound {
+                eval.clearances[j] = bound;
+                eval.constraints[j] = self.safety_margin - bound;
+            }
+        }
+        eval
     }
 
     /// Evaluates the tasks, the cost, its gradient and the constraints at `q` for `goal` (world
@@ -241,7 +284,9 @@ impl Problem {
 
     /// Constraint values, clearances and (with `derivatives`) gradients of every pair.
     ///
-    /// A link-obstacle pair whose cheap lower bound ([`Obstacle::clearance_lower_bound`]) is more
+    /// A pair whose obstacle is out of the arm's reach (its bounding sphere farther than the
+    /// chain's length plus [`CULL_DISTANCE`] beyond the margin from the base) is never evaluated:
+    /// it keeps that bound as its clearance. A link-obstacle pair whose cheap lower bound ([`Obstacle::clearance_lower_bound`]) is more
     /// than [`CULL_DISTANCE`] beyond the margin is not queried: its clearance is reported as that
     /// bound (never above the truth), its constraint is inactive and its gradient zero. Spheres,
     /// capsules and half-spaces are queried exactly, as their exact query costs what the bound does.
@@ -259,6 +304,9 @@ impl Problem {
         let dof = robot.dof();
         let self_margin = self.self_collision.as_ref().map_or(0.0, |s| s.margin);
         for (j, pair) in self.pairs.iter().enumerate() {
+            if self.out_of_reach[j].is_some() {
+                continue;
+            }
             let slots = &mut out.constraint_gradients.as_mut_slice()[j * dof..(j + 1) * dof];
             match *pair {
                 Pair::LinkObstacle { link, obstacle } => {

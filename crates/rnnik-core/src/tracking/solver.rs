@@ -481,8 +481,11 @@ impl Solver {
         let mut stationarity = 0.0;
         for i in 0..n {
             let mut w = eval.gradient[i];
+            // Only engaged multipliers contribute (most are 0 among many far pairs).
             for (j, &yj) in y.iter().enumerate() {
-                w += grads[j * n + i] * yj;
+                if yj != 0.0 {
+                    w += grads[j * n + i] * yj;
+                }
             }
             let step = (x[i] - w).clamp(bounds.lower[i], bounds.upper[i]) - x[i];
             stationarity += step * step;
