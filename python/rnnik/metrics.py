@@ -202,13 +202,16 @@ def run_scenario(scenario: Scenario, integrator: str = "rosenbrock") -> Scenario
         if clearances.ndim == 2 and clearances.shape[1] > 0
         else np.full(len(unconstrained), math.inf)
     )
-    # Pairs come link by link, each link against every obstacle in order, then the link pairs.
+    # Each pair names its obstacle: its name, or obstacle<i> for the i-th.
     planned = np.asarray(solver.clearances(trajectory.q))
+    kinds = {}
+    for i, obstacle in enumerate(scenario.obstacles):
+        kinds[obstacle.name if obstacle.name is not None else f"obstacle{i}"] = str(obstacle.kind)
     by_kind: dict[str, float] = {}
-    count = len(scenario.obstacles)
-    for j, (link, _) in enumerate(solver.pairs[: count * len(scenario.robot.link_names)]):
-        kind = str(scenario.obstacles[j % count].kind)
-        by_kind[kind] = min(by_kind.get(kind, math.inf), float(planned[:, j].min()))
+    for j, (_, other) in enumerate(solver.pairs):
+        if other in kinds:
+            kind = kinds[other]
+            by_kind[kind] = min(by_kind.get(kind, math.inf), float(planned[:, j].min()))
     return ScenarioRun(
         scenario=scenario,
         integrator=solver.integrator,

@@ -561,10 +561,10 @@ impl PySolver {
         self.solver.problem().pair_names()
     }
 
-    /// The link pairs left out of self-collision: `(link, link, reason)` with reason `"adjacent"`
-    /// (they share a joint), `"never_apart"` (closer than `self_margin` at every one of a fixed
-    /// set of sampled configurations) or `"ignored"` (in `ignore_pairs`); empty without
-    /// self-collision.
+    /// The pairs left out: `(body, body, reason)` with reason `"out_of_reach"` (an obstacle no
+    /// configuration brings near: beyond the chain's length from the base), `"adjacent"` (two
+    /// links that share a joint), `"never_apart"` (two links closer than `self_margin` at every one
+    /// of a fixed set of sampled configurations) or `"ignored"` (in `ignore_pairs`).
     #[getter]
     fn excluded_pairs(&self) -> Vec<(String, String, &'static str)> {
         let problem = self.solver.problem();

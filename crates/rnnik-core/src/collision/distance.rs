@@ -46,7 +46,8 @@ impl Obstacle {
 
     /// A lower bound (m) of the clearance [`Obstacle::proximity`] gives for the same capsule,
     /// costing one point-segment distance: the signed clearance to the obstacle's bounding
-    /// sphere (computed once at construction), exact for spheres and half-spaces. Never larger
+    /// sphere (computed once at construction), for a box the better of that and its separation
+    /// along the box's own axes, exact for spheres and half-spaces. Never larger
     /// than the true clearance, so a pair whose bound exceeds a culling distance is at least that
     /// far apart. NaN for an invalid obstacle.
     #[inline]
@@ -57,6 +58,23 @@ impl Obstacle {
         match self.shape() {
             Shape::Sphere(s) => segment_sphere(a, b, link_radius, &s.center, s.radius).clearance,
             Shape::HalfSpace(h) => half_space(a, b, link_radius, h).clearance,
+            Shape::Box(cuboid) => {
+                // The better of the bounding sphere and the box's own axes: along each of them
+                // the link's projection is an interval, and its gap to [-h, h] is a separation
+                // no point of the link can beat (a thin table under a link, say).
+                let (center, radius) = self.bound;
+                let (_, nearest) = closest_point_on_segment(a, b, &center);
+                let sphere = (nearest - center).norm() - radius * (1.0 + BOUND_SLACK) - BOUND_SLACK;
+                let (pa, pb) = (cuboid.pose.inverse_transform_point(a), cuboid.pose.inverse_transform_point(b));
+                let mut slab: Real = Real::NEG_INFINITY;
+                for k in 0..3 {
+                    let (lo, hi) = (pa[k].min(pb[k]), pa[k].max(pb[k]));
+                    let h = cuboid.half_extents[k];
+                    slab = slab.max(lo - h).max(-h - hi);
+                }
+                let slab = slab - BOUND_SLACK * slab.abs() - BOUND_SLACK;
+                sphere.max(slab) - link_radius
+            }
             _ => {
                 let (center, radius) = self.bound;
                 let (_, nearest) = closest_point_on_segment(a, b, &center);

@@ -50,15 +50,19 @@ pub enum Exclusion {
     NeverApart,
     /// Named in the ignore list.
     Ignored,
+    /// A link-obstacle pair whose obstacle no configuration brings within the culling distance of
+    /// the margin (beyond the chain's length from the base).
+    OutOfReach,
 }
 
 impl Exclusion {
-    /// `adjacent`, `never_apart` or `ignored`.
+    /// `adjacent`, `never_apart`, `ignored` or `out_of_reach`.
     pub fn as_str(&self) -> &'static str {
         match self {
             Exclusion::Adjacent => "adjacent",
             Exclusion::NeverApart => "never_apart",
             Exclusion::Ignored => "ignored",
+            Exclusion::OutOfReach => "out_of_reach",
         }
     }
 }

@@ -35,10 +35,6 @@ pub struct Problem {
     obstacle_pairs: usize,
     self_collision: Option<SelfCollision>,
     excluded: Vec<(Pair, Exclusion)>,
-    /// For each pair, a lower bound of its clearance over every configuration when that bound is
-    /// beyond the margin by more than [`CULL_DISTANCE`]: the obstacle is out of the arm's reach,
-    /// and the pair is never evaluated.
-    out_of_reach: Vec<Option<Real>>,
 }
 
 /// A sphere (centre, world frame, and radius, m) holding every link point at every
@@ -73,21 +69,20 @@ impl Problem {
         for (index, obstacle) in obstacles.iter().enumerate() {
             obstacle.validate(index)?;
         }
-        let pairs = link_obstacle_pairs(robot.segments().len(), obstacles.len());
-        let obstacle_pairs = pairs.len();
+        // Obstacles out of the arm's reach (their bounding sphere farther from the base than the
+        // chain's length plus the margin plus the culling distance) can never constrain it: their
+        // pairs are left out of the problem, listed as excluded.
         let (center, reach) = reach_sphere(&robot);
-        let out_of_reach = pairs
-            .iter()
-            .map(|pair| match *pair {
-                Pair::LinkObstacle { obstacle, .. } => {
-                    let (c, r) = obstacles[obstacle].bounding_sphere();
-                    // The same relative slack as the per-evaluation bound, against rounding.
-                    let bound = (c - center).norm() - r * (1.0 + 1e-9) - 1e-9 - reach;
-                    (bound > safety_margin + CULL_DISTANCE).then_some(bound)
-                }
-                Pair::LinkLink { .. } => None,
-            })
-            .collect();
+        let far = |obstacle: usize| {
+            let (c, r) = obstacles[obstacle].bounding_sphere();
+            // The same relative slack as the per-evaluation bound, against rounding.
+            (c - center).norm() - r * (1.0 + 1e-9) - 1e-9 - reach > safety_margin + CULL_DISTANCE
+        };
+        let (pairs, excluded): (Vec<Pair>, Vec<Pair>) = link_obstacle_pairs(robot.segments().len(), obstacles.len())
+            .into_iter()
+            .partition(|pair| !matches!(*pair, Pair::LinkObstacle { obstacle, .. } if far(obstacle)));
+        let excluded = excluded.into_iter().map(|pair| (pair, Exclusion::OutOfReach)).collect();
+        let obstacle_pairs = pairs.len();
         Ok(Self {
             robot,
             obstacles,
@@ -96,8 +91,7 @@ impl Problem {
             pairs,
             obstacle_pairs,
             self_collision: None,
-            excluded: Vec::new(),
-            out_of_reach,
+            excluded,
         })
     }
 
@@ -115,10 +109,9 @@ impl Problem {
         }
         let (active, excluded) = link_link_pairs(&self.robot, &rule)?;
         self.pairs.truncate(self.obstacle_pairs);
-        self.out_of_reach.truncate(self.obstacle_pairs);
-        self.out_of_reach.extend(active.iter().map(|_| None));
         self.pairs.extend(active);
-        self.excluded = excluded;
+        self.excluded.retain(|(pair, _)| matches!(pair, Pair::LinkObstacle { .. }));
+        self.excluded.extend(excluded);
         self.self_collision = Some(rule);
         Ok(self)
     }
@@ -133,7 +126,8 @@ impl Problem {
         self.obstacle_pairs
     }
 
-    /// The link pairs left out of self-collision, with the reason.
+    /// The pairs left out, with the reason: link-obstacle pairs whose obstacle is out of the arm's
+    /// reach, and the link pairs left out of self-collision.
     pub fn excluded_pairs(&self) -> &[(Pair, Exclusion)] {
         &self.excluded
     }
@@ -201,21 +195,13 @@ impl Problem {
     /// A workspace for [`Problem::evaluate`].
     pub fn evaluation(&self) -> Evaluation {
         let segments = self.robot.segments().len() + usize::from(self.robot.base_column().is_some());
-        let mut eval = Evaluation::new(
+        Evaluation::new(
             KinematicsData::new(&self.robot),
             self.dof(),
             segments,
             self.constraint_count(),
             self.obstacle_pairs,
-        );
-        // Pairs out of the arm's reach hold their bound for good (their gradients stay zero).
-        for (j, bound) in self.out_of_reach.iter().enumerate() {
-            if let Some(bound) = *bound {
-                eval.clearances[j] = bound;
-                eval.constraints[j] = self.safety_margin - bound;
-            }
-        }
-        eval
+        )
     }
 
     /// Evaluates the tasks, the cost, its gradient and the constraints at `q` for `goal` (world
@@ -284,9 +270,7 @@ impl Problem {
 
     /// Constraint values, clearances and (with `derivatives`) gradients of every pair.
     ///
-    /// A pair whose obstacle is out of the arm's reach (its bounding sphere farther than the
-    /// chain's length plus [`CULL_DISTANCE`] beyond the margin from the base) is never evaluated:
-    /// it keeps that bound as its clearance. A link-obstacle pair whose cheap lower bound ([`Obstacle::clearance_lower_bound`]) is more
+    /// A link-obstacle pair whose cheap lower bound ([`Obstacle::clearance_lower_bound`]) is more
     /// than [`CULL_DISTANCE`] beyond the margin is not queried: its clearance is reported as that
     /// bound (never above the truth), its constraint is inactive and its gradient zero. Spheres,
     /// capsules and half-spaces are queried exactly, as their exact query costs what the bound does.
@@ -304,9 +288,6 @@ impl Problem {
         let dof = robot.dof();
         let self_margin = self.self_collision.as_ref().map_or(0.0, |s| s.margin);
         for (j, pair) in self.pairs.iter().enumerate() {
-            if self.out_of_reach[j].is_some() {
-                continue;
-            }
             let slots = &mut out.constraint_gradients.as_mut_slice()[j * dof..(j + 1) * dof];
             match *pair {
                 Pair::LinkObstacle { link, obstacle } => {
