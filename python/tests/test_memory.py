@@ -21,8 +21,10 @@ def test_many_spheres_times_many_waypoints_is_a_memory_error_not_an_abort() -> N
 
         robot = rnnik.Robot.pa10()
         q0 = np.radians([10.96, 22.43, 9.04, 87.85, 1.06, 60.47, 0.0])
-        # 10,000 small spheres far from the arm: 30,000 link-obstacle pairs.
-        spheres = [rnnik.Sphere((2.0 + 1e-3 * i, 3.0, 0.0), 0.01) for i in range(10_000)]
+        # 10,000 small spheres on a ring 1.2 m from the base, within the arm's reach (out of reach
+        # they would leave the problem) but away from the path: 30,000 link-obstacle pairs.
+        angles = np.linspace(0.0, 2.0 * np.pi, 10_000, endpoint=False)
+        spheres = [rnnik.Sphere((1.2 * np.cos(a), 1.2 * np.sin(a), 0.05), 0.01) for a in angles]
         solver = rnnik.Solver(robot, obstacles=spheres)
         lean = rnnik.Solver(robot, obstacles=spheres, pair_clearances=False)
         assert solver.constraint_count == 30_000 and not lean.pair_clearances
@@ -42,7 +44,7 @@ def test_many_spheres_times_many_waypoints_is_a_memory_error_not_an_abort() -> N
         # Under the same limit, without per-pair results: a path whose reports fit.
         path = lean.track(waypoints[:3] + [[0.0, 0.01, 0.0]], q0)
         assert path.clearances.shape == (3, 0) and path.multipliers.shape == (3, 0)
-        assert np.all(path.min_clearance > 2.0), path.min_clearance
+        assert np.all(path.min_clearance > 0.1), path.min_clearance
         # The same path with per-pair results agrees on everything but the per-pair arrays.
         full = solver.track(waypoints[:3] + [[0.0, 0.01, 0.0]], q0)
         assert full.clearances.shape == (3, 30_000)
