@@ -175,25 +175,19 @@ def test_check_batch_matches_solve_many(obstacle_solver: rnnik.Solver) -> None:
         assert str(caught.value) == str(local)
 
 
-def test_pose_targets_when_supported(obstacle_solver: rnnik.Solver) -> None:
+def test_pose_targets(obstacle_solver: rnnik.Solver) -> None:
     pa10 = obstacle_solver.robot
     q = random_configurations(pa10, 2000, seed=97, fraction=0.5)
     poses = pa10.fk_pose(q)
-    try:
-        local = obstacle_solver.solve_many(poses, CIRCLE_Q0)
-    except rnnik.InputError as error:
-        pytest.skip(f"this build's solve_many takes no (N, 4, 4) pose targets: {error}")
+    local = obstacle_solver.solve_many(poses, CIRCLE_Q0)
     remote = rnnik.distributed.solve_many(obstacle_solver, poses, CIRCLE_Q0, chunk_size=300, progress=False)
     assert len(remote) == 2000
     for k, (a, b) in enumerate(zip(remote, local)):
         assert_same(a, b, k)
 
 
-def test_restart_solver_when_supported() -> None:
-    try:
-        solver = rnnik.Solver(rnnik.Robot.pa10(), restarts=4, seed=3)  # type: ignore[call-arg]
-    except TypeError as error:
-        pytest.skip(f"this build's Solver takes no restarts: {error}")
+def test_restart_solver() -> None:
+    solver = rnnik.Solver(rnnik.Robot.pa10(), restarts=4, seed=3)
     targets = workspace_targets(3000, seed=98)
     local = solver.solve_many(targets, CIRCLE_Q0)
     remote = rnnik.distributed.solve_many(solver, targets, CIRCLE_Q0, chunk_size=500, progress=False)

@@ -207,12 +207,8 @@ def test_tool_orientations() -> None:
         tool_orientations(0)
 
 
-def test_pose_cells_when_supported(pa10: rnnik.Robot) -> None:
+def test_pose_cells(pa10: rnnik.Robot) -> None:
     solver = rnnik.Solver(pa10)
-    try:
-        solver.solve_many(pa10.fk_pose(default_start(pa10))[None], default_start(pa10))
-    except rnnik.InputError as error:
-        pytest.skip(f"this build's solve_many takes no (N, 4, 4) pose targets: {error}")
     bounds = [[0.25, -0.25, 0.317], [0.75, 0.25, 0.817]]
     m = rnnik.reach(pa10, resolution=0.25, orientations=8, restarts=0, bounds=bounds, progress=False)
     assert m.targets_per_cell == 8 and m.orientations.shape == (8, 3, 3)
@@ -227,11 +223,7 @@ def test_pose_cells_when_supported(pa10: rnnik.Robot) -> None:
     assert np.all((m.success * 8) == np.round(m.success * 8))
 
 
-def test_restarts_when_supported(pa10: rnnik.Robot, coarse: ReachMap) -> None:
-    try:
-        rnnik.Solver(pa10, restarts=1)  # type: ignore[call-arg]
-    except TypeError as error:
-        pytest.skip(f"this build's Solver takes no restarts: {error}")
+def test_restarts(pa10: rnnik.Robot, coarse: ReachMap) -> None:
     m = rnnik.reach(pa10, resolution=0.25, restarts=8, seed=0, progress=False)
     assert m.restarts == 8
     # A restart only follows an unconverged attempt: cells can only gain.

@@ -60,25 +60,19 @@ def runs(request) -> dict[str, metrics.ScenarioRun]:
     }
 
 
-@pytest.mark.parametrize("name", ["circle", "rectangle", "circle_pose", "workcell"])
-def test_paper_scenario_bounds(runs, name: str) -> None:
-    if name not in runs:
-        pytest.skip(f"{name} is tracked with rosenbrock only (see DOPRI5_SCENARIOS)")
-    run = runs[name]
+def test_paper_scenario_bounds(runs) -> None:
+    # Every scenario the integrator runs (DOPRI5: the paper's two, see DOPRI5_SCENARIOS).
+    integrator = next(iter(runs.values())).integrator
+    assert tuple(runs) == scenario_names(integrator)
+    for name, run in runs.items():
+        check_scenario_bounds(name, run)
+
+
+def check_scenario_bounds(name: str, run: metrics.ScenarioRun) -> None:
     row = run.metrics()
     assert tuple(row) == metrics.METRIC_KEYS
     assert row["scenario"] == name
     assert row["waypoints"] == 100
-    if name == "circle_pose" and run.integrator == "dopri5":
-        # Explicit steps leave the residual near 3e-12 on the pose path while both errors are
-        # ~1e-12: with tol 1e-12 DOPRI5 ends most waypoints at its step cap, and says so.
-        traj = run.trajectory
-        assert set(traj.status) <= {"converged", "step_cap"}
-        assert row["max_position_error"] <= 1e-3
-        assert np.all(traj.position_error[traj.converged] <= 1e-9)
-        assert np.all(traj.orientation_error[traj.converged] <= 1e-9)
-        assert row["min_clearance"] >= row["safety_margin"] - 1e-9
-        return
     assert row["converged"] == 100, run.trajectory.status
     assert row["max_position_error"] <= 1e-6
     assert row["max_orientation_error"] <= 1e-9

@@ -212,13 +212,11 @@ def test_bad_shapes_raise_input_error(bad: Any, message: str) -> None:
 
 @pytest.mark.parametrize("index", range(1, 7))
 def test_the_real_shape_classes_draw_like_the_stand_ins(index: int) -> None:
-    """When the core has the shape classes, each meshes exactly as its stand-in with the same
-    attributes (the attributes this module reads are the classes' own)."""
+    """Each real shape class meshes exactly as its stand-in with the same attributes (the
+    attributes this module reads are the classes' own)."""
     stand_in = all_shapes()[index]
     kind = type(stand_in).__name__
-    cls = getattr(rnnik, kind, None)
-    if cls is None:
-        pytest.skip(f"this core has no rnnik.{kind} yet")
+    cls = getattr(rnnik, kind)
     fields = {key: value for key, value in vars(stand_in).items() if key != "name"}
     real = cls(**fields)
     expected = _geometry.obstacle_mesh(stand_in, 3, plane_half_size=0.7)
@@ -476,7 +474,6 @@ def test_cli_view_scenario(tmp_path: Path) -> None:
     assert data["flagged"]["notConverged"] == [] and data["flagged"]["margin"] == []
 
 
-@pytest.mark.skipif("circle_pose" not in rnnik.scenarios.NAMES, reason="this core has no pose scenario yet")
 def test_cli_view_pose_scenario_shows_the_orientation_error(tmp_path: Path) -> None:
     result = _cli("view", "--scenario", "circle_pose", "--out", "pose.html", cwd=tmp_path)
     assert result.returncode == 0, result.stderr
@@ -508,7 +505,6 @@ def test_cli_view_errors(tmp_path: Path) -> None:
     assert not list(tmp_path.iterdir())
 
 
-@pytest.mark.skipif(not hasattr(rnnik.Trajectory, "load"), reason="this core cannot save trajectories yet")
 def test_cli_view_saved_trajectory(tmp_path: Path, circle: Any, circle_track: Any) -> None:
     circle_track.save(str(tmp_path / "circle.traj"))
     result = _cli("view", "--trajectory", "circle.traj", "--out", "saved.html", "--safety-margin", "0.01",
