@@ -135,3 +135,73 @@ def test_vectors_read_by_strides(solver: rnnik.Solver) -> None:
     np.testing.assert_array_equal(solver.solve(target, reversed_q0).q, expected)
     np.testing.assert_array_equal(solver.solve(target[::1], q0[::1]).q, expected)
     np.testing.assert_array_equal(solver.solve(np.ascontiguousarray(target[::-1])[::-1], q0).q, expected)
+
+
+def test_pose_targets_read_by_strides(solver: rnnik.Solver) -> None:
+    robot = solver.robot
+    qs = random_configurations(robot, 6, seed=12)
+    poses = robot.fk_pose(qs)  # (6, 4, 4)
+    q0 = np.asarray(rnnik.scenarios.paper_circle().q0)
+
+    def by_targets(t: np.ndarray) -> np.ndarray:
+        return np.array([s.q for s in solver.solve_many(t, q0, threads=1)])
+
+    def tracked(t: np.ndarray) -> np.ndarray:
+        return np.asarray(solver.track(t, q0).q)
+
+    assert_same_for_layouts(poses, by_targets)
+    assert_same_for_layouts(poses, tracked)
+    # One (4, 4) target: Fortran order, negative strides, a slice of a larger buffer.
+    expected = solver.solve(poses[0], q0).q
+    one = np.ascontiguousarray(poses[0])
+    padded = np.zeros((8, 8))
+    padded[::2, ::2] = one
+    for name, t in [("f_order", np.asfortranarray(one)), ("transposed", np.ascontiguousarray(one.T).T),
+                    ("negative_stride", np.ascontiguousarray(one[::-1])[::-1]), ("sliced", padded[::2, ::2])]:
+        np.testing.assert_array_equal(solver.solve(t, q0).q, expected, err_msg=name)
+    # The batch check reads them the same way (it raises nothing for any layout).
+    for _, t in layouts(poses):
+        solver.check_batch(t, q0)
+
+
+def test_transforms_rotations_and_paths_read_by_strides(solver: rnnik.Solver) -> None:
+    robot = solver.robot
+    tool = rnnik.pose([0.01, -0.02, 0.1], quat_wxyz=(np.cos(0.3), 0.0, np.sin(0.3), 0.0))
+    variants = [("f_order", np.asfortranarray(tool)), ("transposed", np.ascontiguousarray(tool.T).T),
+                ("negative_stride", np.ascontiguousarray(tool[::-1])[::-1])]
+    q = random_configurations(robot, 1, seed=2)[0]
+    for name, t in variants:
+        np.testing.assert_array_equal(robot.with_tool(t).fk_pose(q), robot.with_tool(tool).fk_pose(q), err_msg=name)
+        np.testing.assert_array_equal(robot.with_base(t).fk_pose(q), robot.with_base(tool).fk_pose(q), err_msg=name)
+    rotation = np.ascontiguousarray(tool[:3, :3])
+    for name, r in [("f_order", np.asfortranarray(rotation)), ("transposed", np.ascontiguousarray(rotation.T).T),
+                    ("negative_stride", np.ascontiguousarray(rotation[::-1])[::-1])]:
+        np.testing.assert_array_equal(rnnik.pose([0, 0, 0], rotation=r), rnnik.pose([0, 0, 0], rotation=rotation),
+                                      err_msg=name)
+    quat = np.array([np.cos(0.3), 0.0, np.sin(0.3), 0.0])
+    np.testing.assert_array_equal(rnnik.pose([0, 0, 0], quat_wxyz=np.ascontiguousarray(quat[::-1])[::-1]),
+                                  rnnik.pose([0, 0, 0], quat_wxyz=quat))
+    path = random_configurations(robot, 5, seed=3)
+
+    def certified(qs: np.ndarray) -> np.ndarray:
+        bounds, statuses = solver.certify_path(qs)
+        return np.asarray(bounds)
+
+    assert_same_for_layouts(path, certified)
+
+
+def test_obstacle_geometry_read_by_strides() -> None:
+    cube = np.array([[x, y, z] for x in (-0.1, 0.1) for y in (-0.1, 0.1) for z in (-0.1, 0.1)]) + [0.5, 0.0, 0.5]
+    faces = np.array([[0, 2, 3], [0, 3, 1], [4, 5, 7], [4, 7, 6], [0, 1, 5], [0, 5, 4],
+                      [2, 6, 7], [2, 7, 3], [0, 4, 6], [0, 6, 2], [1, 3, 7], [1, 7, 5]])[:, [0, 2, 1]]
+    pose = rnnik.pose([0.0, 0.1, 0.0], quat_wxyz=(np.cos(0.2), 0.0, 0.0, np.sin(0.2)))
+    hull = rnnik.ConvexHull(points=cube, pose=pose)
+    mesh = rnnik.TriMesh(vertices=cube, faces=faces, pose=pose)
+    for name, v in layouts(cube):
+        assert rnnik.ConvexHull(points=v, pose=np.asfortranarray(pose)) == hull, name
+    faces = np.ascontiguousarray(faces)
+    for name, f in [("f_order", np.asfortranarray(faces)), ("transposed", np.ascontiguousarray(faces.T).T),
+                    ("negative_stride", np.ascontiguousarray(faces[::-1])[::-1])]:
+        assert rnnik.TriMesh(vertices=np.asfortranarray(cube), faces=f, pose=pose) == mesh, name
+    box = rnnik.Box(half_extents=np.ascontiguousarray([0.3, 0.2, 0.1][::-1])[::-1], pose=pose)
+    assert box == rnnik.Box(half_extents=[0.3, 0.2, 0.1], pose=np.ascontiguousarray(pose[::-1])[::-1])
