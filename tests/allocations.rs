@@ -118,3 +118,24 @@ fn pose_tracking_and_restarted_solves_do_not_allocate() {
         assert_eq!(solves, 0, "{kind:?}: restarted solve_with allocated {solves} times");
     }
 }
+
+#[test]
+fn the_swept_check_does_not_allocate_per_waypoint() {
+    let scenario = rnnik::scenarios::workcell();
+    let settings = SolverSettings {
+        self_collision: true,
+        swept_check: true,
+        orientation_weights: rnnik::OrientationWeights::new(scenario.orientation_weights).unwrap(),
+        ..Default::default()
+    };
+    let solver = Solver::new(scenario.robot.clone(), scenario.obstacles.clone(), settings).unwrap();
+    let targets = scenario.targets();
+    let mut workspace = solver.workspace();
+    let mut trajectory = Trajectory::with_capacity(targets.len(), 7, solver.problem().constraint_count());
+    solver.track_with(&mut workspace, &targets, &scenario.q0, Some(scenario.dt), &mut trajectory).unwrap();
+    let tracks = allocations_during(|| {
+        solver.track_with(&mut workspace, &targets, &scenario.q0, Some(scenario.dt), &mut trajectory).unwrap();
+    });
+    assert_eq!(tracks, 0, "a certified workcell track allocated {tracks} times");
+    assert_eq!(trajectory.swept_summary().0, 0);
+}

@@ -363,19 +363,21 @@ impl Problem {
     /// (no pair is culled). Used to measure a path against obstacles it was not planned with.
     pub fn clearances(&self, kinematics: &mut KinematicsData, q: &[Real], out: &mut DVector<Real>) {
         forward_kinematics(&self.robot, kinematics, q);
-        let bodies: Vec<&crate::model::LinkSegment> =
-            self.robot.segments().iter().chain(self.robot.base_column()).collect();
-        let ends =
-            |i: usize| (point_position(kinematics, &bodies[i].start), point_position(kinematics, &bodies[i].end));
+        // No allocation: the swept check calls this for every configuration it samples.
+        let robot = &self.robot;
+        let ends = |i: usize| {
+            let link = body(robot, i);
+            (point_position(kinematics, &link.start), point_position(kinematics, &link.end))
+        };
         for (j, pair) in self.pairs.iter().enumerate() {
             out[j] = match *pair {
                 Pair::LinkObstacle { link, obstacle } => {
                     let (a, b) = ends(link);
-                    self.obstacles[obstacle].proximity(&a, &b, bodies[link].radius).clearance
+                    self.obstacles[obstacle].proximity(&a, &b, body(robot, link).radius).clearance
                 }
                 Pair::LinkLink { a, b } => {
                     let ((x0, x1), (y0, y1)) = (ends(a), ends(b));
-                    capsule_capsule(&x0, &x1, bodies[a].radius, &y0, &y1, bodies[b].radius).clearance
+                    capsule_capsule(&x0, &x1, body(robot, a).radius, &y0, &y1, body(robot, b).radius).clearance
                 }
             };
         }
