@@ -52,10 +52,26 @@ fn a_long_batch_stops_within_milliseconds() {
     let solver = Solver::new(scenario.robot.clone(), vec![], SolverSettings::default()).unwrap();
     let targets: Vec<Target> = scenario.waypoints.iter().cycle().take(400_000).map(|p| Target::Position(*p)).collect();
     let (outcome, delay) = cancelled_after(Duration::from_millis(50), |token| {
-        solver.solve_many_with(&targets, &scenario.q0, Some(2), Some(token)).map(|v| v.len())
+        (solver.solve_many_with(&targets, &scenario.q0, Some(2), Some(token)).map(|v| v.len()), token.done())
     });
-    assert_eq!(outcome, Err(Error::Cancelled));
+    let (result, done) = outcome;
+    assert_eq!(result, Err(Error::Cancelled));
+    assert!(done > 0 && done < targets.len(), "{done} targets done");
     assert!(delay < Duration::from_secs(1), "stopped {delay:?} after the cancellation");
+}
+
+#[test]
+fn a_batch_cancelled_before_it_starts_solves_nothing() {
+    let scenario = paper_circle();
+    let solver = Solver::new(scenario.robot.clone(), vec![], SolverSettings::default()).unwrap();
+    let targets: Vec<Target> = scenario.waypoints.iter().cycle().take(5_000).map(|p| Target::Position(*p)).collect();
+    for threads in [1, 2] {
+        let token = CancelToken::new();
+        token.cancel();
+        let result = solver.solve_many_with(&targets, &scenario.q0, Some(threads), Some(&token));
+        assert_eq!(result.map(|v| v.len()), Err(Error::Cancelled), "threads {threads}");
+        assert_eq!(token.done(), 0, "threads {threads}");
+    }
 }
 
 #[test]

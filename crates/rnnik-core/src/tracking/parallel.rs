@@ -52,23 +52,34 @@ pub fn thread_count(threads: Option<usize>) -> Result<usize, SettingsError> {
     }
 }
 
+/// Items a parallel batch runs between two looks at the errors so far. An error (a cancelled
+/// batch) is seen at the end of the block it happened in; the remaining blocks do not run. A
+/// block of PA-10 solves is about 1.5 ms of work on 2 threads: long enough that splitting it
+/// costs nothing measurable, short enough that a cancelled batch stops at once.
+const BLOCK: usize = 512;
+
 /// `f(state, k)` for `k` in `0..count`, in order, on up to `threads` workers (see
-/// [`thread_count`]), each worker with its own `state` from `init`.
+/// [`thread_count`]), each worker with its own `state` from `init`; the first error stops the
+/// batch.
 ///
 /// No more workers are used than there are items, and one runs on the calling thread, so a
 /// result never depends on the thread count as long as `f` depends on its `k` alone. When no
-/// thread can be started the items run on the calling thread.
+/// thread can be started the items run on the calling thread. After an error (a cancelled batch,
+/// say) no new block of items starts, and the results already made are dropped, not gathered: a
+/// batch of millions cancelled early returns as soon as its running block ends.
 ///
 /// # Errors
-/// Those of [`thread_count`].
-pub(crate) fn map_init<S, T>(
+/// Those of [`thread_count`], and the first error of `f` (in item order, within the block that
+/// failed).
+pub(crate) fn try_map_init<S, T, E>(
     count: usize,
     threads: Option<usize>,
     init: impl Fn() -> S + Sync + Send,
-    f: impl Fn(&mut S, usize) -> T + Sync + Send,
-) -> Result<Vec<T>, SettingsError>
+    f: impl Fn(&mut S, usize) -> Result<T, E> + Sync + Send,
+) -> Result<Vec<T>, E>
 where
     T: Send,
+    E: Send + From<SettingsError>,
 {
     let workers = thread_count(threads)?.min(count);
     let sequential = || {
@@ -76,11 +87,22 @@ where
         (0..count).map(|k| f(&mut state, k)).collect()
     };
     if workers <= 1 {
-        return Ok(sequential());
+        return sequential();
     }
-    Ok(match pool(workers) {
-        Some(pool) => pool.install(|| (0..count).into_par_iter().map_init(&init, |s, k| f(s, k)).collect()),
-        None => sequential(),
+    let Some(pool) = pool(workers) else {
+        return sequential();
+    };
+    pool.install(|| {
+        let mut out = Vec::with_capacity(count);
+        let mut block = Vec::with_capacity(BLOCK.min(count));
+        for start in (0..count).step_by(BLOCK) {
+            let items = start..(start + BLOCK).min(count);
+            items.into_par_iter().map_init(&init, |s, k| f(s, k)).collect_into_vec(&mut block);
+            for result in block.drain(..) {
+                out.push(result?);
+            }
+        }
+        Ok(out)
     })
 }
 

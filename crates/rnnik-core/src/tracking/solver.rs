@@ -362,7 +362,7 @@ impl Solver {
         let n = self.problem.dof();
         let shared_seed = q0s.len() == n;
         let seed = |k: usize| if shared_seed { q0s } else { &q0s[k * n..(k + 1) * n] };
-        let solutions = super::parallel::map_init(
+        super::parallel::try_map_init(
             targets.len(),
             threads,
             || {
@@ -380,8 +380,7 @@ impl Solver {
                 }
                 Ok(solution.clone())
             },
-        )?;
-        solutions.into_iter().collect()
+        )
     }
 
     /// Certifies the clearance (obstacles and self) along each straight joint-space motion of a
