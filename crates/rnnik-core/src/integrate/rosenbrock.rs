@@ -139,7 +139,7 @@ impl Rosenbrock {
         let mut t = SVector::<Real, K>::zeros();
         for (i, &f) in dzs[..n].iter().enumerate() {
             let column = &jac[6 * i..6 * i + K];
-            // The upper triangle only (the matrix is symmetric), mirrored below afterwards.
+            // The upper triangle only (the matrix is symmetric; the solve reads no more).
             for a in 0..K {
                 let ca = c * column[a];
                 for b in a..K {
@@ -148,16 +148,11 @@ impl Rosenbrock {
                 t[a] += column[a] * (h * f);
             }
         }
-        for a in 0..K {
-            for b in 0..a {
-                jjt[(a, b)] = jjt[(b, a)];
-            }
-        }
-        let jac = &eval.task_jacobian;
-        let Some(cholesky) = jjt.cholesky() else {
+        // Column-major with the upper triangle filled: row-major with the lower one, as read.
+        if !ldlt_solve_in_place(jjt.as_mut_slice(), t.as_mut_slice(), K) {
             return false;
-        };
-        let s = cholesky.solve(&t);
+        }
+        let (jac, s) = (&eval.task_jacobian, t);
         for (i, (d, &f)) in ds[..n].iter_mut().zip(&dzs[..n]).enumerate() {
             *d = h * f - c * jac.fixed_view::<K, 1>(0, i).dot(&s);
         }
@@ -266,7 +261,7 @@ impl Rosenbrock {
                 }
             }
         }
-        if !cholesky_solve_in_place(ns, rs, n) {
+        if !ldlt_solve_in_place(ns, rs, n) {
             return false;
         }
         ds[..n].copy_from_slice(rs);
@@ -407,40 +402,119 @@ impl Integrator for Rosenbrock {
     }
 }
 
-/// Solves `A x = b` for symmetric positive definite `A` (`n x n` in `a`; symmetric, so row- and
-/// column-major agree) by an in-place Cholesky factorisation: `a` is overwritten by the factor
-/// `L` (row `i` of `L` in row `i`), `b` by `x`. Returns `false`, with both clobbered but still
-/// allocated, when `A` is not positive definite. nalgebra's `Cholesky` consumes the matrix and
-/// drops it on failure, which would cost an allocation on exactly the steps that fail; rows as
-/// contiguous slices keep the inner products free of bounds checks.
-fn cholesky_solve_in_place(a: &mut [Real], b: &mut [Real], n: usize) -> bool {
+/// Solves `A x = b` for symmetric positive definite `A` (`n x n` in `a`, row-major; only the
+/// lower triangle, `a[i * n + j]` with `j <= i`, is read, so a column-major matrix with its upper
+/// triangle filled serves as well) by an in-place `L D L^T` factorisation: `a` is overwritten by
+/// the unit lower factor `L` below its diagonal and by `1 / D` on it, `b` by `x`. Returns
+/// `false`, with both clobbered, when `A` is not positive definite.
+///
+/// `L D L^T` rather than Cholesky: one division per pivot and no square root, and every other
+/// step a multiplication. The solve's critical path is a chain of pivots; with Cholesky's
+/// square roots and a division for each entry of `L` and each substitution, a 6 x 6 pose step
+/// spent most of its time waiting on them. Rows as contiguous slices keep the inner products
+/// free of bounds checks; nalgebra's `Cholesky` consumes the matrix and drops it on failure,
+/// which would cost an allocation on exactly the steps that fail.
+#[inline(always)]
+fn ldlt_solve_in_place(a: &mut [Real], b: &mut [Real], n: usize) -> bool {
+    let (a, b) = (&mut a[..n * n], &mut b[..n]);
     for i in 0..n {
         let (done, rest) = a.split_at_mut(i * n);
         let row_i = &mut rest[..n];
+        // u_ij = a_ij - sum_k<j u_ik L_jk: the entries of L D, row i, left to right.
         for j in 0..i {
             let row_j = &done[j * n..j * n + n];
-            let dot: Real = row_i[..j].iter().zip(&row_j[..j]).map(|(x, y)| x * y).sum();
-            row_i[j] = (row_i[j] - dot) / row_j[j];
+            let dot: Real = row_i[..j].iter().zip(&row_j[..j]).map(|(u, l)| u * l).sum();
+            row_i[j] -= dot;
         }
-        let squares: Real = row_i[..i].iter().map(|x| x * x).sum();
-        let diagonal = row_i[i] - squares;
-        if diagonal.is_nan() || diagonal <= 0.0 || diagonal.is_infinite() {
+        // d_i = a_ii - sum_k u_ik L_ik, then L_ik = u_ik / d_k.
+        let mut pivot = row_i[i];
+        for (k, u) in row_i[..i].iter_mut().enumerate() {
+            let l = *u * done[k * n + k];
+            pivot -= *u * l;
+            *u = l;
+        }
+        if pivot.is_nan() || pivot <= 0.0 || pivot.is_infinite() {
             return false;
         }
-        row_i[i] = diagonal.sqrt();
+        row_i[i] = 1.0 / pivot;
     }
-    // L z = b, then L^T x = z.
+    // L y = b, y / D, then L^T x = y / D.
     for i in 0..n {
         let row = &a[i * n..i * n + n];
-        let dot: Real = row[..i].iter().zip(&b[..i]).map(|(x, y)| x * y).sum();
-        b[i] = (b[i] - dot) / row[i];
+        let dot: Real = row[..i].iter().zip(&b[..i]).map(|(l, y)| l * y).sum();
+        b[i] -= dot;
+    }
+    for i in 0..n {
+        b[i] *= a[i * n + i];
     }
     for i in (0..n).rev() {
-        let value = b[i] / a[i * n + i];
-        b[i] = value;
+        let value = b[i];
         for (k, bk) in b.iter_mut().enumerate().take(i) {
             *bk -= a[i * n + k] * value;
         }
     }
     true
+}
+
+#[cfg(test)]
+mod tests {
+    use nalgebra::{DMatrix, DVector};
+
+    use super::ldlt_solve_in_place;
+    use crate::Real;
+    use crate::math::{splitmix64, unit};
+
+    /// `B^T B + scale I` for a pseudo-random `B`, and a right-hand side.
+    fn system(n: usize, seed: u64, scale: Real) -> (DMatrix<Real>, DVector<Real>) {
+        let mut state = seed;
+        let mut next = || {
+            state = splitmix64(state);
+            2.0 * unit(state) - 1.0
+        };
+        let b = DMatrix::from_fn(n + 2, n, |_, _| next());
+        let rhs = DVector::from_fn(n, |_, _| next());
+        (b.transpose() * &b + DMatrix::identity(n, n) * scale, rhs)
+    }
+
+    #[test]
+    fn ldlt_matches_a_reference_solve_on_well_and_badly_scaled_systems() {
+        for n in 1..=10 {
+            for (seed, scale) in [(1, 1.0), (2, 1e-6), (3, 1e7)] {
+                let (a, rhs) = system(n, seed + 17 * n as u64, scale);
+                let reference = a.clone().lu().solve(&rhs).unwrap();
+                let (mut factor, mut x) = (a.clone(), rhs.clone());
+                assert!(ldlt_solve_in_place(factor.as_mut_slice(), x.as_mut_slice(), n));
+                let tolerance = 1e-12 * a.norm() * reference.norm() / scale.min(1.0);
+                assert!((&a * &x - &rhs).norm() <= tolerance, "n {n} scale {scale}");
+                assert!((&x - &reference).norm() <= 1e-8 * reference.norm(), "n {n} scale {scale}");
+            }
+        }
+    }
+
+    #[test]
+    fn ldlt_reads_the_lower_triangle_only() {
+        let (a, rhs) = system(6, 5, 1.0);
+        let mut lower = a.clone();
+        for row in 0..6 {
+            for col in row + 1..6 {
+                // Row-major a[row * 6 + col] with col > row: the upper triangle, never read.
+                lower.as_mut_slice()[row * 6 + col] = Real::NAN;
+            }
+        }
+        let mut x = rhs.clone();
+        assert!(ldlt_solve_in_place(lower.as_mut_slice(), x.as_mut_slice(), 6));
+        assert!((&a * &x - &rhs).norm() < 1e-12);
+    }
+
+    #[test]
+    fn ldlt_refuses_indefinite_and_non_finite_matrices() {
+        let mut indefinite = [1.0, 2.0, 2.0, 1.0];
+        assert!(!ldlt_solve_in_place(&mut indefinite, &mut [1.0, 1.0], 2));
+        let mut singular = [1.0, 1.0, 1.0, 1.0];
+        assert!(!ldlt_solve_in_place(&mut singular, &mut [1.0, 1.0], 2));
+        let mut nan = [1.0, 0.0, 0.0, Real::NAN];
+        assert!(!ldlt_solve_in_place(&mut nan, &mut [1.0, 1.0], 2));
+        let mut infinite = [Real::INFINITY, 0.0, 0.0, 1.0];
+        assert!(!ldlt_solve_in_place(&mut infinite, &mut [1.0, 1.0], 2));
+    }
 }
