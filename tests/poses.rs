@@ -117,13 +117,17 @@ fn left_jacobian(phi: &Vector3<f64>) -> Matrix3<f64> {
 #[test]
 fn log_and_inverse_left_jacobian_closed_forms_near_zero_and_pi() {
     let axis = Vector3::new(0.36, -0.48, 0.8);
-    for angle in [1e-12, 1e-9, 1e-6, 1e-3, 0.5, 2.0, 3.0, 3.1, std::f64::consts::PI - 1e-7] {
+    // Either side of the switch to the series (sine and angle 1e-2), and near pi, where the sine is
+    // small again but the series does not apply.
+    for angle in
+        [1e-12, 1e-9, 1e-6, 1e-3, 5e-3, 0.0099, 0.0101, 0.02, 0.5, 2.0, 3.0, 3.1, 3.14, std::f64::consts::PI - 1e-7]
+    {
         let phi = axis * angle;
         let back = log_so3(&Rotation3::from_scaled_axis(phi));
         assert!((back - phi).norm() <= 1e-15 + 1e-12 * angle, "angle {angle}: log off by {:e}", (back - phi).norm());
         if angle > 1e-4 {
             let product = inverse_left_jacobian(&phi) * left_jacobian(&phi);
-            assert!((product - Matrix3::identity()).abs().max() < 1e-9, "angle {angle}: Jl^-1 Jl != I");
+            assert!((product - Matrix3::identity()).abs().max() < 1e-14, "angle {angle}: Jl^-1 Jl != I");
         }
     }
     // Small angles: exact to rounding, where acos((tr - 1) / 2) would lose half the digits.

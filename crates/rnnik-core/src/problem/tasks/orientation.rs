@@ -80,16 +80,36 @@ impl OrientationWeights {
 
 /// Below this angle (rad) the closed forms switch to their series, which are exact to rounding there.
 const SMALL_ANGLE: Real = 1e-6;
+/// Below this `sin(theta)` (and `theta < pi / 2`) the logarithm comes from its series in the
+/// skew part of the matrix (see [`log_and_coefficient`]); the first omitted term is 1e-17 of the
+/// result here.
+const SERIES_SINE: Real = 1e-2;
+/// Below this angle (rad) the inverse left Jacobian's coefficient comes from its series (first
+/// omitted term 1e-17 of it), where the closed form's two terms of order `1 / theta^2` cancel.
+const SERIES_ANGLE: Real = 1e-2;
 
-/// The rotation vector `log(m)` (axis times angle, angle in [0, pi]), computed through the
-/// quaternion with `atan2`, so it is exact at small angles and well defined up to pi.
+/// The rotation vector `log(m)` (axis times angle, angle in [0, pi]), exact at small angles and
+/// well defined up to pi.
 pub fn log_so3(m: &Rotation3<Real>) -> Vector3<Real> {
-    log_and_half_angle(m).0
+    log_and_coefficient(m).0
 }
 
-/// `log(m)`, its angle `theta`, and `cot(theta / 2)` from the same quaternion (`w / |v|`,
-/// infinite at angle 0), so the inverse left Jacobian needs no trigonometric call.
-fn log_and_half_angle(m: &Rotation3<Real>) -> (Vector3<Real>, Real, Real) {
+/// `log(m)`, its angle `theta`, and the coefficient of `[phi]x^2` in the inverse left Jacobian.
+///
+/// Near the identity (every step of a converging solve) the skew part of `m` gives it by series:
+/// `a = vee(m - m^T) / 2 = sin(theta) u`, `phi = a asin(|a|) / |a|`, with `asin(x) / x` and
+/// `asin(x)^2` to the order `x^6`: no square root, division or arc tangent on the way to the
+/// residual, whose accuracy is that of the skew part (as through the quaternion). Elsewhere
+/// through the quaternion with `atan2`, well defined up to pi, and `cot(theta / 2) = w / |v|`.
+fn log_and_coefficient(m: &Rotation3<Real>) -> (Vector3<Real>, Real, Real) {
+    let r = m.matrix();
+    let a = Vector3::new(r[(2, 1)] - r[(1, 2)], r[(0, 2)] - r[(2, 0)], r[(1, 0)] - r[(0, 1)]) * 0.5;
+    let s2 = a.norm_squared();
+    if s2 < SERIES_SINE * SERIES_SINE && r.trace() > 1.0 {
+        let ratio = 1.0 + s2 * (1.0 / 6.0 + s2 * (3.0 / 40.0 + s2 * (5.0 / 112.0)));
+        let theta2 = s2 * (1.0 + s2 * (1.0 / 3.0 + s2 * (8.0 / 45.0)));
+        return (a * ratio, theta2.sqrt(), coefficient_series(theta2));
+    }
     let q = UnitQuaternion::from_rotation_matrix(m);
     let (mut w, mut v) = (q.w, q.imag());
     if w < 0.0 {
@@ -97,14 +117,31 @@ fn log_and_half_angle(m: &Rotation3<Real>) -> (Vector3<Real>, Real, Real) {
         v = -v;
     }
     let s = v.norm();
-    if s > SMALL_ANGLE {
+    let (phi, theta, cot_half) = if s > SMALL_ANGLE {
         let theta = 2.0 * s.atan2(w);
         (v * (theta / s), theta, w / s)
     } else {
         // angle / s by its series where s is tiny.
         let phi = v * (2.0 / w * (1.0 - s * s / (3.0 * w * w)));
         (phi, phi.norm(), if s > 0.0 { w / s } else { Real::INFINITY })
+    };
+    (phi, theta, coefficient(theta, cot_half))
+}
+
+/// The coefficient `1 / theta^2 - cot(theta / 2) / (2 theta)` of the inverse left Jacobian.
+#[inline]
+fn coefficient(theta: Real, cot_half: Real) -> Real {
+    if theta < SERIES_ANGLE {
+        coefficient_series(theta * theta)
+    } else {
+        1.0 / (theta * theta) - cot_half / (2.0 * theta)
     }
+}
+
+/// [`coefficient`] by its series in `theta^2`: `1/12 + theta^2 / 720 + theta^4 / 30240`.
+#[inline]
+fn coefficient_series(theta2: Real) -> Real {
+    1.0 / 12.0 + theta2 * (1.0 / 720.0 + theta2 * (1.0 / 30240.0))
 }
 
 /// `[v]x`, the cross-product matrix.
@@ -115,22 +152,17 @@ fn skew(v: &Vector3<Real>) -> Matrix3<Real> {
 
 /// The inverse left Jacobian of SO(3) at the rotation vector `phi`:
 /// `I - [phi]x / 2 + (1 / theta^2 - cot(theta / 2) / (2 theta)) [phi]x^2`, identity at 0, with the
-/// coefficient's series `1/12 + theta^2 / 720` at small angles. It maps a small rotation `d` applied
-/// on the left, `exp(d) exp(phi)`, to the change of `log`: `Jl^-1(phi) d`.
+/// coefficient's series `1/12 + theta^2 / 720 + theta^4 / 30240` at small angles. It maps a small
+/// rotation `d` applied on the left, `exp(d) exp(phi)`, to the change of `log`: `Jl^-1(phi) d`.
 pub fn inverse_left_jacobian(phi: &Vector3<Real>) -> Matrix3<Real> {
     let theta = phi.norm();
-    inverse_left_jacobian_with(phi, theta, 1.0 / (0.5 * theta).tan())
+    inverse_left_jacobian_with(phi, coefficient(theta, 1.0 / (0.5 * theta).tan()))
 }
 
-/// [`inverse_left_jacobian`] with the angle and `cot(theta / 2)` already known.
+/// [`inverse_left_jacobian`] with the coefficient of `[phi]x^2` already known.
 #[inline]
-fn inverse_left_jacobian_with(phi: &Vector3<Real>, theta: Real, cot_half: Real) -> Matrix3<Real> {
+fn inverse_left_jacobian_with(phi: &Vector3<Real>, c: Real) -> Matrix3<Real> {
     let k = skew(phi);
-    let c = if theta > SMALL_ANGLE {
-        1.0 / (theta * theta) - cot_half / (2.0 * theta)
-    } else {
-        1.0 / 12.0 + theta * theta / 720.0
-    };
     Matrix3::identity() - k * 0.5 + k * k * c
 }
 
@@ -147,10 +179,10 @@ pub(crate) fn orientation_task(
     let rt = rotation.matrix().transpose();
     match weights.free_axis() {
         None => {
-            let (e, theta, cot_half) = log_and_half_angle(&m);
+            let (e, theta, c) = log_and_coefficient(&m);
             let w = Vector3::from(weights.weights);
             let residual = e.component_mul(&w);
-            let mut a = inverse_left_jacobian_with(&e, theta, cot_half) * rt;
+            let mut a = inverse_left_jacobian_with(&e, c) * rt;
             for (row, weight) in w.iter().enumerate() {
                 a.row_mut(row).scale_mut(*weight);
             }
