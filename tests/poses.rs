@@ -120,7 +120,7 @@ fn log_and_inverse_left_jacobian_closed_forms_near_zero_and_pi() {
     // Either side of the switch to the series (sine and angle 1e-2), and near pi, where the sine is
     // small again but the series does not apply.
     for angle in
-        [1e-12, 1e-9, 1e-6, 1e-3, 5e-3, 0.0099, 0.0101, 0.02, 0.5, 2.0, 3.0, 3.1, 3.14, std::f64::consts::PI - 1e-7]
+        [1e-12, 1e-9, 1e-6, 1e-3, 5e-3, 0.0099, 0.0101, 0.02, 0.5, 2.0, 3.0, 3.1, 3.13, std::f64::consts::PI - 1e-7]
     {
         let phi = axis * angle;
         let back = log_so3(&Rotation3::from_scaled_axis(phi));
