@@ -25,7 +25,7 @@ pub fn forward_kinematics(robot: &Robot, data: &mut KinematicsData, q: &[Real]) 
         current = if joint.kind == JointKind::Revolute && axis == Vector3::z() {
             // The common case (every DH joint): turning about the frame's own z mixes two columns.
             let r = frame.rotation.matrix();
-            let (s, c) = qi.sin_cos();
+            let (s, c) = libm::sincos(qi);
             let (x, y, z) = (r.column(0), r.column(1), r.column(2));
             data.joint_axes[i] = z.into_owned();
             let rotated = Matrix3::from_columns(&[x * c + y * s, y * c - x * s, z.into_owned()]);
