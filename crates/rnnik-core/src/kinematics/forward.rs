@@ -25,6 +25,8 @@ pub fn forward_kinematics(robot: &Robot, data: &mut KinematicsData, q: &[Real]) 
         current = if joint.kind == JointKind::Revolute && axis == Vector3::z() {
             // The common case (every DH joint): turning about the frame's own z mixes two columns.
             let r = frame.rotation.matrix();
+            // libm's (musl's) sincos: within an ulp, the same bits on every platform, and about
+            // two thirds of the instructions of glibc's.
             let (s, c) = libm::sincos(qi);
             let (x, y, z) = (r.column(0), r.column(1), r.column(2));
             data.joint_axes[i] = z.into_owned();
