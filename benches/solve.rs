@@ -146,12 +146,7 @@ fn workcell(c: &mut Criterion) {
     let targets = scenario.targets();
     let mut group = c.benchmark_group("track_workcell");
     group.throughput(Throughput::Elements(targets.len() as u64));
-    let base = SolverSettings {
-        self_collision: true,
-        orientation_weights: rnnik::OrientationWeights::new(scenario.orientation_weights)
-            .unwrap_or_else(|e| panic!("{e}")),
-        ..Default::default()
-    };
+    let base = scenario.settings().unwrap_or_else(|e| panic!("{e}"));
     let near_box = rnnik::Obstacle::new(rnnik::Cuboid::new(
         [0.05, 0.05, 0.05],
         rnnik::nalgebra::Isometry3::translation(0.2, -0.45, 0.5),

@@ -122,12 +122,7 @@ fn pose_tracking_and_restarted_solves_do_not_allocate() {
 #[test]
 fn the_swept_check_does_not_allocate_per_waypoint() {
     let scenario = rnnik::scenarios::workcell();
-    let settings = SolverSettings {
-        self_collision: true,
-        swept_check: true,
-        orientation_weights: rnnik::OrientationWeights::new(scenario.orientation_weights).unwrap(),
-        ..Default::default()
-    };
+    let settings = SolverSettings { swept_check: true, ..scenario.settings().unwrap() };
     let solver = Solver::new(scenario.robot.clone(), scenario.obstacles.clone(), settings).unwrap();
     let targets = scenario.targets();
     let mut workspace = solver.workspace();

@@ -209,9 +209,8 @@ fn pose_circle_tracks_to_nanometres_and_nanoradians_within_the_speed_limits() {
         // with tol 1e-12), so it gets a residual tolerance it can reach.
         let tol = if kind == IntegratorKind::Dopri5 { 1e-10 } else { 1e-12 };
         let settings = SolverSettings {
-            safety_margin: scenario.safety_margin,
             integrator: IntegratorSettings { kind, tol, ..Default::default() },
-            ..Default::default()
+            ..scenario.settings().unwrap()
         };
         let solver = Solver::new(scenario.robot.clone(), scenario.obstacles.clone(), settings).unwrap();
         let traj = solver.track(&targets, &scenario.q0, Some(scenario.dt)).unwrap();

@@ -93,11 +93,7 @@ fn boxes_cylinders_and_meshes_hold_the_margin_where_the_free_path_breaks_it() {
 #[test]
 fn far_obstacles_change_nothing() {
     let scenario = rnnik::scenarios::workcell();
-    let settings = SolverSettings {
-        self_collision: true,
-        orientation_weights: rnnik::OrientationWeights::new(scenario.orientation_weights).unwrap(),
-        ..Default::default()
-    };
+    let settings = scenario.settings().unwrap();
     let near = Solver::new(scenario.robot.clone(), scenario.obstacles.clone(), settings).unwrap();
     let mut crowded = scenario.obstacles.clone();
     for k in 0..96 {
@@ -251,12 +247,7 @@ fn the_swept_bound_never_exceeds_the_sampled_minimum() {
 #[test]
 fn the_workcell_tracks_with_self_collision_and_certified_motions() {
     let scenario = rnnik::scenarios::workcell();
-    let settings = SolverSettings {
-        self_collision: true,
-        swept_check: true,
-        orientation_weights: rnnik::OrientationWeights::new(scenario.orientation_weights).unwrap(),
-        ..Default::default()
-    };
+    let settings = SolverSettings { swept_check: true, ..scenario.settings().unwrap() };
     let solver = Solver::new(scenario.robot.clone(), scenario.obstacles.clone(), settings).unwrap();
     let traj = solver.track(&scenario.targets(), &scenario.q0, Some(scenario.dt)).unwrap();
     assert!(traj.all_converged(), "{} of 100", traj.converged_count());

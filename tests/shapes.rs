@@ -37,6 +37,15 @@ fn random_point(rng: &mut Rng, half: Real) -> Point3<Real> {
     Point3::new(rng.range(-half, half), rng.range(-half, half), rng.range(-half, half))
 }
 
+/// A link for case `case`: every other one starting within 0.15 m of `center` (so that many
+/// overlap the shape), the rest anywhere in a 1.4 m cube; a third of them of radius 0.
+fn random_link(rng: &mut Rng, case: usize, center: &Point3<Real>) -> (Point3<Real>, Point3<Real>, Real) {
+    let a = if case % 2 == 0 { center + random_point(rng, 0.15).coords } else { random_point(rng, 0.7) };
+    let b = random_point(rng, 0.7);
+    let r = if case % 3 == 0 { 0.0 } else { rng.range(0.0, 0.05) };
+    (a, b, r)
+}
+
 fn random_pose(rng: &mut Rng) -> Isometry3<Real> {
     let axis = random_point(rng, 1.0).coords;
     let rotation = UnitQuaternion::from_scaled_axis(axis * 3.0);
@@ -99,9 +108,7 @@ fn check_against_parry(seed: u64, obstacle: &Obstacle, reference: &dyn PShape, p
     let mut tally = Tally::default();
     let (center, _) = obstacle.bounding_sphere();
     for case in 0..CONFIGURATIONS {
-        let a = if case % 2 == 0 { center + random_point(&mut rng, 0.15).coords } else { random_point(&mut rng, 0.7) };
-        let b = random_point(&mut rng, 0.7);
-        let r = if case % 3 == 0 { 0.0 } else { rng.range(0.0, 0.05) };
+        let (a, b, r) = random_link(&mut rng, case, &center);
         let ours = obstacle.proximity(&a, &b, r);
         let (clearance, point, normal) = parry_contact(&a, &b, r, reference, pose);
         if clearance > 0.0 {
@@ -193,13 +200,7 @@ fn cylinder_matches_parry_and_central_differences() {
     let reference = PCylinder::new(0.25, 0.15);
     let (mut separated, mut penetrating, mut worst_apart, mut worst_inside, mut failures) = (0, 0, 0.0_f64, 0.0_f64, 0);
     for case in 0..CONFIGURATIONS {
-        let a = if case % 2 == 0 {
-            Point3::from(pose.translation.vector) + random_point(&mut rng, 0.15).coords
-        } else {
-            random_point(&mut rng, 0.7)
-        };
-        let b = random_point(&mut rng, 0.7);
-        let r = if case % 3 == 0 { 0.0 } else { rng.range(0.0, 0.05) };
+        let (a, b, r) = random_link(&mut rng, case, &Point3::from(pose.translation.vector));
         let ours = obstacle.proximity(&a, &b, r);
         let capsule = PCapsule::new(glam(&a.coords), glam(&b.coords), 0.0);
         let gap = query::distance(&Pose::IDENTITY, &capsule, &turned, &reference).unwrap().distance;
@@ -322,13 +323,7 @@ fn solid_mesh_matches_parry_outside_and_dense_sampling_inside() {
     let (mut separated, mut penetrating, mut worst_outside, mut worst_inside, mut failures) =
         (0, 0, 0.0_f64, 0.0_f64, 0);
     for case in 0..CONFIGURATIONS {
-        let a = if case % 2 == 0 {
-            Point3::from(pose.translation.vector) + random_point(&mut rng, 0.15).coords
-        } else {
-            random_point(&mut rng, 0.7)
-        };
-        let b = random_point(&mut rng, 0.7);
-        let r = if case % 3 == 0 { 0.0 } else { rng.range(0.0, 0.05) };
+        let (a, b, r) = random_link(&mut rng, case, &Point3::from(pose.translation.vector));
         let ours = obstacle.proximity(&a, &b, r);
         let capsule = PCapsule::new(glam(&a.coords), glam(&b.coords), 0.0);
         let gap = query::distance(&Pose::IDENTITY, &capsule, &ppose, &reference).unwrap().distance;

@@ -732,6 +732,470 @@ class RnnikSide:
             "cold pose": f"rnnik.Solver(restarts={COLD_POSE_RESTARTS}, seed=0), otherwise the defaults",
         }
 
+    def scenario_note(self, scenario: str, targets: np.ndarray, q_start: np.ndarray, what: str, extra: str = "") -> str:
+        """Compare this file's targets and start with rnnik.scenarios.<scenario>(), if rnnik has it."""
+        try:
+            sc = getattr(self.rnnik.scenarios, scenario)()
+            wp = np.asarray(sc.waypoints, dtype=float)
+            q0 = np.asarray(sc.q0, dtype=float)
+        except Exception as exc:
+            return f"rnnik.scenarios.{scenario}() not usable ({type(exc).__name__}); using this file's"
+        if wp.shape != targets.shape:
+            return f"rnnik's {scenario} has {wp.shape} waypoints, this file {targets.shape}: using this file's"
+        return (f"rnnik's {scenario} vs this file's: max {what} diff {np.max(np.abs(wp - targets)):.1e}, "
+                f"q0 diff {np.max(np.abs(q0 - q_start)):.1e} rad (every library gets this file's{extra})")
+
+    def fk(self, q: np.ndarray) -> np.ndarray:
+        raise NotImplementedError
+
+    def solve(self, target: np.ndarray, q0: np.ndarray, obstacle: bool = False) -> np.ndarray | None:
+        """Position-only IK (target (3,)); with obstacle=True, keep the links clear of the sphere."""
+        raise NotImplementedError
+
+    def solve_pose(self, pose: np.ndarray, q0: np.ndarray, cold: bool = False) -> np.ndarray | None:
+        """Full-pose IK (pose (4, 4): position and orientation of the flange). ``cold`` = a cold
+        solve from the one seed, where a library may use its own restarts (RTB's ``slimit``);
+        otherwise one local search warm-started from ``q0``."""
+        raise NotImplementedError
+
+    def prepare_pose(self, pose: np.ndarray) -> None:
+        """Untimed set-up for a new target orientation (Drake rebuilds its program)."""
+
+
+class RtbPeer(Peer):
+    """Robotics Toolbox for Python: DHRobot, C++ ik_LM (Levenberg-Marquardt, Chan damping)."""
+
+    name = "rtb.ik_LM"
+
+    def __init__(self) -> None:
+        import roboticstoolbox as rtb
+
+        self.version = rtb.__version__
+        links = [
+            rtb.RevoluteDH(d=float(DH_D[i]), a=0.0, alpha=float(DH_ALPHA[i]), qlim=[LOWER[i], UPPER[i]])
+            for i in range(DOF)
+        ]
+        self.robot = rtb.DHRobot(links, name="PA10")
+        self.ets = self.robot.ets()
+        self.kw = dict(ilimit=200, slimit=1, tol=5e-19, joint_limits=True, k=1e-4, method="sugihara")
+        self.mask = np.array([1.0, 1.0, 1.0, 0.0, 0.0, 0.0])
+        self.settings = {
+            **self.kw,
+            "mask (we)": self.mask.tolist(),
+            "notes": "tol is on E = 0.5 e^T We e, so 5e-19 means |e| <= 1e-9 m; slimit=1: no random "
+            "restarts (one local search from the given seed, as for every other solver); Sugihara "
+            "damping (E I + k I): the default Chan damping (k E I) is nearly zero once E ~ 1e-19 and "
+            "its last step then throws the arm out of its limits",
+        }
+        self._tep = np.eye(4)
+        # Full pose: every row of the error (position m, orientation rad) weighted 1, so E <=
+        # 5e-19 means |e| <= 1e-9 over the six; RTB's own restarts (slimit) on the cold solves.
+        self.mask_pose = np.ones(6)
+        self.kw_pose = dict(self.kw)
+        self.kw_pose_cold = dict(self.kw, slimit=RTB_COLD_SLIMIT)
+        self.settings["pose"] = {
+            "mask (we)": self.mask_pose.tolist(),
+            "track (warm)": self.kw_pose,
+            "cold": self.kw_pose_cold,
+            "notes": f"tol 5e-19 on E = 0.5 |e|^2 over position (m) and orientation (rad) rows: |e| <= 1e-9; "
+            f"cold pose solves use RTB's own random restarts, slimit={RTB_COLD_SLIMIT} searches of "
+            "ilimit=200 iterations",
+        }
+
+    def fk(self, q: np.ndarray) -> np.ndarray:
+        return np.asarray(self.ets.fkine(q).A)[:3, 3]
+
+    def solve(self, target: np.ndarray, q0: np.ndarray, obstacle: bool = False) -> np.ndarray | None:
+        tep = self._tep
+        tep[:3, 3] = target
+        sol = self.ets.ik_LM(tep, q0=q0, mask=self.mask, **self.kw)
+        return np.asarray(sol.q, dtype=float)
+
+    def solve_pose(self, pose: np.ndarray, q0: np.ndarray, cold: bool = False) -> np.ndarray | None:
+        kw = self.kw_pose_cold if cold else self.kw_pose
+        sol = self.ets.ik_LM(pose, q0=q0, mask=self.mask_pose, **kw)
+        return np.asarray(sol.q, dtype=float)
+
+
+class PinocchioPeer(Peer):
+    """Pinocchio: damped-least-squares loop in Python on pin.computeFrameJacobian (3 rows)."""
+
+    name = "pinocchio.DLS"
+
+    def __init__(self, urdf: str) -> None:
+        import pinocchio as pin
+
+        self.pin = pin
+        self.version = pin.__version__
+        self.model = pin.buildModelFromXML(urdf)
+        self.data = self.model.createData()
+        self.fid = self.model.getFrameId("flange")
+        self.lo = self.model.lowerPositionLimit.copy()
+        self.hi = self.model.upperPositionLimit.copy()
+        self.damp = 1e-8
+        self.max_iter = 200
+        self.eps = 1e-9
+        self.settings = {
+            "step": "dq = -J^T (J J^T + damp I)^-1 e (full step), q = clip(q + dq, limits)",
+            "damp": self.damp,
+            "max_iter": self.max_iter,
+            "tol |e| (m)": self.eps,
+            "jacobian": "computeFrameJacobian(..., LOCAL_WORLD_ALIGNED)[:3]",
+            "pose": "e = log6(oMf^-1 oMdes) (flange frame), J_e = -Jlog6(e^-1) J with computeJointJacobians, "
+            "updateFramePlacement, getFrameJacobian(..., LOCAL), "
+            "dq = -J_e^T (J_e J_e^T + damp I)^-1 e, clipped; stop at |position error| < 1e-9 m and "
+            "|log3| < 1e-9 rad, at most 200 iterations; no restarts",
+        }
+
+    def fk(self, q: np.ndarray) -> np.ndarray:
+        pin = self.pin
+        pin.framesForwardKinematics(self.model, self.data, q)
+        return np.array(self.data.oMf[self.fid].translation)
+
+    def solve(self, target: np.ndarray, q0: np.ndarray, obstacle: bool = False) -> np.ndarray | None:
+        pin, model, data, fid = self.pin, self.model, self.data, self.fid
+        q = np.array(q0, dtype=float)
+        eye = self.damp * np.eye(3)
+        lwa = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+        for _ in range(self.max_iter):
+            j = pin.computeFrameJacobian(model, data, q, fid, lwa)[:3]
+            pin.updateFramePlacement(model, data, fid)
+            err = data.oMf[fid].translation - target
+            if math.sqrt(float(err @ err)) < self.eps:
+                break
+            dq = -j.T @ np.linalg.solve(j @ j.T + eye, err)
+            q = np.clip(q + dq, self.lo, self.hi)
+        return q
+
+    def solve_pose(self, pose: np.ndarray, q0: np.ndarray, cold: bool = False) -> np.ndarray | None:
+        """6-D damped least squares on the SE(3) log in the flange frame (Pinocchio's own IK
+        example, with a frame): e = log6(oMf^-1 oMdes), J_e = -Jlog6(e^-1) J_local."""
+        pin, model, data, fid = self.pin, self.model, self.data, self.fid
+        q = np.array(q0, dtype=float)
+        eye = self.damp * np.eye(6)
+        local = pin.ReferenceFrame.LOCAL
+        o_m_des = pin.SE3(pose[:3, :3].copy(), pose[:3, 3].copy())
+        target = pose[:3, 3]
+        for _ in range(self.max_iter):
+            pin.computeJointJacobians(model, data, q)  # forward kinematics included
+            o_m_f = pin.updateFramePlacement(model, data, fid)
+            j = pin.getFrameJacobian(model, data, fid, local)
+            i_m_d = o_m_f.actInv(o_m_des)
+            dp = o_m_f.translation - target
+            if math.sqrt(float(dp @ dp)) < self.eps and float(np.linalg.norm(pin.log3(i_m_d.rotation))) < self.eps:
+                break
+            err = pin.log6(i_m_d).vector
+            je = -pin.Jlog6(i_m_d.inverse()) @ j
+            dq = -je.T @ np.linalg.solve(je @ je.T + eye, err)
+            q = np.clip(q + dq, self.lo, self.hi)
+        return q
+
+
+class MinkPeer(Peer):
+    """mink on MuJoCo: FrameTask (position only) + ConfigurationLimit (+ CollisionAvoidanceLimit)."""
+
+    name = "mink"
+    avoids_obstacles = True
+
+    def __init__(self, urdf: str) -> None:
+        import mink
+        import mujoco
+
+        self.mink, self.mujoco = mink, mujoco
+        self.version = f"mink {_dist_version('mink')}, mujoco {mujoco.__version__}"
+        self.model = self._build(urdf, obstacle=False)
+        self.model_obs = self._build(urdf, obstacle=True)
+        self.max_iter = 200
+        self.eps = 1e-9
+        self.dt = 1.0
+        self.solver = "daqp"
+        self.cfg = mink.Configuration(self.model)
+        self.cfg_obs = mink.Configuration(self.model_obs)
+        self.task = mink.FrameTask("flange", "site", position_cost=1.0, orientation_cost=0.0, gain=1.0)
+        self.task_obs = mink.FrameTask("flange", "site", position_cost=1.0, orientation_cost=0.0, gain=1.0)
+        self.task_pose = mink.FrameTask("flange", "site", position_cost=1.0, orientation_cost=1.0, gain=1.0)
+        self.limits = [mink.ConfigurationLimit(self.model)]
+        self.collision = mink.CollisionAvoidanceLimit(
+            self.model_obs,
+            geom_pairs=[(["capsule3", "capsule5", "capsule7"], ["obstacle"])],
+            minimum_distance_from_collisions=PEER_SURFACE_DISTANCE,
+            collision_detection_distance=0.2,
+        )
+        self.limits_obs = [mink.ConfigurationLimit(self.model_obs), self.collision]
+        self.settings = {
+            "task": "FrameTask(site 'flange', position_cost=1, orientation_cost=0, gain=1)",
+            "qp solver": self.solver,
+            "damping": 1e-12,
+            "dt": self.dt,
+            "max_iter": self.max_iter,
+            "tol |e| (m)": self.eps,
+            "limits": "ConfigurationLimit(gain=0.95)",
+            "obstacle": f"CollisionAvoidanceLimit(gain=0.85, capsules r={CAPSULE_RADIUS} along "
+            f"S->E, E->W, W->T vs sphere, minimum_distance={PEER_SURFACE_DISTANCE}, "
+            "collision_detection_distance=0.2)",
+            "pose": "FrameTask(site 'flange', position_cost=1, orientation_cost=1, gain=1), "
+            "ConfigurationLimit; stop at |position error| < 1e-9 m and orientation error < 1e-9 rad, "
+            "at most 200 iterations; no restarts",
+        }
+
+    def _build(self, urdf: str, obstacle: bool) -> Any:
+        mujoco = self.mujoco
+        spec = mujoco.MjSpec.from_string(urdf)
+        lengths = {3: DH_D[2], 5: DH_D[4], 7: DH_D[6]}
+        for k, length in lengths.items():
+            body = spec.body(f"link{k}")
+            body.add_geom(
+                name=f"capsule{k}",
+                type=mujoco.mjtGeom.mjGEOM_CAPSULE,
+                fromto=[0, 0, 0, 0, 0, float(length)],
+                size=[CAPSULE_RADIUS, 0, 0],
+                contype=1,
+                conaffinity=1,
+            )
+        spec.body("link7").add_site(name="flange", pos=[0.0, 0.0, float(DH_D[6])])
+        if obstacle:
+            spec.worldbody.add_geom(
+                name="obstacle",
+                type=mujoco.mjtGeom.mjGEOM_SPHERE,
+                size=[OBSTACLE_RADIUS, 0, 0],
+                pos=OBSTACLE_CENTER.tolist(),
+                contype=1,
+                conaffinity=1,
+            )
+        return spec.compile()
+
+    def fk(self, q: np.ndarray) -> np.ndarray:
+        self.cfg.update(q)
+        return self.cfg.get_transform_frame_to_world("flange", "site").translation().copy()
+
+    def solve(self, target: np.ndarray, q0: np.ndarray, obstacle: bool = False) -> np.ndarray | None:
+        mink = self.mink
+        cfg = self.cfg_obs if obstacle else self.cfg
+        task = self.task_obs if obstacle else self.task
+        limits = self.limits_obs if obstacle else self.limits
+        cfg.update(np.asarray(q0, dtype=float))
+        task.set_target(mink.SE3.from_translation(np.asarray(target, dtype=float)))
+        data = cfg.data
+        sid = cfg.model.site("flange").id
+        for _ in range(self.max_iter):
+            err = data.site_xpos[sid] - target
+            if math.sqrt(float(err @ err)) < self.eps:
+                break
+            vel = mink.solve_ik(cfg, [task], self.dt, self.solver, damping=1e-12, limits=limits)
+            cfg.integrate_inplace(vel, self.dt)
+        return cfg.q.copy()
+
+    def solve_pose(self, pose: np.ndarray, q0: np.ndarray, cold: bool = False) -> np.ndarray | None:
+        mink = self.mink
+        cfg, task = self.cfg, self.task_pose
+        cfg.update(np.asarray(q0, dtype=float))
+        task.set_target(mink.SE3.from_matrix(pose))
+        data = cfg.data
+        sid = cfg.model.site("flange").id
+        target, rot = pose[:3, 3], pose[:3, :3]
+        for _ in range(self.max_iter):
+            err = data.site_xpos[sid] - target
+            if math.sqrt(float(err @ err)) < self.eps and rotation_angle(data.site_xmat[sid].reshape(3, 3), rot) < self.eps:
+                break
+            try:
+                vel = mink.solve_ik(cfg, [task], self.dt, self.solver, damping=1e-12, limits=self.limits)
+            except mink.NoSolutionFound:
+                break  # the QP failed (seen on cold poses): a failure, judged from the q reached
+            cfg.integrate_inplace(vel, self.dt)
+        return cfg.q.copy()
+
+
+class DrakePeer(Peer):
+    """Drake: InverseKinematics, PositionConstraint (lower = upper = target), SNOPT."""
+
+    name = "drake.IK"
+    avoids_obstacles = True
+
+    def __init__(self, urdf: str) -> None:
+        import pydrake
+        from pydrake.geometry import CollisionFilterDeclaration, GeometrySet, Sphere
+        from pydrake.math import RigidTransform
+        from pydrake.multibody.inverse_kinematics import InverseKinematics
+        from pydrake.multibody.parsing import Parser
+        from pydrake.multibody.plant import AddMultibodyPlantSceneGraph, CoulombFriction
+        from pydrake.solvers import SnoptSolver, SolverOptions
+        from pydrake.systems.framework import DiagramBuilder
+
+        self.version = _dist_version("drake") or getattr(pydrake, "__version__", "?")
+        builder = DiagramBuilder()
+        plant, scene_graph = AddMultibodyPlantSceneGraph(builder, 0.0)
+        Parser(plant).AddModelsFromString(urdf, "urdf")
+        plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("base_link"))
+        plant.RegisterCollisionGeometry(
+            plant.world_body(),
+            RigidTransform(OBSTACLE_CENTER),
+            Sphere(OBSTACLE_RADIUS),
+            "obstacle",
+            CoulombFriction(0.9, 0.5),
+        )
+        plant.Finalize()
+        bodies = [plant.GetBodyByName(f"link{k}") for k in range(1, 8)]
+        robot_geoms = plant.CollectRegisteredGeometries(bodies)
+        scene_graph.collision_filter_manager().Apply(
+            CollisionFilterDeclaration().ExcludeWithin(robot_geoms)
+        )
+        self.diagram = builder.Build()
+        self.plant = plant
+        self.flange = plant.GetFrameByName("flange")
+        self.world = plant.world_frame()
+        self.snopt = SnoptSolver()
+        self.opts = SolverOptions()
+        sid = SnoptSolver.id()
+        self.opts.SetOption(sid, "Major feasibility tolerance", 1e-10)
+        self.opts.SetOption(sid, "Major optimality tolerance", 1e-9)
+        self.opts.SetOption(sid, "Major iterations limit", 500)
+        # The orientation constraint is trace(R_AB) >= 1 + 2 cos(theta_bound), quadratic in the
+        # angle at theta_bound = 0: a feasibility tolerance of 1e-10 on it holds the angle only to
+        # about 1e-5 rad, so pose programs get a tighter one.
+        self.pose_feasibility = 1e-14
+        self.opts_pose = SolverOptions()
+        self.opts_pose.SetOption(sid, "Major feasibility tolerance", self.pose_feasibility)
+        self.opts_pose.SetOption(sid, "Major optimality tolerance", 1e-9)
+        self.opts_pose.SetOption(sid, "Major iterations limit", 500)
+        self.progs = {}
+        for obstacle in (False, True):
+            ctx = self.diagram.CreateDefaultContext()
+            pctx = plant.GetMyMutableContextFromRoot(ctx)
+            ik = InverseKinematics(plant, pctx, with_joint_limits=True)
+            pos = ik.AddPositionConstraint(
+                self.flange, np.zeros(3), self.world, np.zeros(3), np.zeros(3)
+            )
+            if obstacle:
+                ik.AddMinimumDistanceLowerBoundConstraint(PEER_SURFACE_DISTANCE, 0.05)
+            self.progs[obstacle] = (ctx, pctx, ik, pos.evaluator())
+        self.fk_ctx = plant.CreateDefaultContext()
+        self._InverseKinematics = InverseKinematics
+        self._pose_prog: Any = None
+        self._pose_rot: np.ndarray | None = None
+        self.settings = {
+            "solver": "SNOPT (drake's bundled)",
+            "Major feasibility tolerance": 1e-10,
+            "Major optimality tolerance": 1e-9,
+            "Major iterations limit": 500,
+            "cost": "none (feasibility problem)",
+            "constraints": "joint limits, PositionConstraint with lower = upper = target",
+            "obstacle": "AddMinimumDistanceLowerBoundConstraint(bound="
+            f"{PEER_SURFACE_DISTANCE}, influence_distance_offset=0.05) over capsules r="
+            f"{CAPSULE_RADIUS} along S->E, E->W, W->T vs the sphere, robot-robot pairs filtered",
+            "reuse": "one InverseKinematics program per workload, built once; per solve only the "
+            "target bounds and the initial guess change",
+            "pose": "PositionConstraint (lower = upper = target) + OrientationConstraint(world, R_target, "
+            "flange, I, theta_bound=0), no cost; one program per target orientation, built outside the "
+            "timer (once for the pose circle, per target for the cold poses); no restarts; SNOPT Major "
+            "feasibility tolerance 1e-14 (the trace form of the orientation constraint is quadratic in "
+            "the angle: 1e-10 holds it only to about 1e-5 rad), optimality 1e-9, iterations 500",
+        }
+
+    def fk(self, q: np.ndarray) -> np.ndarray:
+        self.plant.SetPositions(self.fk_ctx, q)
+        return np.asarray(self.plant.CalcRelativeTransform(self.fk_ctx, self.world, self.flange).translation())
+
+    def solve(self, target: np.ndarray, q0: np.ndarray, obstacle: bool = False) -> np.ndarray | None:
+        _, _, ik, pos = self.progs[obstacle]
+        pos.set_bounds(target, target)
+        result = self.snopt.Solve(ik.prog(), q0, self.opts)
+        return np.asarray(result.GetSolution(ik.q()), dtype=float)
+
+    def prepare_pose(self, pose: np.ndarray) -> None:
+        """A program for this target orientation (Drake's OrientationConstraint has no setter)."""
+        from pydrake.math import RotationMatrix
+
+        rot = pose[:3, :3]
+        if self._pose_rot is not None and np.array_equal(rot, self._pose_rot):
+            return
+        ctx = self.diagram.CreateDefaultContext()
+        pctx = self.plant.GetMyMutableContextFromRoot(ctx)
+        ik = self._InverseKinematics(self.plant, pctx, with_joint_limits=True)
+        pos = ik.AddPositionConstraint(self.flange, np.zeros(3), self.world, np.zeros(3), np.zeros(3))
+        ik.AddOrientationConstraint(self.world, RotationMatrix(rot.copy()), self.flange, RotationMatrix(), 0.0)
+        self._pose_prog = (ctx, pctx, ik, pos.evaluator())
+        self._pose_rot = rot.copy()
+
+    def solve_pose(self, pose: np.ndarray, q0: np.ndarray, cold: bool = False) -> np.ndarray | None:
+        self.prepare_pose(pose)  # a no-op when the caller prepared it outside the timer
+        _, _, ik, pos = self._pose_prog
+        target = pose[:3, 3]
+        pos.set_bounds(target, target)
+        result = self.snopt.Solve(ik.prog(), q0, self.opts_pose)
+        return np.asarray(result.GetSolution(ik.q()), dtype=float)
+
+
+class TracIkPeer(Peer):
+    """TRAC-IK through pytracik: full pose only (KDL chain from the URDF)."""
+
+    name = "trac_ik"
+    full_pose_only = True
+
+    def __init__(self, urdf: str) -> None:
+        import pytracik
+
+        self.pt = pytracik
+        self.version = _dist_version("pytracik")
+        self.timeout = 0.05
+        self.eps = 1e-9
+        self.solver = pytracik.TRAC_IK("base_link", "flange", urdf, self.timeout, self.eps, pytracik.SolveType.Speed)
+        self.settings = {
+            "solve type": "Speed",
+            "timeout (s)": self.timeout,
+            "epsilon": self.eps,
+            "target": "full pose (position + orientation); quaternions computed outside the timer",
+        }
+
+    def fk(self, q: np.ndarray) -> np.ndarray:
+        return np.asarray(self.pt.fk(self.solver, np.asarray(q, dtype=float)))[:3, 3]
+
+    def solve_pose_q(self, pos: np.ndarray, quat: tuple[float, float, float, float], q0: np.ndarray) -> np.ndarray | None:
+        r = self.pt.ik(self.solver, q0, pos[0], pos[1], pos[2], *quat)
+        return np.asarray(r[1:], dtype=float) if r[0] >= 0 else None
+
+    def prepare_pose(self, pose: np.ndarray) -> None:
+        """The target's quaternion, computed outside the timer."""
+        self._quat = quat_xyzw(pose[:3, :3])
+
+    def solve_pose(self, pose: np.ndarray, q0: np.ndarray, cold: bool = False) -> np.ndarray | None:
+        return self.solve_pose_q(pose[:3, 3], self._quat, q0)
+
+
+def _dist_version(name: str) -> str:
+    try:
+        from importlib.metadata import version
+
+        return version(name)
+    except Exception:
+        return "?"
+
+
+# --------------------------------------------------------------------------------------------------
+# rnnik adapter. Everything here is guarded: the peers run without it.
+# --------------------------------------------------------------------------------------------------
+class RnnikSide:
+    name = "rnnik"
+
+    def __init__(self) -> None:
+        import rnnik
+
+        self.rnnik = rnnik
+        self.version = getattr(rnnik, "__version__", None) or _dist_version("rnnik")
+        self.robot = rnnik.Robot.pa10()
+        self.solver = rnnik.Solver(self.robot)
+        self.solver_obs = rnnik.Solver(
+            self.robot,
+            obstacles=[rnnik.Sphere(center=tuple(OBSTACLE_CENTER), radius=OBSTACLE_RADIUS)],
+            safety_margin=SAFETY_MARGIN,
+        )
+        self.solver_pose_cold = rnnik.Solver(self.robot, restarts=COLD_POSE_RESTARTS, seed=0)
+        self.settings = {
+            "solver": "rnnik.Solver defaults (tol 1e-12, position_tol 1e-9 m, orientation_tol 1e-9 rad, "
+            "orientation_weights (1, 1, 1) m/rad)",
+            "track dt": DT,
+            "cold pose": f"rnnik.Solver(restarts={COLD_POSE_RESTARTS}, seed=0), otherwise the defaults",
+        }
+
     def scenario_note(self, waypoints: np.ndarray) -> str:
         """Compare this file's circle with rnnik.scenarios.paper_circle(), if rnnik has it."""
         try:
@@ -1857,8 +2321,8 @@ def main(argv: list[str] | None = None) -> int:
                 print(check_fk("rnnik", side.fk))
             except Exception as exc:
                 print(f"rnnik: FK check: {exc}")
-            print(side.scenario_note(waypoints))
-            print(side.pose_scenario_note(pose_targets))
+            print(side.scenario_note("paper_circle", waypoints, Q_CIRCLE_START, "waypoint"))
+            print(side.scenario_note("paper_circle_pose", pose_targets, Q_POSE_START, "pose entry", ", without the sphere"))
             status["rnnik"] = f"ok ({side.version})"
             settings["rnnik"] = side.settings
             results.extend(rnnik_results(side, targets, waypoints, args.warmup, repeat, poses=poses,

@@ -78,14 +78,22 @@ class Mesh:
     faces: IntArray
 
 
-def _vector(shape: object, kind: str, name: str, attribute: str, size: int = 3) -> FloatArray:
+def _attribute(shape: object, kind: str, name: str, attribute: str) -> object:
     value = getattr(shape, attribute, None)
     if value is None:
         raise InputError(f"{kind} {name!r}: missing attribute {attribute!r}")
+    return value
+
+
+def _numeric(shape: object, kind: str, name: str, attribute: str) -> FloatArray:
     try:
-        array = np.asarray(value, dtype=np.float64)
+        return np.asarray(_attribute(shape, kind, name, attribute), dtype=np.float64)
     except (TypeError, ValueError) as error:
         raise InputError(f"{kind} {name!r}: {attribute} is not numeric ({error})") from None
+
+
+def _vector(shape: object, kind: str, name: str, attribute: str, size: int = 3) -> FloatArray:
+    array = _numeric(shape, kind, name, attribute)
     if array.shape != (size,):
         raise InputError(f"{kind} {name!r}: {attribute} has shape {array.shape}, expected ({size},)")
     if not np.all(np.isfinite(array)):
@@ -94,11 +102,9 @@ def _vector(shape: object, kind: str, name: str, attribute: str, size: int = 3) 
 
 
 def _length(shape: object, kind: str, name: str, attribute: str) -> float:
-    value = getattr(shape, attribute, None)
-    if value is None:
-        raise InputError(f"{kind} {name!r}: missing attribute {attribute!r}")
+    value = _attribute(shape, kind, name, attribute)
     try:
-        number = float(value)
+        number = float(value)  # type: ignore[arg-type]
     except (TypeError, ValueError):
         raise InputError(f"{kind} {name!r}: {attribute} is not a number: {value!r}") from None
     if not math.isfinite(number) or number < 0.0:
@@ -107,13 +113,7 @@ def _length(shape: object, kind: str, name: str, attribute: str) -> float:
 
 
 def _points(shape: object, kind: str, name: str, attribute: str) -> FloatArray:
-    value = getattr(shape, attribute, None)
-    if value is None:
-        raise InputError(f"{kind} {name!r}: missing attribute {attribute!r}")
-    try:
-        array = np.asarray(value, dtype=np.float64)
-    except (TypeError, ValueError) as error:
-        raise InputError(f"{kind} {name!r}: {attribute} is not numeric ({error})") from None
+    array = _numeric(shape, kind, name, attribute)
     if array.ndim != 2 or array.shape[1] != 3 or len(array) == 0:
         raise InputError(f"{kind} {name!r}: {attribute} has shape {array.shape}, expected (n, 3) with n >= 1")
     if not np.all(np.isfinite(array)):

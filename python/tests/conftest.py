@@ -3,10 +3,13 @@
 from __future__ import annotations
 
 import os
+import signal
 import subprocess
 import sys
 import textwrap
+import time
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 import pytest
@@ -60,3 +63,41 @@ def run_python(code: str, timeout: float = 120.0) -> subprocess.CompletedProcess
         timeout=timeout,
         env=env,
     )
+
+
+class Interrupted(NamedTuple):
+    """What `interrupt_python` saw: the child's output, when SIGINT was sent (`time.monotonic`,
+    the system's monotonic clock on Linux, shared with the child), how long the child took to exit
+    after it, and its exit code."""
+
+    out: str
+    err: str
+    sent: float
+    exited: float
+    returncode: int
+
+
+def interrupt_python(code: str, ready: str, after: float, *args: str) -> Interrupted:
+    """Runs `code` (dedented, with `args` in `sys.argv[1:]`) in a fresh interpreter, waits for it
+    to print the line `ready`, lets it run `after` seconds more, checks it is still running, and
+    sends it SIGINT; the child is killed if it has not exited 60 s later."""
+    child = subprocess.Popen(
+        [sys.executable, "-c", textwrap.dedent(code), *args],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        assert child.stdout is not None
+        assert child.stdout.readline().strip() == ready
+        time.sleep(after)
+        assert child.poll() is None, child.communicate()
+        sent = time.monotonic()
+        child.send_signal(signal.SIGINT)
+        out, err = child.communicate(timeout=60)
+        exited = time.monotonic() - sent
+    finally:
+        if child.poll() is None:
+            child.kill()
+            child.wait()
+    return Interrupted(out, err, sent, exited, child.returncode)

@@ -6,10 +6,7 @@ One local Ray cluster of 2 CPUs serves the whole module (scripts/test.sh install
 from __future__ import annotations
 
 import math
-import signal
-import subprocess
 import sys
-import textwrap
 import time
 from collections.abc import Iterator
 from pathlib import Path
@@ -20,7 +17,7 @@ import ray
 
 import rnnik
 import rnnik.distributed
-from conftest import CIRCLE_Q0, random_configurations, run_python
+from conftest import CIRCLE_Q0, interrupt_python, random_configurations, run_python
 from rnnik import cli
 from rnnik.reach import ReachMap, reach
 
@@ -250,22 +247,7 @@ def test_ctrl_c_cancels_the_tasks_quickly(cluster: str) -> None:
                 time.sleep(0.05)
             print("freed", time.monotonic() - raised, ray.available_resources().get("CPU", 0.0), flush=True)
     """
-    child = subprocess.Popen(
-        [sys.executable, "-c", textwrap.dedent(code)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
-    )
-    try:
-        assert child.stdout is not None
-        assert child.stdout.readline().strip() == "solving"
-        time.sleep(3.0)  # tasks are running
-        assert child.poll() is None, child.communicate()
-        sent = time.monotonic()
-        child.send_signal(signal.SIGINT)
-        out, err = child.communicate(timeout=60)
-        exited = time.monotonic() - sent
-    finally:
-        if child.poll() is None:
-            child.kill()
-            child.wait()
+    out, err, sent, exited, _ = interrupt_python(code, "solving", 3.0)  # 3 s: tasks are running
     lines = {line.split()[0]: line.split()[1:] for line in out.splitlines() if line.strip()}
     assert "interrupted" in lines, (out, err)
     # time.monotonic is the system's monotonic clock on Linux, shared by both processes.

@@ -8,14 +8,13 @@ bound is loose, as the machine is shared; the measured delays are printed).
 
 from __future__ import annotations
 
-import os
-import signal
 import subprocess
 import sys
 import textwrap
-import time
 
 import pytest
+
+from conftest import interrupt_python
 
 CHILD = textwrap.dedent(
     """
@@ -52,30 +51,15 @@ CHILD = textwrap.dedent(
 
 @pytest.mark.parametrize("case", ["track", "solve_many", "dopri5"])
 def test_ctrl_c_stops_a_long_call(case: str) -> None:
-    child = subprocess.Popen(
-        [sys.executable, "-c", CHILD, case],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
-    try:
-        assert child.stdout is not None
-        assert child.stdout.readline().strip() == "ready"
-        # Well inside the call: past the allocation of a 4M-waypoint result (0.6 GB).
-        time.sleep(1.5)
-        sent = time.monotonic()
-        child.send_signal(signal.SIGINT)
-        out, err = child.communicate(timeout=30)
-    finally:
-        if child.poll() is None:
-            child.kill()
+    # Well inside the call: past the allocation of a 4M-waypoint result (0.6 GB).
+    out, err, sent, _, returncode = interrupt_python(CHILD, "ready", 1.5, case)
     lines = out.split()
     assert "interrupted" in lines, (out, err)
     delay = float(lines[lines.index("interrupted") + 1]) - sent
     print(f"{case}: KeyboardInterrupt {delay * 1e3:.1f} ms after SIGINT")
     assert delay < 2.0, f"{case}: {delay:.3f} s from SIGINT to KeyboardInterrupt"
     assert "threads 1" in out, out
-    assert child.returncode == 0, err
+    assert returncode == 0, err
 
 
 def test_calls_after_an_interrupt_run_normally() -> None:

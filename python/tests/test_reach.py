@@ -5,10 +5,7 @@ from __future__ import annotations
 import io
 import json
 import math
-import signal
-import subprocess
 import sys
-import textwrap
 import threading
 import time
 from pathlib import Path
@@ -17,6 +14,7 @@ import numpy as np
 import pytest
 
 import rnnik
+from conftest import interrupt_python
 from rnnik import cli
 from rnnik.progress import ProgressBar, format_duration
 from rnnik.reach import ReachMap, default_bounds, default_start, grid_axes, save_figures, tool_orientations
@@ -363,21 +361,7 @@ def test_ctrl_c_stops_a_local_map_quickly() -> None:
         except KeyboardInterrupt:
             print("interrupted", time.monotonic(), flush=True)
     """
-    child = subprocess.Popen(
-        [sys.executable, "-c", textwrap.dedent(code)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
-    )
-    try:
-        assert child.stdout is not None
-        assert child.stdout.readline().strip() == "mapping"
-        time.sleep(2.0)
-        assert child.poll() is None
-        sent = time.monotonic()
-        child.send_signal(signal.SIGINT)
-        out, err = child.communicate(timeout=60)
-    finally:
-        if child.poll() is None:
-            child.kill()
-            child.wait()
+    out, err, sent, _, _ = interrupt_python(code, "mapping", 2.0)
     words = out.split()
     assert "interrupted" in words, (out, err)
     delay = float(words[words.index("interrupted") + 1]) - sent

@@ -23,7 +23,8 @@ from rnnik import _geometry, viewer
 
 from conftest import REPO_ROOT, run_python
 
-pytest.importorskip("plotly")
+# plotly (the viewer extra) is in python/requirements-dev.txt: without it these tests fail, not skip.
+import plotly  # noqa: E402,F401
 
 
 # Stand-ins for the shape classes: the meshes dispatch on the class name and read attributes.

@@ -25,7 +25,8 @@ from rnnik import viewer
 
 from test_viewer import FakeTrajectory, all_shapes
 
-pytest.importorskip("plotly")
+# plotly (the viewer extra) is in python/requirements-dev.txt: without it these tests fail, not skip.
+import plotly  # noqa: E402,F401
 
 CHROMEDRIVER = "/usr/bin/chromedriver"
 LOAD_TIMEOUT_S = 60.0

@@ -51,13 +51,9 @@ fn finite(value: f64) -> Value {
 
 fn metrics(scenario: &Scenario, kind: IntegratorKind) -> Result<Value, rnnik_core::Error> {
     let settings = SolverSettings {
-        safety_margin: scenario.safety_margin,
-        self_margin: scenario.safety_margin,
-        self_collision: scenario.self_collision,
-        orientation_weights: rnnik_core::OrientationWeights::new(scenario.orientation_weights)?,
         swept_check: true,
         integrator: rnnik_core::IntegratorSettings { kind, ..Default::default() },
-        ..Default::default()
+        ..scenario.settings()?
     };
     let solver = Solver::new(scenario.robot.clone(), scenario.obstacles.clone(), settings)?;
     let targets = scenario.targets();

@@ -6,8 +6,10 @@ use nalgebra::{Isometry3, Matrix3, Point3, Rotation3, Translation3, UnitQuaterni
 
 use crate::Real;
 use crate::collision::{Capsule, Cuboid, HalfSpace, Obstacle, Sphere};
+use crate::error::SettingsError;
 use crate::model::Robot;
-use crate::problem::Target;
+use crate::problem::{OrientationWeights, Target};
+use crate::tracking::SolverSettings;
 
 /// A tracking scene: robot, obstacles, path, start and timing.
 #[derive(Debug, Clone, PartialEq)]
@@ -127,6 +129,22 @@ impl Scenario {
                     .collect()
             }
         }
+    }
+
+    /// The solver settings the scene is planned with: its safety margin (for obstacles and, with
+    /// [`Scenario::self_collision`], between the arm's links), its orientation weights, defaults
+    /// otherwise.
+    ///
+    /// # Errors
+    /// [`SettingsError`] for orientation weights [`OrientationWeights::new`] refuses.
+    pub fn settings(&self) -> Result<SolverSettings, SettingsError> {
+        Ok(SolverSettings {
+            safety_margin: self.safety_margin,
+            self_margin: self.safety_margin,
+            self_collision: self.self_collision,
+            orientation_weights: OrientationWeights::new(self.orientation_weights)?,
+            ..SolverSettings::default()
+        })
     }
 }
 

@@ -141,9 +141,7 @@ pub(crate) fn convex_proximity<G: SupportMap + PointQuery>(
     }
     // EPA can fail on (nearly) degenerate overlaps; the signed distance of a point to a convex
     // solid is convex along the segment, so a line search on its slope finds the minimum.
-    let signed = |p: &Point3<Real>| signed_point(shape, pose, p, true);
-    let (t, (distance, normal)) = line_minimum(a, b, 0.0, 1.0, &signed);
-    Proximity { clearance: distance - link_radius, t, point: a + (b - a) * t, normal }
+    curved_proximity(a, b, link_radius, shape, pose)
 }
 
 /// Proximity to a curved convex shape (the cylinder), on which GJK stops at a relative
