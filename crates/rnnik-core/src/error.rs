@@ -174,10 +174,12 @@ pub enum InputError {
         value: Real,
     },
     /// A joint value lies outside its position limits.
-    #[error("`{name}`[{index}] (joint `{joint}`) = {value} lies outside its limits [{lower}, {upper}]")]
+    #[error("`{name}`{} (joint `{joint}`) = {value} lies outside its limits [{lower}, {upper}]", limits_place(*.row, *.index))]
     OutsideLimits {
         /// The argument's name.
         name: &'static str,
+        /// Which row of a stack of configurations (`q0s`, `qs`), if any.
+        row: Option<usize>,
         /// Joint index.
         index: usize,
         /// Joint name.
@@ -188,6 +190,31 @@ pub enum InputError {
         lower: Real,
         /// Upper limit.
         upper: Real,
+    },
+    /// A point given, or reached by a link at a configuration, lies beyond the scale that every
+    /// geometry query is defined for (`|x| <= 1e6 m`, [`crate::collision::MAX_COORDINATE`]).
+    #[error("`{name}`{}: {what} {value:e}, beyond +-1e6 m (the bound on every coordinate)", .row.map(|r| format!("[{r}]")).unwrap_or_default())]
+    OutOfScale {
+        /// The argument's name.
+        name: &'static str,
+        /// Which row of a stack, if any.
+        row: Option<usize>,
+        /// What is out of scale (`has the coordinate`, ``puts link `hand` at the coordinate``).
+        what: String,
+        /// The coordinate (m).
+        value: Real,
+    },
+    /// An obstacle is named like a body of the robot, so pair names would be ambiguous.
+    #[error(
+        "obstacle {index} ({kind}) is named `{name}`, as is a body of the robot: pair names would be ambiguous (rename the obstacle)"
+    )]
+    NameClash {
+        /// Its position in the obstacle list.
+        index: usize,
+        /// Its kind.
+        kind: &'static str,
+        /// The name both bear.
+        name: String,
     },
     /// A scalar is out of its allowed range (a negative radius, margin or time step...).
     #[error("`{name}` = {value} is invalid: {requirement}")]
@@ -320,6 +347,30 @@ pub enum Error {
     /// A result too large for the memory available.
     #[error(transparent)]
     Allocation(#[from] AllocationError),
+}
+
+/// `[3]`, or `[2, 3] (row 2)` for joint 3 of row 2 of a stack.
+fn limits_place(row: Option<usize>, index: usize) -> String {
+    match row {
+        Some(row) => format!("[{row}, {index}] (row {row})"),
+        None => format!("[{index}]"),
+    }
+}
+
+impl InputError {
+    /// The same error placed in `row` of a stack (configurations, targets), where it has a place.
+    #[must_use]
+    pub fn in_row(self, row: usize) -> Self {
+        match self {
+            InputError::OutsideLimits { name, index, joint, value, lower, upper, .. } => {
+                InputError::OutsideLimits { name, row: Some(row), index, joint, value, lower, upper }
+            }
+            InputError::OutOfScale { name, what, value, .. } => {
+                InputError::OutOfScale { name, row: Some(row), what, value }
+            }
+            other => other,
+        }
+    }
 }
 
 /// How an error names an obstacle: `3 \`table\` (box)`, `\`table\` (box)`, `3 (box)` or `(box)`.

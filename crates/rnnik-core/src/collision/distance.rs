@@ -4,7 +4,7 @@
 
 use nalgebra::{Point3, Vector3};
 
-use super::obstacle::Obstacle;
+use super::obstacle::{Obstacle, link_in_scale};
 use super::parry::{self, Geometry};
 use super::segment::{Proximity, capsule_capsule, closest_point_on_segment, segment_sphere};
 use super::shape::{HalfSpace, Shape};
@@ -26,9 +26,15 @@ impl Obstacle {
     /// `t` and `point` give the witness on the link's axis and `normal` the direction in which
     /// moving that point increases the clearance at rate 1, so that
     /// `d clearance / d a = (1 - t) normal` and `d clearance / d b = t normal` wherever the
-    /// clearance is differentiable. An obstacle that fails [`Obstacle::validate`] gives NaN.
+    /// clearance is differentiable. An obstacle that fails [`Obstacle::validate`], or a link
+    /// beyond the scale of shapes (a coordinate beyond [`super::MAX_COORDINATE`], a radius beyond
+    /// [`super::MAX_SIZE`]; see [`Obstacle::checked_proximity`]), gives NaN.
     #[inline]
     pub fn proximity(&self, a: &Point3<Real>, b: &Point3<Real>, link_radius: Real) -> Proximity {
+        // Beyond the scale parry's queries overflow, and its EPA then indexes out of bounds.
+        if !link_in_scale(a, b, link_radius) {
+            return Proximity { clearance: Real::NAN, t: 0.0, point: *a, normal: Vector3::z() };
+        }
         match (&self.geometry, self.shape()) {
             (Ok(_), Shape::Sphere(s)) => segment_sphere(a, b, link_radius, &s.center, s.radius),
             (Ok(_), Shape::Capsule(c)) => {

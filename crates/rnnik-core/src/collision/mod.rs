@@ -13,8 +13,9 @@ mod scene;
 mod segment;
 mod shape;
 
-pub use obstacle::Obstacle;
-pub use scene::{SCENE_FORMAT, SCENE_VERSION, Scene};
+pub use mesh_file::MAX_FILE_BYTES;
+pub use obstacle::{Obstacle, check_link, check_obstacle_names};
+pub use scene::{SCENE_FORMAT, SCENE_VERSION, Scene, SceneOptions};
 pub use segment::{
     PairProximity, Proximity, capsule_capsule, closest_point_on_segment, closest_points_segment_segment, segment_sphere,
 };

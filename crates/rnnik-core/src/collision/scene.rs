@@ -13,14 +13,20 @@
 //! `trimesh` (`vertices` and `faces` inline, or `file` relative to the scene's folder with an
 //! optional `scale`; `pose`; `solid`, default true). `name` is optional everywhere, `pose` too
 //! (identity; `position` defaults to the origin, `quat_wxyz` to no rotation). Unknown types and
-//! fields are refused, naming them.
+//! fields are refused, naming them. A leading UTF-8 byte order mark is skipped.
+//!
+//! A mesh `file` must lie inside the scene's folder once resolved (`..`, absolute paths and
+//! symbolic links that lead elsewhere are refused), so a scene received from elsewhere reads
+//! nothing else on the machine; [`SceneOptions::allow_outside`] lifts this. Scene and mesh files
+//! are read only when they are regular files of at most [`super::MAX_FILE_BYTES`].
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use nalgebra::{Isometry3, Point3, Quaternion, Translation3, UnitQuaternion, Vector3};
 use serde::de::DeserializeOwned;
 use serde_json::{Map, Value, json};
 
+use super::mesh_file::read_capped;
 use super::obstacle::Obstacle;
 use super::shape::{Capsule, ConvexHull, Cuboid, Cylinder, HalfSpace, Shape, ShapeProblem, Sphere, TriMesh};
 use crate::error::InputError;
@@ -33,6 +39,14 @@ pub const SCENE_VERSION: u64 = 1;
 
 /// The obstacle types a scene may name, in the order of [`Shape`].
 const TYPES: &str = "sphere, capsule, half_space, box, cylinder, convex_hull, trimesh";
+
+/// How a scene's mesh files are found.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct SceneOptions {
+    /// Whether a mesh `file` may lie outside the scene's folder (default false: a path that
+    /// leaves it, through `..`, as an absolute path or through a symbolic link, is refused).
+    pub allow_outside: bool,
+}
 
 /// A list of obstacles, read from and written to JSON.
 #[derive(Debug, Clone, PartialEq, Default, serde::Serialize, serde::Deserialize)]
@@ -53,14 +67,26 @@ impl Scene {
         Ok(Self { obstacles })
     }
 
-    /// Reads a scene from JSON text; mesh files named in it are found relative to `base_dir`.
+    /// Reads a scene from JSON text; mesh files named in it are found relative to `base_dir`
+    /// and must lie inside it (see [`Scene::from_json_with`] to allow others).
+    ///
+    /// # Errors
+    /// As [`Scene::from_json_with`].
+    pub fn from_json(text: &str, base_dir: &Path) -> Result<Self, InputError> {
+        Self::from_json_with(text, base_dir, SceneOptions::default())
+    }
+
+    /// Reads a scene from JSON text; mesh files named in it are found relative to `base_dir`,
+    /// and confined to it unless `options` allow otherwise.
     ///
     /// # Errors
     /// [`InputError::Scene`] when the text is not a scene document; [`InputError::InvalidShape`]
     /// naming the obstacle and field for an unknown type or field, a wrong value, a mesh file
-    /// that cannot be read, or an obstacle that fails validation.
-    pub fn from_json(text: &str, base_dir: &Path) -> Result<Self, InputError> {
+    /// that cannot be read or lies outside `base_dir`, or an obstacle that fails validation.
+    pub fn from_json_with(text: &str, base_dir: &Path, options: SceneOptions) -> Result<Self, InputError> {
         let scene = |reason: String| InputError::Scene { reason };
+        // Editors on some systems start UTF-8 files with a byte order mark; JSON itself has none.
+        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
         let document: Value = serde_json::from_str(text).map_err(|e| scene(format!("not JSON: {e}")))?;
         let Value::Object(document) = document else {
             return Err(scene("the document must be a JSON object".into()));
@@ -70,32 +96,61 @@ impl Scene {
                 return Err(scene(format!("unknown field `{key}` (known: format, version, obstacles)")));
             }
         }
-        if document.get("format") != Some(&json!(SCENE_FORMAT)) {
-            return Err(scene(format!("`format` must be \"{SCENE_FORMAT}\", got {:?}", document.get("format"))));
+        match document.get("format") {
+            Some(Value::String(format)) if format == SCENE_FORMAT => {}
+            other => return Err(scene(format!("`format` must be \"{SCENE_FORMAT}\", {}", found(other)))),
         }
-        match document.get("version").and_then(Value::as_u64) {
-            Some(SCENE_VERSION) => {}
-            other => return Err(scene(format!("`version` must be {SCENE_VERSION}, got {other:?}"))),
+        match document.get("version") {
+            Some(version) if version.as_u64() == Some(SCENE_VERSION) => {}
+            Some(version @ Value::Number(n)) if n.as_f64() == Some(SCENE_VERSION as Real) => {
+                let reason =
+                    format!("`version` must be the integer {SCENE_VERSION}, got {version}: write {SCENE_VERSION}");
+                return Err(scene(reason));
+            }
+            Some(version @ Value::Number(_)) => {
+                let reason = format!("`version` {version} is not one this build reads (it reads {SCENE_VERSION})");
+                return Err(scene(reason));
+            }
+            other => return Err(scene(format!("`version` must be the integer {SCENE_VERSION}, {}", found(other)))),
         }
-        let Some(Value::Array(items)) = document.get("obstacles") else {
-            return Err(scene("`obstacles` must be a list".into()));
+        let items = match document.get("obstacles") {
+            Some(Value::Array(items)) => items,
+            other => return Err(scene(format!("`obstacles` must be a list, {}", found(other)))),
         };
+        let base = MeshFolder { dir: base_dir, options };
         let obstacles = items
             .iter()
             .enumerate()
-            .map(|(index, item)| read_obstacle(index, item, base_dir))
+            .map(|(index, item)| read_obstacle(index, item, &base))
             .collect::<Result<Vec<_>, _>>()?;
         Self::new(obstacles)
     }
 
-    /// Reads a scene file; relative mesh files are found next to it.
+    /// Reads a scene file; relative mesh files are found next to it and must lie in its folder
+    /// (see [`Scene::load_with`]).
     ///
     /// # Errors
-    /// [`InputError::Scene`] when the file cannot be read, else as [`Scene::from_json`].
+    /// As [`Scene::load_with`].
     pub fn load(path: &Path) -> Result<Self, InputError> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| InputError::Scene { reason: format!("cannot read `{}`: {e}", path.display()) })?;
-        Self::from_json(&text, path.parent().unwrap_or_else(|| Path::new(".")))
+        Self::load_with(path, SceneOptions::default())
+    }
+
+    /// Reads a scene file (a regular file of at most [`super::MAX_FILE_BYTES`]); relative mesh
+    /// files are found next to it, and confined to its folder unless `options` allow otherwise.
+    ///
+    /// # Errors
+    /// [`InputError::Scene`] when the file cannot be read or is not UTF-8 text, else as
+    /// [`Scene::from_json_with`].
+    pub fn load_with(path: &Path, options: SceneOptions) -> Result<Self, InputError> {
+        let cannot =
+            |reason: String| InputError::Scene { reason: format!("cannot read `{}`: {reason}", path.display()) };
+        let bytes = read_capped(path).map_err(cannot)?;
+        let text = String::from_utf8(bytes).map_err(|e| cannot(format!("it is not UTF-8 text ({e})")))?;
+        let folder = match path.parent() {
+            Some(parent) if !parent.as_os_str().is_empty() => parent,
+            _ => Path::new("."),
+        };
+        Self::from_json_with(&text, folder, options)
     }
 
     /// The scene as JSON text (meshes inline), which [`Scene::from_json`] reads back equal.
@@ -103,6 +158,52 @@ impl Scene {
         let obstacles: Vec<Value> = self.obstacles.iter().map(write_obstacle).collect();
         let document = json!({"format": SCENE_FORMAT, "version": SCENE_VERSION, "obstacles": obstacles});
         serde_json::to_string_pretty(&document).unwrap_or_default()
+    }
+}
+
+/// What a document holds where a value was wanted, for messages: `it is missing` or `got <JSON>`.
+fn found(value: Option<&Value>) -> String {
+    match value {
+        None => "but it is missing".to_string(),
+        Some(value) => {
+            let mut text = value.to_string();
+            if text.chars().count() > 60 {
+                text = text.chars().take(57).collect::<String>() + "...";
+            }
+            format!("got {text}")
+        }
+    }
+}
+
+/// The folder a scene's mesh files are resolved against, and whether they may leave it.
+struct MeshFolder<'a> {
+    dir: &'a Path,
+    options: SceneOptions,
+}
+
+impl MeshFolder<'_> {
+    /// The file `name` names: relative to the folder, and inside it unless allowed elsewhere.
+    fn resolve(&self, name: &str) -> Result<PathBuf, ShapeProblem> {
+        let path = self.dir.join(name);
+        if self.options.allow_outside {
+            return Ok(path);
+        }
+        let problem = |reason: String| ShapeProblem::new("file", reason);
+        let folder = std::fs::canonicalize(self.dir).map_err(|e| {
+            problem(format!("`{name}`: the scene's folder `{}` cannot be resolved: {e}", self.dir.display()))
+        })?;
+        let resolved =
+            std::fs::canonicalize(&path).map_err(|e| problem(format!("cannot read `{}`: {e}", path.display())))?;
+        if !resolved.starts_with(&folder) {
+            return Err(problem(format!(
+                "`{name}` leads outside the scene's folder `{}` (to `{}`): mesh files must lie in that folder unless \
+                 outside paths are allowed (allow_outside)",
+                folder.display(),
+                resolved.display()
+            )));
+        }
+        // The name as given, so that its extension (not a link target's) picks the reader.
+        Ok(path)
     }
 }
 
@@ -214,7 +315,7 @@ fn known_fields(kind: &str) -> Option<&'static [&'static str]> {
     })
 }
 
-fn read_obstacle(index: usize, item: &Value, base_dir: &Path) -> Result<Obstacle, InputError> {
+fn read_obstacle(index: usize, item: &Value, base_dir: &MeshFolder<'_>) -> Result<Obstacle, InputError> {
     let fail = |name: Option<String>, kind: &'static str, problem: ShapeProblem| InputError::InvalidShape {
         index: Some(index),
         name,
@@ -245,7 +346,7 @@ fn read_shape(
     kind: &str,
     fields: &Fields<'_>,
     known: &[&str],
-    base_dir: &Path,
+    base_dir: &MeshFolder<'_>,
 ) -> Result<Shape, (&'static str, ShapeProblem)> {
     let label: &'static str = match kind {
         "sphere" => "sphere",
@@ -294,7 +395,7 @@ fn read_shape(
     Ok(shape)
 }
 
-fn read_mesh(fields: &Fields<'_>, base_dir: &Path) -> Result<TriMesh, ShapeProblem> {
+fn read_mesh(fields: &Fields<'_>, base_dir: &MeshFolder<'_>) -> Result<TriMesh, ShapeProblem> {
     let pose = fields.pose()?;
     let solid = fields.optional::<bool>("solid")?.unwrap_or(true);
     match fields.optional::<String>("file")? {
@@ -303,13 +404,130 @@ fn read_mesh(fields: &Fields<'_>, base_dir: &Path) -> Result<TriMesh, ShapeProbl
                 return Err(ShapeProblem::new(key, "cannot be given together with `file`"));
             }
             let scale = fields.optional::<Real>("scale")?.unwrap_or(1.0);
-            TriMesh::from_file(&base_dir.join(file), pose, solid, scale)
+            TriMesh::from_file(&base_dir.resolve(&file)?, pose, solid, scale)
         }
         None => {
             if fields.map.contains_key("scale") {
                 return Err(ShapeProblem::new("scale", "only applies to a mesh read from a `file`"));
             }
             Ok(TriMesh::new(fields.points("vertices")?, fields.required("faces")?, pose, solid))
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const TETRAHEDRON: &str = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n";
+
+    fn scratch(name: &str) -> PathBuf {
+        let dir = std::env::temp_dir().join(format!("rnnik-scene-{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(dir.join("scene/meshes")).unwrap();
+        dir
+    }
+
+    fn mesh_scene(file: &str) -> String {
+        let file = serde_json::to_string(file).unwrap();
+        format!(r#"{{"format": "rnnik-scene", "version": 1, "obstacles": [{{"type": "trimesh", "file": {file}}}]}}"#)
+    }
+
+    fn load(dir: &Path, file: &str, options: SceneOptions) -> Result<Scene, InputError> {
+        std::fs::write(dir.join("scene/scene.json"), mesh_scene(file)).unwrap();
+        Scene::load_with(&dir.join("scene/scene.json"), options)
+    }
+
+    fn file_reason(result: Result<Scene, InputError>) -> String {
+        match result {
+            Err(InputError::InvalidShape { field, reason, .. }) if field == "file" => reason,
+            other => panic!("expected a `file` error, got {other:?}"),
+        }
+    }
+
+    #[test]
+    fn mesh_files_outside_the_scene_folder_are_refused_unless_allowed() {
+        let dir = scratch("confined");
+        std::fs::write(dir.join("outside.obj"), TETRAHEDRON).unwrap();
+        std::fs::write(dir.join("scene/meshes/part.obj"), TETRAHEDRON).unwrap();
+        let confined = SceneOptions::default();
+        assert_eq!(load(&dir, "meshes/part.obj", confined).unwrap().obstacles.len(), 1);
+        assert_eq!(load(&dir, "meshes/../meshes/part.obj", confined).unwrap().obstacles.len(), 1);
+        let outside = dir.join("outside.obj");
+        let mut leaving = vec!["../outside.obj".to_string(), outside.display().to_string()];
+        #[cfg(unix)]
+        {
+            std::os::unix::fs::symlink(&outside, dir.join("scene/meshes/link.obj")).unwrap();
+            leaving.push("meshes/link.obj".into());
+        }
+        for file in &leaving {
+            let reason = file_reason(load(&dir, file, confined));
+            assert!(
+                reason.contains("leads outside the scene's folder") && reason.contains("allow_outside"),
+                "{reason}"
+            );
+            let allowed = load(&dir, file, SceneOptions { allow_outside: true });
+            assert_eq!(allowed.unwrap().obstacles.len(), 1, "{file}");
+        }
+        // from_json confines to its base_dir the same way.
+        let text = mesh_scene("../outside.obj");
+        assert!(file_reason(Scene::from_json(&text, &dir.join("scene"))).contains("leads outside"));
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn a_scene_file_that_is_a_device_is_refused() {
+        let dir = scratch("device");
+        std::os::unix::fs::symlink("/dev/zero", dir.join("scene/zero.json")).unwrap();
+        match Scene::load(&dir.join("scene/zero.json")) {
+            Err(InputError::Scene { reason }) => assert!(reason.contains("not a regular file"), "{reason}"),
+            other => panic!("{other:?}"),
+        }
+    }
+
+    #[test]
+    fn a_byte_order_mark_is_skipped() {
+        let text = "\u{feff}{\"format\": \"rnnik-scene\", \"version\": 1, \"obstacles\": []}";
+        assert_eq!(Scene::from_json(text, Path::new(".")), Ok(Scene::default()));
+        let dir = scratch("bom");
+        std::fs::write(dir.join("scene/bom.json"), text).unwrap();
+        assert_eq!(Scene::load(&dir.join("scene/bom.json")), Ok(Scene::default()));
+    }
+
+    fn document_error(document: &str) -> String {
+        match Scene::from_json(document, Path::new(".")) {
+            Err(InputError::Scene { reason }) => reason,
+            other => panic!("expected a scene error, got {other:?}"),
+        }
+    }
+
+    #[test]
+    fn document_errors_are_plain_sentences() {
+        let cases = [
+            (
+                r#"{"format": "rnnik-scene", "version": 1.0, "obstacles": []}"#,
+                "`version` must be the integer 1, got 1.0: write 1",
+            ),
+            (
+                r#"{"format": "rnnik-scene", "version": 2, "obstacles": []}"#,
+                "`version` 2 is not one this build reads (it reads 1)",
+            ),
+            (
+                r#"{"format": "rnnik-scene", "version": "1", "obstacles": []}"#,
+                "`version` must be the integer 1, got \"1\"",
+            ),
+            (r#"{"format": "rnnik-scene", "obstacles": []}"#, "`version` must be the integer 1, but it is missing"),
+            (
+                r#"{"format": "scene", "version": 1, "obstacles": []}"#,
+                "`format` must be \"rnnik-scene\", got \"scene\"",
+            ),
+            (r#"{"version": 1, "obstacles": []}"#, "`format` must be \"rnnik-scene\", but it is missing"),
+            (r#"{"format": "rnnik-scene", "version": 1, "obstacles": {}}"#, "`obstacles` must be a list, got {}"),
+        ];
+        for (document, expected) in cases {
+            let reason = document_error(document);
+            assert_eq!(reason, expected);
+            assert!(!reason.contains("Some(") && !reason.contains("None"), "{reason}");
         }
     }
 }

@@ -186,10 +186,13 @@ impl Shape {
         }
     }
 
-    /// The shape with a half-space normal made unit length (other shapes unchanged).
+    /// The shape with a half-space normal made unit length and a zero sphere or capsule radius
+    /// made +0 (a radius of -0.0 is a point, not a negative size; other shapes unchanged).
     pub(crate) fn normalised(self) -> Self {
         match self {
             Shape::HalfSpace(h) => Shape::HalfSpace(HalfSpace { normal: normalised(h.normal), ..h }),
+            Shape::Sphere(s) => Shape::Sphere(Sphere { radius: positive_zero(s.radius), ..s }),
+            Shape::Capsule(c) => Shape::Capsule(Capsule { radius: positive_zero(c.radius), ..c }),
             other => other,
         }
     }
@@ -255,10 +258,26 @@ impl ShapeProblem {
     }
 }
 
+/// `-0.0` as `+0.0`, every other value unchanged.
+fn positive_zero(value: Real) -> Real {
+    if value == 0.0 { 0.0 } else { value }
+}
+
+/// `v / |v|` for any finite non-zero `v`, however large or small (a zero or non-finite `v` is
+/// kept, for validation to refuse).
 fn normalised(v: Vector3<Real>) -> Vector3<Real> {
-    let norm = v.norm();
     // Already unit (to rounding): left alone, so normalising is idempotent bit for bit.
-    if (norm - 1.0).abs() <= 4.0 * Real::EPSILON || !(norm > 0.0 && norm.is_finite()) { v } else { v / norm }
+    if (v.norm() - 1.0).abs() <= 4.0 * Real::EPSILON {
+        return v;
+    }
+    // Divided by its largest component first, the vector's norm lies in [1, sqrt 3]: |v|^2
+    // neither overflows (1e300) nor underflows to zero (1e-200, subnormals).
+    let largest = v.amax();
+    if !(largest > 0.0 && largest.is_finite()) {
+        return v;
+    }
+    let scaled = v / largest;
+    scaled / scaled.norm()
 }
 
 fn check_coordinate(field: &str, value: Real) -> Result<(), ShapeProblem> {
@@ -417,4 +436,38 @@ fn check_closed(mesh: &TriMesh) -> Result<(), ShapeProblem> {
         ));
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn normals_of_any_finite_scale_are_normalised() {
+        // 1e300 and 1e-200 used to be refused as zero (their squares overflow or underflow).
+        for scale in [1e300, 1e-200, 5e-324, 1.0, 3.0, Real::MAX] {
+            let normal = HalfSpace::new([0.0, 0.0, 0.0], [scale, 0.0, -scale]).normal;
+            let expected = Vector3::new(1.0, 0.0, -1.0) / 2.0_f64.sqrt();
+            assert!((normal - expected).norm() <= 4.0 * Real::EPSILON, "{scale:e}: {normal:?}");
+            assert_eq!(Shape::HalfSpace(HalfSpace::new([0.0; 3], [scale, 0.0, -scale])).check(), Ok(()));
+        }
+        let unit = Vector3::new(0.6, 0.0, 0.8);
+        assert_eq!(normalised(normalised(unit)), normalised(unit));
+        for zero_or_bad in [Vector3::zeros(), Vector3::new(Real::NAN, 0.0, 1.0), Vector3::new(Real::INFINITY, 0.0, 0.0)]
+        {
+            assert!(Shape::HalfSpace(HalfSpace::new([0.0; 3], zero_or_bad.into())).check().is_err());
+        }
+    }
+
+    #[test]
+    fn a_negative_zero_radius_is_a_zero_radius() {
+        let sphere = Shape::Sphere(Sphere::new([0.0; 3], -0.0)).normalised();
+        let Shape::Sphere(s) = sphere else { unreachable!() };
+        assert!(s.radius == 0.0 && s.radius.is_sign_positive());
+        let Shape::Capsule(c) = Shape::Capsule(Capsule::new([0.0; 3], [1.0, 0.0, 0.0], -0.0)).normalised() else {
+            unreachable!()
+        };
+        assert!(c.radius.is_sign_positive());
+        assert!(Shape::Sphere(Sphere::new([0.0; 3], -1e-300)).check().is_err());
+    }
 }

@@ -322,6 +322,7 @@ impl Robot {
             if value < joint.lower || value > joint.upper {
                 return Err(InputError::OutsideLimits {
                     name,
+                    row: None,
                     index,
                     joint: joint.name.clone(),
                     value,
