@@ -79,6 +79,13 @@ def test_sphere_bad_input(kwargs, message: str) -> None:
         (dict(link_radius=-0.02), rnnik.ModelError, r"link radius of `upper_arm` must be finite and >= 0"),
         (dict(link_radius=NAN), rnnik.ModelError, r"link radius"),
         (dict(obstacles=[1.0]), rnnik.InputError, r"`obstacles` is invalid: item 0 has type float"),
+        # 0 restarts is valid, so the bound is >= 0 (it said >= 1).
+        (dict(restarts=-1), rnnik.SettingsError, r"`restarts` = -1 is invalid: must be >= 0"),
+        (dict(restarts=-(2**70)), rnnik.SettingsError, r"`restarts` = -1180591620717411303424 is invalid: must be >= 0"),
+        # NaN raised InputError, a negative weight SettingsError: both are the setting's range now.
+        (dict(orientation_weights=(NAN, 1.0, 1.0)), rnnik.SettingsError, r"`orientation_weights` = NaN is invalid: every weight"),
+        (dict(orientation_weights=(1.0, INF, 1.0)), rnnik.SettingsError, r"`orientation_weights` = inf is invalid: every weight"),
+        (dict(orientation_weights=(1.0, -1.0, 1.0)), rnnik.SettingsError, r"`orientation_weights` = -1 is invalid: every weight"),
     ],
 )
 def test_solver_bad_settings(kwargs, error, message: str) -> None:
@@ -198,8 +205,15 @@ Q_OUT[1] = 2.0  # joint2's limit is 91 deg = 1.588 rad
         (lambda s: s.solve_many(np.zeros((3, 2)), CIRCLE_Q0), r"`targets` must have shape \(N, 3\) or \(N, 4, 4\)"),
         (lambda s: s.solve_many(np.zeros((3, 3)), np.zeros((2, 7))), r"`q0s` must have shape \(7,\) or \(3, 7\)"),
         (lambda s: s.solve_many(np.zeros((3, 3)), np.zeros(6)), r"`q0s` has length 6, expected 7"),
-        (lambda s: s.solve_many(np.zeros((2, 3)), np.stack([CIRCLE_Q0, Q_OUT])), r"`q0s`\[1\] \(joint `joint2`\)"),
+        # The row as well as the joint: row 1, joint 1 (`q0s`[1] alone named only the joint).
+        (lambda s: s.solve_many(np.zeros((2, 3)), np.stack([CIRCLE_Q0, Q_OUT])), r"`q0s`\[1, 1\] \(row 1, joint `joint2`\)"),
+        (lambda s: s.check_batch(np.zeros((3, 3)), np.stack([CIRCLE_Q0, CIRCLE_Q0, Q_OUT])), r"`q0s`\[2, 1\] \(row 2, joint `joint2`\)"),
+        (lambda s: s.certify_path(np.stack([CIRCLE_Q0, Q_OUT])), r"`qs`\[1, 1\] \(row 1, joint `joint2`\)"),
         (lambda s: s.clearances(np.zeros(5)), r"`q` has length 5, expected 7"),
+        # (7,) was refused after a message that offered it.
+        (lambda s: s.certify_path(CIRCLE_Q0), r"`qs` must have shape \(N, 7\), got shape \(7,\)$"),
+        (lambda s: s.certify_path(np.zeros((2, 6))), r"`qs` must have shape \(N, 7\), got shape \(2, 6\)$"),
+        (lambda s: s.certify_path(np.zeros(6)), r"`qs` must have shape \(N, 7\), got shape \(6,\)$"),
     ],
 )
 def test_solve_bad_input(solver: rnnik.Solver, call, message: str) -> None:
@@ -346,3 +360,49 @@ def test_crash_prone_inputs_in_a_subprocess() -> None:
     )
     assert result.returncode == 0, result.stderr
     assert result.stdout.strip().endswith("OK"), result.stdout
+
+
+def test_restarts_zero_is_valid_and_the_certify_path_stack_of_one_row() -> None:
+    solver = rnnik.Solver(rnnik.Robot.pa10(), restarts=0)
+    assert solver.restarts == 0
+    bounds, statuses = solver.certify_path(CIRCLE_Q0[None, :])
+    assert len(bounds) == 0 and statuses == []
+
+
+@pytest.mark.parametrize(
+    "kwargs, name",
+    [
+        (dict(quat_wxyz=np.array([True, False, False, False])), "quat_wxyz"),
+        (dict(quat_xyzw=[False, False, False, True]), "quat_xyzw"),
+        (dict(rotation=np.eye(3, dtype=bool)), "rotation"),
+    ],
+)
+def test_boolean_rotations_are_refused_naming_the_argument(kwargs, name: str) -> None:
+    # They used to read as the identity rotation.
+    with pytest.raises(rnnik.InputError, match=rf"`{name}` must be an array of real numbers: got an array of dtype bool"):
+        rnnik.pose((0.5, 0.0, 0.5), **kwargs)
+    # The same numbers as integers are a rotation.
+    numbers = {key: np.asarray(value, dtype=int) for key, value in kwargs.items()}
+    np.testing.assert_array_equal(rnnik.pose((0.5, 0.0, 0.5), **numbers)[:3, :3], np.eye(3))
+
+
+SLIDER_URDF = """
+<robot name="slider">
+  <link name="base"/><link name="carriage"/><link name="tip"/>
+  <joint name="rail" type="prismatic"><parent link="base"/><child link="carriage"/>
+    <axis xyz="1 0 0"/><limit lower="-1e300" upper="1e300" velocity="1" effort="1"/></joint>
+  <joint name="wrist" type="revolute"><parent link="carriage"/><child link="tip"/><origin xyz="0 0 0.3"/>
+    <axis xyz="0 0 1"/><limit lower="-1" upper="1" velocity="1" effort="1"/></joint>
+</robot>
+"""
+
+
+def test_configurations_that_put_a_link_beyond_the_scale_are_refused() -> None:
+    robot = rnnik.Robot.from_urdf_string(SLIDER_URDF, tip_link="tip").with_link_radius(0.01)
+    solver = rnnik.Solver(robot, obstacles=[rnnik.Box((0.1, 0.1, 0.1)), rnnik.Sphere((0.0, 0.0, 0.0), 0.1)])
+    assert np.all(np.isfinite(solver.clearances([1.0, 0.0])))
+    # A box's clearance at 1e300 was a PanicException from parry, a sphere's a NaN.
+    with pytest.raises(rnnik.InputError, match=r"`q` puts link `.*` at the coordinate 1e300, beyond \+-1e6 m"):
+        solver.clearances([1e300, 0.0])
+    with pytest.raises(rnnik.InputError, match=r"`q`\[1\] puts link `.*` at the coordinate -2e6"):
+        solver.clearances([[0.5, 0.0], [-2e6, 0.0]])

@@ -1,5 +1,6 @@
 """Obstacle shapes from Python: constructors, attributes, equality, pickling, repr, scenes, errors."""
 
+import json
 import math
 import pickle
 from pathlib import Path
@@ -212,8 +213,127 @@ def test_bad_scenes_name_the_obstacle_and_field(document: str, message: str) -> 
 def test_bad_scene_documents() -> None:
     with pytest.raises(rnnik.InputError, match=r"invalid scene: not JSON"):
         rnnik.Scene.from_json("{")
-    with pytest.raises(rnnik.InputError, match=r"`version` must be 1"):
+    with pytest.raises(rnnik.InputError, match=r"`version` 7 is not one this build reads \(it reads 1\)"):
         rnnik.Scene.from_json('{"format": "rnnik-scene", "version": 7, "obstacles": []}')
     with pytest.raises(rnnik.InputError, match=r"cannot read"):
         rnnik.load_scene("no-such-scene.json")
     assert math.isinf(rnnik.Solver(rnnik.Robot.pa10()).solve((0.5, 0.0, 0.5), np.zeros(7)).min_clearance)
+
+
+TETRAHEDRON_OBJ = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n"
+
+
+def mesh_scene(file: str) -> str:
+    return json.dumps({"format": "rnnik-scene", "version": 1, "obstacles": [{"type": "trimesh", "file": file}]})
+
+
+def test_scene_mesh_files_stay_in_the_scene_folder_unless_allowed(tmp_path: Path) -> None:
+    folder = tmp_path / "scene"
+    (folder / "meshes").mkdir(parents=True)
+    (folder / "meshes" / "part.obj").write_text(TETRAHEDRON_OBJ)
+    outside = tmp_path / "secret.obj"
+    outside.write_text(TETRAHEDRON_OBJ)
+    (folder / "meshes" / "link.obj").symlink_to(outside)
+    scene_file = folder / "scene.json"
+    scene_file.write_text(mesh_scene("meshes/part.obj"))
+    assert len(rnnik.load_scene(scene_file)) == 1
+    # `..`, an absolute path and a link out of the folder were all followed before.
+    for file in ["../secret.obj", str(outside), "meshes/link.obj"]:
+        scene_file.write_text(mesh_scene(file))
+        with pytest.raises(rnnik.InputError, match=r"`file` .* leads outside the scene's folder .*allow_outside"):
+            rnnik.load_scene(scene_file)
+        with pytest.raises(rnnik.InputError, match=r"leads outside the scene's folder"):
+            rnnik.Scene.from_json(mesh_scene(file), base_dir=folder)
+        assert len(rnnik.load_scene(scene_file, allow_outside=True)) == 1
+        assert len(rnnik.Scene.from_json(mesh_scene(file), base_dir=folder, allow_outside=True)) == 1
+
+
+@pytest.mark.skipif(not Path("/dev/zero").exists(), reason="needs /dev/zero")
+def test_mesh_and_scene_files_must_be_regular_files(tmp_path: Path) -> None:
+    # /dev/zero used to fill the memory and abort the process, /dev/urandom to read forever.
+    for device in ["/dev/zero", "/dev/urandom"]:
+        link = tmp_path / (Path(device).name + ".stl")
+        link.symlink_to(device)
+        with pytest.raises(rnnik.InputError, match=r"`file` cannot read .*not a regular file"):
+            rnnik.TriMesh.from_file(link)
+    (tmp_path / "zero.json").symlink_to("/dev/zero")
+    with pytest.raises(rnnik.InputError, match=r"invalid scene: cannot read .*not a regular file"):
+        rnnik.load_scene(tmp_path / "zero.json")
+    (tmp_path / "folder.obj").mkdir()
+    with pytest.raises(rnnik.InputError, match=r"it is a folder"):
+        rnnik.TriMesh.from_file(tmp_path / "folder.obj")
+    big = tmp_path / "big.stl"
+    with big.open("wb") as f:
+        f.truncate(256 * 1024 * 1024 + 1)  # sparse: no disk used
+    with pytest.raises(rnnik.InputError, match=r"beyond the cap of 268435456 bytes \(256 MiB\)"):
+        rnnik.TriMesh.from_file(big)
+    # A link to a regular file is read.
+    (tmp_path / "real.obj").write_text(TETRAHEDRON_OBJ)
+    (tmp_path / "alias.obj").symlink_to(tmp_path / "real.obj")
+    assert len(rnnik.TriMesh.from_file(tmp_path / "alias.obj").faces) == 4
+
+
+def test_scene_text_with_a_byte_order_mark_and_plain_document_errors(tmp_path: Path) -> None:
+    text = '{"format": "rnnik-scene", "version": 1, "obstacles": []}'
+    assert len(rnnik.Scene.from_json("\ufeff" + text)) == 0
+    (tmp_path / "bom.json").write_bytes(b"\xef\xbb\xbf" + text.encode())
+    assert len(rnnik.load_scene(tmp_path / "bom.json")) == 0
+    cases = [
+        ('{"format": "rnnik-scene", "version": 1.0, "obstacles": []}', r"`version` must be the integer 1, got 1.0: write 1$"),
+        ('{"format": "rnnik", "version": 1, "obstacles": []}', r'`format` must be "rnnik-scene", got "rnnik"$'),
+        ('{"version": 1, "obstacles": []}', r'`format` must be "rnnik-scene", but it is missing$'),
+        ('{"format": "rnnik-scene", "version": 1, "obstacles": 3}', r"`obstacles` must be a list, got 3$"),
+    ]
+    for document, message in cases:
+        with pytest.raises(rnnik.InputError, match=message) as caught:
+            rnnik.Scene.from_json(document)
+        assert "Some(" not in str(caught.value) and "None" not in str(caught.value)
+
+
+def every_kind() -> list[rnnik.Obstacle]:
+    tetrahedron = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1.0]])
+    return [
+        rnnik.Sphere((0, 0, 0), 0.1),
+        rnnik.Capsule((0, 0, 0), (1, 0, 0), 0.1),
+        rnnik.HalfSpace((0, 0, 0), (0, 0, 1)),
+        rnnik.Box((0.1, 0.1, 0.1)),
+        rnnik.Cylinder(0.1, 0.2),
+        rnnik.ConvexHull(tetrahedron),
+        rnnik.TriMesh(tetrahedron, np.array([[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]])),
+    ]
+
+
+@pytest.mark.parametrize("shape", every_kind(), ids=lambda s: s.kind)
+def test_clearance_refuses_links_beyond_the_scale_of_shapes(shape: rnnik.Obstacle) -> None:
+    # Boxes and hulls raised a PanicException from parry at 1e300; spheres returned NaN.
+    for far in [1e300, -1e7, 1e6 * (1 + 1e-15)]:
+        with pytest.raises(rnnik.InputError, match=r"`a` has the coordinate .*beyond \+-1e6 m"):
+            shape.clearance((far, 0, 0), (0, 0, 1))
+        with pytest.raises(rnnik.InputError, match=r"`b` has the coordinate"):
+            shape.clearance((0, 0, 1), (0, 0, far))
+    with pytest.raises(rnnik.InputError, match=r"`link_radius` = 1e300 is invalid: must be finite, >= 0 and <= 1e6"):
+        shape.clearance((0, 0, 1), (0, 0, 2), 1e300)
+    assert np.isfinite(shape.clearance((1e6, 0, 0), (0, 0, 1), 1e6))
+
+
+def test_normals_radii_and_names_at_the_edges() -> None:
+    # A normal of 1e300 or 1e-200 was refused as zero: its square over- or underflows.
+    for scale in [1e300, 1e-200, 5e-324]:
+        np.testing.assert_allclose(rnnik.HalfSpace((0, 0, 0), (0, scale, scale)).normal, [0, 0.5**0.5, 0.5**0.5], rtol=1e-15)
+    with pytest.raises(rnnik.InputError, match=r"`normal` must be non-zero"):
+        rnnik.HalfSpace((0, 0, 0), (0, 0, 0))
+    # -0.0 is a zero radius (a point or a segment), stored as +0.0; any negative radius is refused.
+    for shape in [rnnik.Sphere((0, 0, 0), -0.0), rnnik.Capsule((0, 0, 0), (1, 0, 0), -0.0)]:
+        assert shape.radius == 0.0 and math.copysign(1.0, shape.radius) == 1.0
+    assert rnnik.Sphere((0, 0, 0), -0.0) == rnnik.Sphere((0, 0, 0), 0.0)
+    with pytest.raises(rnnik.InputError, match=r"`radius`"):
+        rnnik.Sphere((0, 0, 0), -1e-300)
+    # Boolean arrays are not rotations: [True, False, False, False] used to pass as the identity.
+    with pytest.raises(rnnik.InputError, match=r"`pose` must be an array of real numbers: got an array of dtype bool"):
+        rnnik.Box((0.1, 0.1, 0.1), pose=np.eye(4, dtype=bool))
+    # An obstacle named like a link (or the base) made pair names ambiguous.
+    robot = rnnik.Robot.pa10()
+    for name in ["hand", "upper_arm", "base"]:
+        with pytest.raises(rnnik.InputError, match=rf"obstacle 1 \(sphere\) is named `{name}`, as is a body of the robot"):
+            rnnik.Solver(robot, obstacles=[rnnik.Sphere((1, 1, 1), 0.1), rnnik.Sphere((1, 1, 1), 0.1, name=name)])
+    assert rnnik.Solver(robot, obstacles=[rnnik.Sphere((0.5, 0, 0.5), 0.1, name="table")]).pairs[0] == ("upper_arm", "table")

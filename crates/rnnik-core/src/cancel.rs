@@ -13,10 +13,22 @@ pub const CHECK_EVERY: usize = 64;
 ///
 /// Cloning shares the flag. A cancelled call returns [`crate::Error::Cancelled`] and its partial
 /// results are dropped; caps on steps and evaluations still apply as before.
-#[derive(Debug, Clone, Default)]
+#[derive(Clone, Default)]
 pub struct CancelToken {
     cancelled: Arc<AtomicBool>,
     done: Arc<AtomicUsize>,
+    /// Asked at every read of a clear flag, on whichever thread reads it; `true` cancels.
+    watch: Option<Arc<dyn Fn() -> bool + Send + Sync>>,
+}
+
+impl std::fmt::Debug for CancelToken {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("CancelToken")
+            .field("cancelled", &self.cancelled)
+            .field("done", &self.done)
+            .field("watch", &self.watch.is_some())
+            .finish()
+    }
 }
 
 impl CancelToken {
@@ -28,7 +40,17 @@ impl CancelToken {
     /// A token cancelled whenever `flag` is set, by [`CancelToken::cancel`] or by anything else
     /// that holds the flag (a signal handler, say), with its own progress counter.
     pub fn from_flag(flag: Arc<AtomicBool>) -> Self {
-        Self { cancelled: flag, done: Arc::default() }
+        Self { cancelled: flag, done: Arc::default(), watch: None }
+    }
+
+    /// The token, also cancelled when `watch` returns true; `watch` is asked at every read of the
+    /// flag while it is clear (once per waypoint or target, every [`CHECK_EVERY`] integrator
+    /// steps), on the thread doing the work, so it must be cheap most of the time (a binding
+    /// checks its interpreter's pending signals there, at most every few milliseconds).
+    #[must_use]
+    pub fn with_watch(mut self, watch: impl Fn() -> bool + Send + Sync + 'static) -> Self {
+        self.watch = Some(Arc::new(watch));
+        self
     }
 
     /// Asks every call that holds this token (or its flag) to stop.
@@ -39,7 +61,16 @@ impl CancelToken {
     /// Whether the token was cancelled.
     #[inline]
     pub fn is_cancelled(&self) -> bool {
-        self.cancelled.load(Ordering::Relaxed)
+        if self.cancelled.load(Ordering::Relaxed) {
+            return true;
+        }
+        match &self.watch {
+            Some(watch) if watch() => {
+                self.cancel();
+                true
+            }
+            _ => false,
+        }
     }
 
     /// How many waypoints (of a track) or targets (of a batch) are finished so far.

@@ -174,7 +174,7 @@ pub enum InputError {
         value: Real,
     },
     /// A joint value lies outside its position limits.
-    #[error("`{name}`{} (joint `{joint}`) = {value} lies outside its limits [{lower}, {upper}]", limits_place(*.row, *.index))]
+    #[error("`{name}`{} = {value} lies outside its limits [{lower}, {upper}]", limits_place(*.row, *.index, .joint))]
     OutsideLimits {
         /// The argument's name.
         name: &'static str,
@@ -193,7 +193,7 @@ pub enum InputError {
     },
     /// A point given, or reached by a link at a configuration, lies beyond the scale that every
     /// geometry query is defined for (`|x| <= 1e6 m`, [`crate::collision::MAX_COORDINATE`]).
-    #[error("`{name}`{}: {what} {value:e}, beyond +-1e6 m (the bound on every coordinate)", .row.map(|r| format!("[{r}]")).unwrap_or_default())]
+    #[error("`{name}`{} {what} {value:e}, beyond +-1e6 m (the bound on every coordinate)", .row.map(|r| format!("[{r}]")).unwrap_or_default())]
     OutOfScale {
         /// The argument's name.
         name: &'static str,
@@ -217,7 +217,7 @@ pub enum InputError {
         name: String,
     },
     /// A scalar is out of its allowed range (a negative radius, margin or time step...).
-    #[error("`{name}` = {value} is invalid: {requirement}")]
+    #[error("`{name}` = {} is invalid: {requirement}", readable(*.value))]
     OutOfRange {
         /// The argument's name.
         name: &'static str,
@@ -349,11 +349,21 @@ pub enum Error {
     Allocation(#[from] AllocationError),
 }
 
-/// `[3]`, or `[2, 3] (row 2)` for joint 3 of row 2 of a stack.
-fn limits_place(row: Option<usize>, index: usize) -> String {
+/// `value` as `Display` writes it, but in exponent form when that would run to many digits
+/// (`1e300`, not three hundred of them).
+fn readable(value: Real) -> String {
+    if value != 0.0 && value.is_finite() && !(1e-5..1e16).contains(&value.abs()) {
+        format!("{value:e}")
+    } else {
+        format!("{value}")
+    }
+}
+
+/// ``[3] (joint `j4`)``, or ``[2, 3] (row 2, joint `j4`)`` for joint 3 of row 2 of a stack.
+fn limits_place(row: Option<usize>, index: usize, joint: &str) -> String {
     match row {
-        Some(row) => format!("[{row}, {index}] (row {row})"),
-        None => format!("[{index}]"),
+        Some(row) => format!("[{row}, {index}] (row {row}, joint `{joint}`)"),
+        None => format!("[{index}] (joint `{joint}`)"),
     }
 }
 

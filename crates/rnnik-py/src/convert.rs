@@ -22,8 +22,37 @@ pub(crate) struct Floats {
 
 static ASARRAY: PyOnceLock<Py<PyAny>> = PyOnceLock::new();
 
-/// Reads `obj` as a float64 array; `name` labels the errors.
+/// Reads `obj` as a float64 array of finite values; `name` labels the errors. Booleans read as
+/// 0 and 1.
 pub(crate) fn floats(obj: &Bound<'_, PyAny>, name: &'static str) -> PyResult<Floats> {
+    finite(any_floats(obj, name)?, name)
+}
+
+/// Reads `obj` as [`floats`] does, but refuses booleans: for a rotation (a quaternion, a matrix,
+/// a pose), where `[True, False, False, False]` is a mistake rather than the identity.
+pub(crate) fn rotation_floats(obj: &Bound<'_, PyAny>, name: &'static str) -> PyResult<Floats> {
+    finite(read_any(obj, name, false)?, name)
+}
+
+/// A vector of exactly `len` finite values, booleans refused (see [`rotation_floats`]).
+pub(crate) fn rotation_vector(obj: &Bound<'_, PyAny>, name: &'static str, len: usize) -> PyResult<Vec<f64>> {
+    sized(rotation_floats(obj, name)?, name, len)
+}
+
+fn finite(floats: Floats, name: &'static str) -> PyResult<Floats> {
+    if let Some(index) = floats.values.iter().position(|v| !v.is_finite()) {
+        return Err(BindingError::from(InputError::NonFinite { name, index, value: floats.values[index] }).into());
+    }
+    Ok(floats)
+}
+
+/// Reads `obj` as a float64 array, NaN and infinities included (for settings, whose own check
+/// names them).
+pub(crate) fn any_floats(obj: &Bound<'_, PyAny>, name: &'static str) -> PyResult<Floats> {
+    read_any(obj, name, true)
+}
+
+fn read_any(obj: &Bound<'_, PyAny>, name: &'static str, booleans: bool) -> PyResult<Floats> {
     if let Ok(array) = obj.cast::<PyArrayDyn<f64>>() {
         return read(array, name);
     }
@@ -35,9 +64,10 @@ pub(crate) fn floats(obj: &Bound<'_, PyAny>, name: &'static str) -> PyResult<Flo
     let untyped =
         array.cast::<PyUntypedArray>().map_err(|_| not_numbers("numpy.asarray did not return an array".into()))?;
     let kind = untyped.dtype().kind();
-    // bool, signed and unsigned integers, floats: the real numbers. Complex values, strings and
-    // objects would be truncated or fail late, so they are refused here.
-    if !matches!(kind, b'b' | b'i' | b'u' | b'f') {
+    // Signed and unsigned integers, floats: the real numbers (and booleans where 0 and 1 make
+    // sense). Complex values, strings and objects would be truncated or fail late, so they are
+    // refused here.
+    if !(matches!(kind, b'i' | b'u' | b'f') || (booleans && kind == b'b')) {
         return Err(not_numbers(format!("got an array of dtype {}", untyped.dtype())));
     }
     let converted = array.call_method1("astype", ("float64",))?;
@@ -68,15 +98,15 @@ fn read(array: &Bound<'_, PyArrayDyn<f64>>, name: &'static str) -> PyResult<Floa
         Ok(slice) if array.is_c_contiguous() => values.extend_from_slice(slice),
         _ => values.extend(readonly.as_array().iter().copied()),
     }
-    if let Some(index) = values.iter().position(|v| !v.is_finite()) {
-        return Err(BindingError::from(InputError::NonFinite { name, index, value: values[index] }).into());
-    }
     Ok(Floats { values, shape })
 }
 
 /// A vector of exactly `len` finite values (shape `(len,)`).
 pub(crate) fn vector(obj: &Bound<'_, PyAny>, name: &'static str, len: usize) -> PyResult<Vec<f64>> {
-    let floats = floats(obj, name)?;
+    sized(floats(obj, name)?, name, len)
+}
+
+fn sized(floats: Floats, name: &'static str, len: usize) -> PyResult<Vec<f64>> {
     match floats.shape.as_slice() {
         [n] if *n == len => Ok(floats.values),
         [n] => Err(BindingError::from(InputError::SizeMismatch { name, got: *n, expected: len }).into()),
@@ -177,6 +207,12 @@ pub(crate) fn text(obj: &Bound<'_, PyAny>, name: &'static str, setting: bool) ->
 /// A count setting in `1..=max` (an int, or anything with `__index__`; a bool is refused). Ints
 /// of any size are read, so `2**64` is a range error naming the setting, not an `OverflowError`.
 pub(crate) fn count(obj: &Bound<'_, PyAny>, name: &'static str, max: usize) -> PyResult<usize> {
+    count_from(obj, name, 1, max)
+}
+
+/// A count setting in `min..=max`, read as [`count`] reads it.
+pub(crate) fn count_from(obj: &Bound<'_, PyAny>, name: &'static str, min: usize, max: usize) -> PyResult<usize> {
+    let at_least = format!("must be >= {min}");
     let out_of_range = |requirement: String| -> PyErr {
         let value = obj.str().map_or_else(|_| "?".to_string(), |s| s.to_string());
         ArgumentError::Setting { name, value, requirement }.into()
@@ -188,15 +224,15 @@ pub(crate) fn count(obj: &Bound<'_, PyAny>, name: &'static str, max: usize) -> P
         Ok(v) => i128::from(v),
         Err(e) if e.is_instance_of::<pyo3::exceptions::PyOverflowError>(obj.py()) => match obj.extract::<u64>() {
             Ok(v) => i128::from(v),
-            Err(_) if obj.lt(0).unwrap_or(false) => return Err(out_of_range("must be >= 1".into())),
+            Err(_) if obj.lt(0).unwrap_or(false) => return Err(out_of_range(at_least)),
             Err(_) => return Err(out_of_range(format!("must be <= {max}"))),
         },
         Err(_) => {
             return Err(ArgumentError::Type { name, expected: "an int", got: type_name(obj), setting: true }.into());
         }
     };
-    if value < 1 {
-        return Err(out_of_range("must be >= 1".into()));
+    if value < min as i128 {
+        return Err(out_of_range(at_least));
     }
     usize::try_from(value).ok().filter(|&v| v <= max).ok_or_else(|| out_of_range(format!("must be <= {max}")))
 }

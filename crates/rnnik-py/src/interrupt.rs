@@ -1,21 +1,27 @@
 //! Ctrl-C during a native call, and progress bars for long ones.
 //!
 //! Python handles SIGINT by setting a flag that only the interpreter's main loop reads, so a call
-//! that has released the GIL would run to its end. At import, a SIGINT handler is added that sets
-//! one process-wide flag and then calls Python's own handler (signal-hook chains it). Every call
-//! runs with a [`CancelToken`] on that flag, which the core reads once per waypoint or target and
-//! every few integrator steps; a cancelled call ends with `Error::Cancelled`, and here Python's
-//! pending signal is raised (`KeyboardInterrupt`, or whatever handler the user installed). No
-//! thread is started for this, so short calls cost nothing extra; with `progress=True` a worker
-//! thread runs the call while this one draws the bar.
+//! that has released the GIL would run to its end. Two things stop it sooner:
 //!
-//! A handler installed later with `signal.signal(SIGINT, ...)` replaces this one (Python installs
-//! its handler with `sigaction`): native calls then run to their end again before the signal is
-//! seen.
+//! - At import, a SIGINT handler is added that sets one process-wide flag and then calls
+//!   Python's own handler (signal-hook chains it). Every call runs with a [`CancelToken`] on that
+//!   flag, which the core reads once per waypoint or target and every few integrator steps.
+//! - A handler installed later with `signal.signal(SIGINT, ...)` replaces that one (Python
+//!   installs its handler with `sigaction`), so the token also watches Python's own pending
+//!   signals: on the thread that made the call, at most every [`SIGNAL_PERIOD`], the flag's
+//!   reader takes the GIL and runs `PyErr_CheckSignals`, which calls whatever Python handler is
+//!   installed. An exception it raises (`KeyboardInterrupt`, or the user's own) cancels the
+//!   work and is raised when the call returns. Between those checks a read costs a clock read.
+//!
+//! No thread is started for calls whose work runs on the calling thread (`solve`, `track`), so
+//! short calls cost nothing extra. A batch (`solve_many`) runs on worker threads, which cannot
+//! run Python's handlers, so the calling thread waits in a loop that checks the signals (and
+//! draws the bar with `progress=True`). A cancelled call ends with `Error::Cancelled`, and here
+//! Python's pending signal is raised as Python would.
 
-use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
-use std::sync::{Arc, OnceLock};
-use std::time::Duration;
+use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex, OnceLock};
+use std::time::{Duration, Instant};
 
 use pyo3::exceptions::PyKeyboardInterrupt;
 use pyo3::prelude::*;
@@ -29,6 +35,9 @@ static INTERRUPTED: OnceLock<Arc<AtomicBool>> = OnceLock::new();
 static IN_FLIGHT: AtomicUsize = AtomicUsize::new(0);
 /// How often the bar is redrawn.
 const PROGRESS_PERIOD: Duration = Duration::from_millis(100);
+/// How often a running call checks Python's pending signals: well under the delay a person
+/// notices after Ctrl-C, and each check (taking the GIL) costs microseconds.
+const SIGNAL_PERIOD: Duration = Duration::from_millis(25);
 
 fn flag() -> Arc<AtomicBool> {
     Arc::clone(INTERRUPTED.get_or_init(|| {
@@ -59,11 +68,60 @@ pub(crate) struct Progress {
     pub(crate) label: &'static str,
 }
 
-/// Runs `work` with the GIL released and a token that Ctrl-C cancels; a cancelled call raises
-/// Python's pending signal (`KeyboardInterrupt`). With `progress`, a bar is drawn while it runs.
+/// Where a call's work runs.
+#[derive(Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Work {
+    /// On the calling thread (a solve, a track): it checks Python's signals itself.
+    Inline,
+    /// On worker threads (a batch): the calling thread waits and checks the signals.
+    Workers,
+}
+
+/// The exception a Python signal handler raised during a call, kept to be raised after it.
+type Raised = Arc<Mutex<Option<PyErr>>>;
+
+/// A token on the process-wide flag that also checks Python's pending signals, on the calling
+/// thread and at most every [`SIGNAL_PERIOD`]; an exception a handler raises goes to `raised`.
+fn watched_token(flag: Arc<AtomicBool>, raised: &Raised) -> CancelToken {
+    let caller = std::thread::current().id();
+    let start = Instant::now();
+    let next = AtomicU64::new(period_nanos());
+    let raised = Arc::clone(raised);
+    CancelToken::from_flag(flag).with_watch(move || {
+        let now = u64::try_from(start.elapsed().as_nanos()).unwrap_or(u64::MAX);
+        if now < next.load(Ordering::Relaxed) || std::thread::current().id() != caller {
+            return false;
+        }
+        next.store(now.saturating_add(period_nanos()), Ordering::Relaxed);
+        check_signals(&raised)
+    })
+}
+
+fn period_nanos() -> u64 {
+    u64::try_from(SIGNAL_PERIOD.as_nanos()).unwrap_or(u64::MAX)
+}
+
+/// Runs Python's handlers of pending signals (with the GIL taken for the purpose); true, with
+/// the exception kept in `raised`, when one raised.
+fn check_signals(raised: &Raised) -> bool {
+    Python::attach(|py| match py.check_signals() {
+        Ok(()) => false,
+        Err(e) => {
+            if let Ok(mut slot) = raised.lock() {
+                slot.get_or_insert(e);
+            }
+            true
+        }
+    })
+}
+
+/// Runs `work` with the GIL released and a token that Ctrl-C cancels, whoever installed the
+/// SIGINT handler; a cancelled call raises the exception of Python's handler
+/// (`KeyboardInterrupt` by default). With `progress`, a bar is drawn while it runs.
 pub(crate) fn run<T: Send>(
     py: Python<'_>,
     progress: Option<Progress>,
+    where_: Work,
     work: impl FnOnce(&CancelToken) -> Result<T, BindingError> + Send,
 ) -> PyResult<T> {
     let flag = flag();
@@ -71,14 +129,15 @@ pub(crate) fn run<T: Send>(
         flag.store(false, Ordering::SeqCst);
     }
     let _in_flight = InFlight;
-    let token = CancelToken::from_flag(flag);
+    let raised: Raised = Arc::default();
+    let token = watched_token(flag, &raised);
     let bar = match progress {
         Some(p) => progress_bar(py, &p)?,
         None => None,
     };
-    let outcome = match &bar {
-        None => py.detach(|| guarded(|| work(&token))),
-        Some(bar) => run_with_bar(py, &token, bar, work),
+    let outcome = match (&bar, where_) {
+        (None, Work::Inline) => py.detach(|| guarded(|| work(&token))),
+        _ => run_waiting(py, &token, &raised, bar.as_ref(), work),
     };
     if let Some(bar) = bar {
         bar.call_method1(py, "update", (token.done(),))?;
@@ -86,6 +145,9 @@ pub(crate) fn run<T: Send>(
     }
     match outcome {
         Err(BindingError::Core(Error::Cancelled)) => {
+            if let Some(e) = raised.lock().ok().and_then(|mut slot| slot.take()) {
+                return Err(e);
+            }
             // Python's handler ran too and left its signal pending: raise it as Python would.
             py.check_signals()?;
             Err(PyKeyboardInterrupt::new_err("interrupted"))
@@ -103,10 +165,13 @@ fn progress_bar(py: Python<'_>, p: &Progress) -> PyResult<Option<Py<PyAny>>> {
     Ok(Some(bar.unbind()))
 }
 
-fn run_with_bar<T: Send>(
+/// Runs `work` on a worker thread while this one checks Python's signals every
+/// [`SIGNAL_PERIOD`] (cancelling the token when a handler raises) and redraws `bar`.
+fn run_waiting<T: Send>(
     py: Python<'_>,
     token: &CancelToken,
-    bar: &Py<PyAny>,
+    raised: &Raised,
+    bar: Option<&Py<PyAny>>,
     work: impl FnOnce(&CancelToken) -> Result<T, BindingError> + Send,
 ) -> Result<T, BindingError> {
     std::thread::scope(|scope| {
@@ -116,10 +181,17 @@ fn run_with_bar<T: Send>(
             main.unpark();
             outcome
         });
+        let mut drawn = Instant::now();
         while !worker.is_finished() {
-            py.detach(|| std::thread::park_timeout(PROGRESS_PERIOD));
-            // A failing bar (a closed stream, say) must not stop the call.
-            let _ = bar.call_method1(py, "update", (token.done(),));
+            py.detach(|| std::thread::park_timeout(SIGNAL_PERIOD));
+            if !token.is_cancelled() && check_signals(raised) {
+                token.cancel();
+            }
+            if let Some(bar) = bar.filter(|_| drawn.elapsed() >= PROGRESS_PERIOD) {
+                // A failing bar (a closed stream, say) must not stop the call.
+                let _ = bar.call_method1(py, "update", (token.done(),));
+                drawn = Instant::now();
+            }
         }
         worker.join().unwrap_or_else(|_| Err(BindingError::Panic("the worker thread panicked".into())))
     })

@@ -7,7 +7,7 @@ use nalgebra::{Isometry3, Point3, Vector3};
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyTuple};
 
-use rnnik_core::collision::{Capsule, ConvexHull, Cuboid, Cylinder, HalfSpace, Shape, Sphere, TriMesh};
+use rnnik_core::collision::{Capsule, ConvexHull, Cuboid, Cylinder, HalfSpace, SceneOptions, Shape, Sphere, TriMesh};
 use rnnik_core::math::pose_from_row_major;
 use rnnik_core::{InputError, Obstacle, Scene};
 
@@ -77,7 +77,7 @@ fn checked(obstacle: Obstacle, name: Option<String>) -> PyResult<PyClassInitiali
 /// A pose from `None` (identity) or a (4, 4) rigid transform.
 fn pose(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Isometry3<f64>> {
     let Some(obj) = obj.filter(|o| !o.is_none()) else { return Ok(Isometry3::identity()) };
-    let floats = convert::floats(obj, "pose")?;
+    let floats = convert::rotation_floats(obj, "pose")?;
     if floats.shape != [4, 4] {
         return Err(ArgumentError::Shape { name: "pose", expected: "(4, 4)".into(), got: floats.shape }.into());
     }
@@ -194,24 +194,21 @@ impl PyObstacle {
     /// obstacle (negative inside where the shape has an inside).
     ///
     /// Args:
-    ///     a (array_like): segment start, shape (3,), m.
-    ///     b (array_like): segment end, shape (3,), m.
-    ///     link_radius (float): capsule radius, m, >= 0.
+    ///     a (array_like): segment start, shape (3,), m, every coordinate within +-1e6.
+    ///     b (array_like): segment end, shape (3,), m, every coordinate within +-1e6.
+    ///     link_radius (float): capsule radius, m, >= 0 and <= 1e6.
     ///
     /// Returns:
     ///     float: the clearance, m.
+    ///
+    /// Raises:
+    ///     InputError: a point is not 3 finite values within +-1e6 m, or the radius is negative,
+    ///         not finite or beyond 1e6 m.
     #[pyo3(signature = (a, b, link_radius = 0.0))]
     fn clearance(&self, a: &Bound<'_, PyAny>, b: &Bound<'_, PyAny>, link_radius: f64) -> PyResult<f64> {
         let (a, b) = (convert::point(a, "a")?, convert::point(b, "b")?);
-        if !(link_radius.is_finite() && link_radius >= 0.0) {
-            let e = InputError::OutOfRange {
-                name: "link_radius",
-                value: link_radius,
-                requirement: "must be finite and >= 0 (m)",
-            };
-            return Err(BindingError::from(e).into());
-        }
-        Ok(self.inner.proximity(&a, &b, link_radius).clearance)
+        let proximity = self.inner.checked_proximity(&a, &b, link_radius).map_err(BindingError::from)?;
+        Ok(proximity.clearance)
     }
 
     fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
@@ -263,7 +260,7 @@ fn shape_of<'a>(base: &'a Bound<'_, PyObstacle>) -> &'a Shape {
 ///
 /// Args:
 ///     center (array_like): centre, shape (3,), m.
-///     radius (float): radius, m, finite and >= 0.
+///     radius (float): radius, m, finite and >= 0 (-0.0 is read as 0: a point).
 ///     name (str | None): a name for messages and scenes.
 ///
 /// Raises:
@@ -309,7 +306,7 @@ impl PySphere {
 /// Args:
 ///     a (array_like): first end of the axis, shape (3,), m.
 ///     b (array_like): second end of the axis, shape (3,), m.
-///     radius (float): radius, m, >= 0.
+///     radius (float): radius, m, >= 0 (-0.0 is read as 0: a segment).
 ///     name (str | None): a name for messages and scenes.
 ///
 /// Raises:
@@ -585,6 +582,9 @@ impl PyTriMesh {
 
     /// Reads a mesh from an STL or OBJ file.
     ///
+    /// Only a regular file (or a link to one) of at most 256 MiB is read; an OBJ file's
+    /// `mtllib` lines are ignored.
+    ///
     /// Args:
     ///     path (str | os.PathLike): the `.stl` or `.obj` file.
     ///     pose (array_like | None): world from mesh frame, (4, 4); None = identity.
@@ -596,7 +596,8 @@ impl PyTriMesh {
     ///     TriMesh: the mesh.
     ///
     /// Raises:
-    ///     InputError: the file cannot be read or parsed, or the mesh is invalid.
+    ///     InputError: the file cannot be read or parsed, is not a regular file, is larger than
+    ///         256 MiB, or the mesh is invalid.
     #[staticmethod]
     #[pyo3(signature = (path, pose = None, solid = true, name = None, scale = 1.0))]
     fn from_file<'py>(
@@ -704,21 +705,26 @@ impl PyScene {
     /// Reads a scene from JSON text.
     ///
     /// Args:
-    ///     text (str): the document.
+    ///     text (str): the document (a leading byte order mark is skipped).
     ///     base_dir (str | os.PathLike | None): folder that mesh `file` entries are relative to
     ///         (None: the current directory).
+    ///     allow_outside (bool): whether a mesh `file` may lie outside `base_dir`; by default a
+    ///         path that leaves it (through `..`, as an absolute path or through a symbolic link)
+    ///         is refused, so a scene from elsewhere reads no other file.
     ///
     /// Returns:
     ///     Scene: the scene.
     ///
     /// Raises:
-    ///     InputError: not a scene, or an obstacle with an unknown type or field, a bad value or
-    ///         an unreadable mesh file (naming the obstacle and the field).
+    ///     InputError: not a scene, or an obstacle with an unknown type or field, a bad value, a
+    ///         mesh file that cannot be read or lies outside `base_dir` (naming the obstacle and
+    ///         the field).
     #[staticmethod]
-    #[pyo3(signature = (text, base_dir = None))]
-    fn from_json(text: &str, base_dir: Option<PathBuf>) -> PyResult<Self> {
+    #[pyo3(signature = (text, base_dir = None, allow_outside = false))]
+    fn from_json(text: &str, base_dir: Option<PathBuf>, allow_outside: bool) -> PyResult<Self> {
         let base_dir = base_dir.unwrap_or_else(|| PathBuf::from("."));
-        let inner = guarded(|| Scene::from_json(text, &base_dir).map_err(BindingError::from))?;
+        let options = SceneOptions { allow_outside };
+        let inner = guarded(|| Scene::from_json_with(text, &base_dir, options).map_err(BindingError::from))?;
         Ok(Self { inner })
     }
 
@@ -748,16 +754,21 @@ impl PyScene {
 /// Reads a scene file (mesh files named in it are found next to it).
 ///
 /// Args:
-///     path (str | os.PathLike): the JSON scene file.
+///     path (str | os.PathLike): the JSON scene file, a regular file of at most 256 MiB.
+///     allow_outside (bool): whether a mesh `file` may lie outside the scene file's folder; by
+///         default a path that leaves it (through `..`, as an absolute path or through a
+///         symbolic link) is refused.
 ///
 /// Returns:
 ///     Scene: the scene.
 ///
 /// Raises:
-///     InputError: the file cannot be read or is not a valid scene.
+///     InputError: the file cannot be read or is not a valid scene, or a mesh file lies outside
+///         its folder.
 #[pyfunction]
-#[pyo3(signature = (path))]
-pub(crate) fn load_scene(path: PathBuf) -> PyResult<PyScene> {
-    let inner = guarded(|| Scene::load(&path).map_err(BindingError::from))?;
+#[pyo3(signature = (path, allow_outside = false))]
+pub(crate) fn load_scene(path: PathBuf, allow_outside: bool) -> PyResult<PyScene> {
+    let options = SceneOptions { allow_outside };
+    let inner = guarded(|| Scene::load_with(&path, options).map_err(BindingError::from))?;
     Ok(PyScene { inner })
 }

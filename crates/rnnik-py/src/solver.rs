@@ -6,7 +6,8 @@ use nalgebra::DVector;
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
 
-use rnnik_core::kinematics::KinematicsData;
+use rnnik_core::collision::{MAX_COORDINATE, check_obstacle_names};
+use rnnik_core::kinematics::{KinematicsData, forward_kinematics, point_position};
 use rnnik_core::{
     CancelToken, IntegratorKind, IntegratorSettings, Obstacle, OrientationWeights, Robot, Solution, Solver,
     SolverSettings, Trajectory, Workspace,
@@ -116,13 +117,22 @@ mod setting {
                 .into()
         })
     }
-    /// `None` (1, 1, 1) or three weights.
+    /// `None` (1, 1, 1) or three weights. NaN and infinities are passed on, so that the core
+    /// refuses them with the same `SettingsError` as a negative weight.
     pub(super) fn orientation_weights(obj: &Bound<'_, PyAny>) -> PyResult<Option<[f64; 3]>> {
         if obj.is_none() {
             return Ok(None);
         }
-        let v = convert::vector(obj, "orientation_weights", 3)?;
-        Ok(Some([v[0], v[1], v[2]]))
+        let floats = convert::any_floats(obj, "orientation_weights")?;
+        match floats.values.as_slice() {
+            [x, y, z] if floats.shape == [3] => Ok(Some([*x, *y, *z])),
+            _ => Err(crate::errors::ArgumentError::Shape {
+                name: "orientation_weights",
+                expected: "(3,)".into(),
+                got: floats.shape,
+            }
+            .into()),
+        }
     }
     pub(super) fn orientation_tol(obj: &Bound<'_, PyAny>) -> PyResult<f64> {
         convert::real(obj, "orientation_tol", true)
@@ -132,10 +142,7 @@ mod setting {
     }
     /// A count in `0..=MAX_RESTARTS`.
     pub(super) fn restarts(obj: &Bound<'_, PyAny>) -> PyResult<usize> {
-        if obj.extract::<i64>().is_ok_and(|v| v == 0) && !obj.is_instance_of::<pyo3::types::PyBool>() {
-            return Ok(0);
-        }
-        convert::count(obj, "restarts", rnnik_core::tracking::MAX_RESTARTS)
+        convert::count_from(obj, "restarts", 0, rnnik_core::tracking::MAX_RESTARTS)
     }
     /// Any integer in `0..2**64`.
     pub(super) fn seed(obj: &Bound<'_, PyAny>) -> PyResult<u64> {
@@ -201,7 +208,37 @@ mod setting {
     }
 }
 
+/// Refuses a configuration that puts a link end beyond the scale of every geometry query
+/// (a prismatic joint far out, say), naming the link; the kinematics are left at `q`.
+fn check_link_scale(robot: &Robot, kinematics: &mut KinematicsData, q: &[f64]) -> Result<(), rnnik_core::InputError> {
+    forward_kinematics(robot, kinematics, q);
+    for segment in robot.segments().iter().chain(robot.base_column()) {
+        for end in [&segment.start, &segment.end] {
+            let point = point_position(kinematics, end);
+            if let Some(&value) = point.iter().find(|v| !(v.abs() <= MAX_COORDINATE)) {
+                let what = format!("puts link `{}` at the coordinate", segment.name);
+                return Err(rnnik_core::InputError::OutOfScale { name: "q", row: None, what, value });
+            }
+        }
+    }
+    Ok(())
+}
+
 impl PySolver {
+    /// Checks every row of a stack of configurations (`q0s`, `qs`) against the joint limits,
+    /// naming the row; with `stacked` false, `values` is one configuration.
+    fn check_rows(&self, name: &'static str, values: &[f64], stacked: bool) -> PyResult<()> {
+        let robot = self.solver.robot();
+        let dof = robot.dof();
+        if !stacked {
+            return robot.check_configuration(name, values).map_err(|e| BindingError::from(e).into());
+        }
+        for (row, q) in values.chunks_exact(dof).enumerate() {
+            robot.check_configuration(name, q).map_err(|e| BindingError::from(e.in_row(row)))?;
+        }
+        Ok(())
+    }
+
     /// The Python object around a core solver.
     fn wrap(py: Python<'_>, solver: Solver, link_radius: f64) -> PyResult<Self> {
         let robot = Py::new(py, PyRobot { inner: solver.robot().clone() })?;
@@ -317,6 +354,8 @@ impl PySolver {
             ArgumentError::Type { name: "robot", expected: "an rnnik.Robot", got, setting: false }
         })?;
         let mut model: Robot = robot.get().inner.clone();
+        let bodies = model.segments().iter().map(|s| s.name.as_str()).chain([rnnik_core::model::BASE_COLUMN]);
+        check_obstacle_names(&obstacles, bodies).map_err(BindingError::from)?;
         // 0 keeps the robot's own radii (set with Robot.with_link_radius, say); a negative or
         // NaN value goes to the core, which names it.
         if link_radius != 0.0 {
@@ -347,7 +386,7 @@ impl PySolver {
     fn solve(&self, py: Python<'_>, target: &Bound<'_, PyAny>, q0: &Bound<'_, PyAny>) -> PyResult<PySolution> {
         let target = targets::target(target, "target")?;
         let q0 = convert::vector(q0, "q0", self.solver.robot().dof())?;
-        let solution = interrupt::run(py, None, |token| {
+        let solution = interrupt::run(py, None, interrupt::Work::Inline, |token| {
             self.with_workspace(token, |solver, workspace, solution| {
                 solver.solve_with(workspace, target, &q0, solution)?;
                 Ok(solution.clone())
@@ -388,7 +427,7 @@ impl PySolver {
         let waypoints = targets::targets(waypoints, "waypoints")?;
         let q0 = convert::vector(q0, "q0", self.solver.robot().dof())?;
         let bar = progress.then_some(interrupt::Progress { total: waypoints.len(), label: "track" });
-        let trajectory = interrupt::run(py, bar, |token| {
+        let trajectory = interrupt::run(py, bar, interrupt::Work::Inline, |token| {
             self.with_workspace(token, |solver, workspace, _| {
                 // Empty: `track_with` sizes it, fallibly (a `MemoryError` rather than an abort).
                 let mut out = Trajectory::with_capacity(0, 0, 0);
@@ -437,21 +476,28 @@ impl PySolver {
             let expected = format!("({dof},) or ({}, {dof})", targets.len());
             return Err(ArgumentError::Shape { name: "q0s", expected, got: vec![rows, dof] }.into());
         }
+        self.check_rows("q0s", &q0s, rows.is_some())?;
         let bar = progress.then_some(interrupt::Progress { total: targets.len(), label: "solve_many" });
-        let solutions =
-            interrupt::run(py, bar, |token| Ok(self.solver.solve_many_with(&targets, &q0s, threads, Some(token))?))?;
+        let solutions = interrupt::run(py, bar, interrupt::Work::Workers, |token| {
+            Ok(self.solver.solve_many_with(&targets, &q0s, threads, Some(token))?)
+        })?;
         Ok(solutions.into_iter().map(|inner| PySolution { inner }).collect())
     }
 
     /// Signed clearance of every pair at a configuration.
     ///
-    /// Measures any path against this solver's obstacles, e.g. one planned without them.
+    /// Measures any path against this solver's obstacles, e.g. one planned without them; the
+    /// joint values need not lie inside the limits.
     ///
     /// Args:
     ///     q (array_like): joint values, shape (dof,) or a stack (N, dof), rad or m.
     ///
     /// Returns:
     ///     numpy.ndarray: shape (m,) (or (N, m)), m, in `Solver.pairs` order.
+    ///
+    /// Raises:
+    ///     InputError: a wrong shape, a non-finite value, or a configuration that puts a link
+    ///         beyond +-1e6 m (naming its row).
     #[pyo3(signature = (q))]
     fn clearances(&self, py: Python<'_>, q: &Bound<'_, PyAny>) -> PyResult<Py<PyAny>> {
         let problem = self.solver.problem();
@@ -463,7 +509,14 @@ impl PySolver {
             let mut clearances = DVector::zeros(m);
             let mut out = Vec::with_capacity(count * m);
             for k in 0..count {
-                problem.clearances(&mut kinematics, &values[k * dof..(k + 1) * dof], &mut clearances);
+                let q = &values[k * dof..(k + 1) * dof];
+                check_link_scale(problem.robot(), &mut kinematics, q).map_err(|e| {
+                    BindingError::from(match rows {
+                        Some(_) => e.in_row(k),
+                        None => e,
+                    })
+                })?;
+                problem.clearances(&mut kinematics, q, &mut clearances);
                 out.extend(clearances.iter());
             }
             Ok(out)
@@ -600,7 +653,8 @@ impl PySolver {
     /// path, as `track` does with `swept_check=True`.
     ///
     /// Args:
-    ///     qs (array_like): joint values, shape (N, dof), rad or m, inside the limits.
+    ///     qs (array_like): joint values, shape (N, dof) (a stack, even of one row), rad or m,
+    ///         inside the limits.
     ///
     /// Returns:
     ///     tuple[numpy.ndarray, list of str]: for each of the N - 1 motions, the certified lower
@@ -608,7 +662,8 @@ impl PySolver {
     ///     clearance), and its status `"clear"`, `"contact"` or `"undecided"`.
     ///
     /// Raises:
-    ///     InputError: a wrong shape, a non-finite value or a configuration outside the limits.
+    ///     InputError: a shape other than (N, dof), a non-finite value or a configuration outside
+    ///         the limits (naming its row).
     #[pyo3(signature = (qs))]
     fn certify_path<'py>(
         &self,
@@ -616,11 +671,13 @@ impl PySolver {
         qs: &Bound<'py, PyAny>,
     ) -> PyResult<(Bound<'py, numpy::PyArray1<f64>>, Vec<&'static str>)> {
         let dof = self.solver.robot().dof();
-        let (rows, values) = convert::vector_or_stack(qs, "qs", dof)?;
-        if rows.is_none() {
-            return Err(ArgumentError::Shape { name: "qs", expected: format!("(N, {dof})"), got: vec![dof] }.into());
+        let floats = convert::floats(qs, "qs")?;
+        if !matches!(floats.shape.as_slice(), [_, n] if *n == dof) {
+            return Err(ArgumentError::Shape { name: "qs", expected: format!("(N, {dof})"), got: floats.shape }.into());
         }
-        let reports = interrupt::run(py, None, |_| Ok(self.solver.certify_path(&values)?))?;
+        let values = floats.values;
+        self.check_rows("qs", &values, true)?;
+        let reports = interrupt::run(py, None, interrupt::Work::Inline, |_| Ok(self.solver.certify_path(&values)?))?;
         let bounds: Vec<f64> = reports.iter().map(|r| r.bound).collect();
         Ok((convert::array1(py, &bounds), reports.iter().map(|r| r.status.as_str()).collect()))
     }
@@ -707,6 +764,7 @@ impl PySolver {
             let expected = format!("({dof},) or ({}, {dof})", targets.len());
             return Err(ArgumentError::Shape { name: "q0s", expected, got: vec![rows, dof] }.into());
         }
+        self.check_rows("q0s", &q0s, rows.is_some())?;
         guarded(|| self.solver.check_batch(&targets, &q0s).map_err(BindingError::from))?;
         Ok(())
     }

@@ -78,8 +78,9 @@ pub(crate) fn pose_array<'py>(
 ///     numpy.ndarray: shape (4, 4), float64; rotation block exactly orthonormal.
 ///
 /// Raises:
-///     InputError: more than one rotation given, a wrong shape, a non-finite value, a quaternion
-///         off unit norm, or a matrix that is not a proper rotation (a reflection included).
+///     InputError: more than one rotation given, a wrong shape, a non-finite value, a boolean
+///         array, a quaternion off unit norm, or a matrix that is not a proper rotation (a
+///         reflection included).
 #[pyfunction]
 #[pyo3(signature = (position, quat_wxyz = None, quat_xyzw = None, rotation = None))]
 pub(crate) fn pose<'py>(
@@ -99,13 +100,13 @@ pub(crate) fn pose<'py>(
         move |problem| BindingError::from(InputError::InvalidRotation { name, index: None, problem })
     };
     let r: Rotation3<f64> = if let Some(q) = quat_wxyz {
-        let v = convert::vector(q, "quat_wxyz", 4)?;
+        let v = convert::rotation_vector(q, "quat_wxyz", 4)?;
         quaternion_wxyz([v[0], v[1], v[2], v[3]]).map_err(invalid("quat_wxyz"))?.to_rotation_matrix()
     } else if let Some(q) = quat_xyzw {
-        let v = convert::vector(q, "quat_xyzw", 4)?;
+        let v = convert::rotation_vector(q, "quat_xyzw", 4)?;
         quaternion_wxyz([v[3], v[0], v[1], v[2]]).map_err(invalid("quat_xyzw"))?.to_rotation_matrix()
     } else if let Some(m) = rotation {
-        let floats = convert::floats(m, "rotation")?;
+        let floats = convert::rotation_floats(m, "rotation")?;
         if floats.shape != [3, 3] {
             return Err(ArgumentError::Shape { name: "rotation", expected: "(3, 3)".into(), got: floats.shape }.into());
         }
