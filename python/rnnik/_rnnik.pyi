@@ -252,12 +252,16 @@ class Obstacle:
         """Signed clearance (m) of the capsule of ``link_radius`` around segment ``a -> b``.
 
         Args:
-            a: segment start, shape (3,), m.
-            b: segment end, shape (3,), m.
-            link_radius: capsule radius, m, >= 0.
+            a: segment start, shape (3,), m, every coordinate within +-1e6.
+            b: segment end, shape (3,), m, every coordinate within +-1e6.
+            link_radius: capsule radius, m, >= 0 and <= 1e6.
 
         Returns:
             The clearance, m (negative inside where the shape has an inside).
+
+        Raises:
+            InputError: a point is not 3 finite values within +-1e6 m, or the radius is negative,
+                not finite or beyond 1e6 m.
         """
     def __eq__(self, other: object, /) -> bool: ...
     def __hash__(self) -> int: ...
@@ -269,7 +273,7 @@ class Sphere(Obstacle):
 
     Args:
         center: centre, shape (3,), m.
-        radius: radius, m, finite and >= 0.
+        radius: radius, m, finite and >= 0 (-0.0 is read as 0: a point).
         name: a name for messages and scenes.
 
     Raises:
@@ -291,7 +295,7 @@ class Capsule(Obstacle):
     Args:
         a: first end of the axis, shape (3,), m.
         b: second end of the axis, shape (3,), m.
-        radius: radius, m, >= 0.
+        radius: radius, m, >= 0 (-0.0 is read as 0: a segment).
         name: a name for messages and scenes.
 
     Raises:
@@ -434,8 +438,12 @@ class TriMesh(Obstacle):
     ) -> TriMesh:
         """Reads a mesh from an STL or OBJ file (``scale`` multiplies its coordinates).
 
+        Only a regular file (or a link to one) of at most 256 MiB is read; an OBJ file's
+        ``mtllib`` lines are ignored.
+
         Raises:
-            InputError: the file cannot be read or parsed, or the mesh is invalid.
+            InputError: the file cannot be read or parsed, is not a regular file, is larger than
+                256 MiB, or the mesh is invalid.
         """
     @property
     def vertices(self) -> Optional[_FloatArray]:
@@ -468,22 +476,28 @@ class Scene:
     def to_json(self) -> str:
         """The scene as JSON text (meshes inline)."""
     @staticmethod
-    def from_json(text: str, base_dir: Optional[_Path] = None) -> Scene:
-        """Reads a scene from JSON text; mesh ``file`` entries are relative to ``base_dir``.
+    def from_json(text: str, base_dir: Optional[_Path] = None, allow_outside: bool = False) -> Scene:
+        """Reads a scene from JSON text (a leading byte order mark is skipped); mesh ``file``
+        entries are relative to ``base_dir`` (None: the current directory) and must lie inside
+        it unless ``allow_outside`` (a path leaving it through ``..``, as an absolute path or
+        through a symbolic link is refused).
 
         Raises:
-            InputError: not a scene, or an obstacle with an unknown type or field, a bad value
-                or an unreadable mesh file.
+            InputError: not a scene, or an obstacle with an unknown type or field, a bad value,
+                a mesh file that cannot be read or lies outside ``base_dir``.
         """
     def __len__(self) -> int: ...
     def __eq__(self, other: object, /) -> bool: ...
     def __reduce__(self) -> tuple[Any, ...]: ...
 
-def load_scene(path: _Path) -> Scene:
-    """Reads a scene file (mesh files named in it are found next to it).
+def load_scene(path: _Path, allow_outside: bool = False) -> Scene:
+    """Reads a scene file, a regular file of at most 256 MiB; mesh files named in it are found
+    next to it and must lie in its folder unless ``allow_outside`` (a path leaving it through
+    ``..``, as an absolute path or through a symbolic link is refused).
 
     Raises:
-        InputError: the file cannot be read or is not a valid scene.
+        InputError: the file cannot be read or is not a valid scene, or a mesh file lies outside
+            its folder.
     """
 
 @final
@@ -712,7 +726,7 @@ class Solver:
 
     Raises:
         SettingsError: a setting is out of range or the integrator is unknown.
-        InputError: an obstacle is invalid.
+        InputError: an obstacle is invalid, or named like a body of the robot (a link or ``base``).
         ModelError: the link radius is negative or not finite.
     """
 
@@ -801,10 +815,14 @@ class Solver:
         planned without the obstacles.
 
         Args:
-            q: joint values, shape (dof,) or a stack (N, dof), rad or m.
+            q: joint values, shape (dof,) or a stack (N, dof), rad or m (not held to the limits).
 
         Returns:
             Shape (m,) (or (N, m)), m, in ``Solver.pairs`` order.
+
+        Raises:
+            InputError: a wrong shape, a non-finite value, or a configuration that puts a link
+                beyond +-1e6 m (naming its row).
         """
     @property
     def robot(self) -> Robot:
@@ -863,12 +881,13 @@ class Solver:
     def swept_check(self) -> bool:
         """Whether tracks certify the clearance between waypoints."""
     def certify_path(self, qs: npt.ArrayLike) -> tuple[_FloatArray, list[str]]:
-        """Certifies the clearance along each straight joint-space motion of a path (N, dof):
-        the certified lower bound (m) and the status (``"clear"``, ``"contact"``,
-        ``"undecided"``) of each of the N - 1 motions.
+        """Certifies the clearance along each straight joint-space motion of a path, shape
+        (N, dof) (a stack, even of one row): the certified lower bound (m) and the status
+        (``"clear"``, ``"contact"``, ``"undecided"``) of each of the N - 1 motions.
 
         Raises:
-            InputError: a wrong shape, a non-finite value or a configuration outside the limits.
+            InputError: a shape other than (N, dof), a non-finite value or a configuration
+                outside the limits (naming its row).
         """
     @property
     def orientation_weights(self) -> tuple[float, float, float]:
@@ -913,6 +932,7 @@ def pose(
     determinant +1 is projected onto the nearest rotation.
 
     Raises:
-        InputError: more than one rotation, a wrong shape, a non-finite value, a quaternion off
-            unit norm, or a matrix that is not a proper rotation (a reflection included).
+        InputError: more than one rotation, a wrong shape, a non-finite value, a boolean array, a
+            quaternion off unit norm, or a matrix that is not a proper rotation (a reflection
+            included).
     """

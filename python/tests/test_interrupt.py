@@ -82,3 +82,57 @@ def test_calls_after_an_interrupt_run_normally() -> None:
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
     assert result.returncode == 0, result.stderr
     assert result.stdout.strip() == "100"
+
+
+HANDLER_CHILD = textwrap.dedent(
+    """
+    import signal, sys, time
+    import numpy as np
+    import rnnik
+
+    class Stop(Exception):
+        pass
+
+    def stop(signum, frame):
+        raise Stop()
+
+    case, handler = sys.argv[1], sys.argv[2]
+    # Installed after `import rnnik`, this replaces its SIGINT handler at the C level.
+    signal.signal(signal.SIGINT, signal.default_int_handler if handler == "default" else stop)
+    sc = rnnik.scenarios.paper_circle()
+    if case == "dopri5":
+        solver = rnnik.Solver(sc.robot, obstacles=sc.obstacles, integrator="dopri5", tol=1e-300,
+                              max_steps=2**62, max_rhs_evals=2**62)
+        call = lambda: solver.solve(sc.waypoints[70], sc.q0)
+    elif case == "track":
+        solver = rnnik.Solver(sc.robot, obstacles=sc.obstacles)
+        waypoints = np.tile(sc.waypoints, (40000, 1))
+        call = lambda: solver.track(waypoints, sc.q0, dt=sc.dt)
+    else:
+        solver = rnnik.Solver(sc.robot, restarts=4)
+        targets = np.tile(sc.waypoints, (40000, 1))
+        call = lambda: solver.solve_many(targets, sc.q0)
+    print("ready", flush=True)
+    try:
+        call()
+        print("finished", flush=True)
+    except (KeyboardInterrupt, Stop) as e:
+        print(f"interrupted {time.monotonic():.6f} {type(e).__name__}", flush=True)
+        assert rnnik.Solver(sc.robot).solve(sc.waypoints[0], sc.q0).converged
+    """
+)
+
+
+@pytest.mark.parametrize("case", ["dopri5", "track", "solve_many"])
+@pytest.mark.parametrize("handler", ["default", "custom"])
+def test_ctrl_c_stops_a_long_call_whoever_installed_the_handler(case: str, handler: str) -> None:
+    # With a handler installed after import, these calls used to run to their end (minutes).
+    out, err, sent, _, returncode = interrupt_python(HANDLER_CHILD, "ready", 1.0, case, handler)
+    lines = out.split()
+    assert "interrupted" in lines, (out, err)
+    at = lines.index("interrupted")
+    delay = float(lines[at + 1]) - sent
+    print(f"{case}, {handler} handler: {lines[at + 2]} {delay * 1e3:.1f} ms after SIGINT")
+    assert lines[at + 2] == ("KeyboardInterrupt" if handler == "default" else "Stop")
+    assert delay < 2.0, f"{case}: {delay:.3f} s from SIGINT to the handler's exception"
+    assert returncode == 0, err

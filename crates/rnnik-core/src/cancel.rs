@@ -84,3 +84,23 @@ impl CancelToken {
         self.done.fetch_add(1, Ordering::Relaxed);
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_watch_that_says_stop_cancels_every_holder_of_the_flag() {
+        let asked = Arc::new(AtomicUsize::new(0));
+        let counter = Arc::clone(&asked);
+        let flag = Arc::new(AtomicBool::new(false));
+        let token =
+            CancelToken::from_flag(Arc::clone(&flag)).with_watch(move || counter.fetch_add(1, Ordering::Relaxed) >= 2);
+        let plain = CancelToken::from_flag(Arc::clone(&flag));
+        assert!(!token.is_cancelled() && !token.is_cancelled() && !plain.is_cancelled());
+        assert!(token.is_cancelled() && plain.is_cancelled());
+        // Once the flag is set the watch is no longer asked.
+        assert!(token.is_cancelled());
+        assert_eq!(asked.load(Ordering::Relaxed), 3);
+    }
+}

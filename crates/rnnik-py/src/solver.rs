@@ -30,7 +30,8 @@ use crate::targets;
 ///
 /// Args:
 ///     robot (Robot): the arm.
-///     obstacles (Iterable[Obstacle]): the obstacles, any shapes (none by default).
+///     obstacles (Iterable[Obstacle]): the obstacles, any shapes (none by default); no name may
+///         be that of a link or `base` (pair names would be ambiguous).
 ///     safety_margin (float): clearance kept between links and obstacles, m, >= 0.
 ///     link_radius (float): if > 0, every link becomes a capsule of this radius (m); 0 keeps
 ///         the robot's own link radii.
@@ -58,7 +59,7 @@ use crate::targets;
 ///
 /// Raises:
 ///     SettingsError: a setting is out of range or the integrator is unknown.
-///     InputError: an obstacle is invalid.
+///     InputError: an obstacle is invalid, or named like a body of the robot (a link or `base`).
 ///     ModelError: the link radius is negative or not finite.
 #[pyclass(frozen, module = "rnnik", name = "Solver")]
 pub(crate) struct PySolver {
@@ -215,7 +216,7 @@ fn check_link_scale(robot: &Robot, kinematics: &mut KinematicsData, q: &[f64]) -
     for segment in robot.segments().iter().chain(robot.base_column()) {
         for end in [&segment.start, &segment.end] {
             let point = point_position(kinematics, end);
-            if let Some(&value) = point.iter().find(|v| !(v.abs() <= MAX_COORDINATE)) {
+            if let Some(&value) = point.iter().find(|v| v.is_nan() || v.abs() > MAX_COORDINATE) {
                 let what = format!("puts link `{}` at the coordinate", segment.name);
                 return Err(rnnik_core::InputError::OutOfScale { name: "q", row: None, what, value });
             }
