@@ -29,9 +29,11 @@ pub enum Pair {
     },
 }
 
-/// Self-collision: keep every pair of the arm's links that can come apart at least `margin` (m)
-/// apart, except the pairs in `ignore` (unordered pairs of link names; `base` is the base
-/// column).
+/// Self-collision: keep the arm's links at least `margin` (m) apart, pair by pair, except pairs
+/// that share a joint, pairs that can never separate, and the pairs in `ignore` (unordered
+/// pairs of link names; `base` is the base column). Which pairs can come apart is decided by the geometry alone, never by `margin`
+/// ([`Exclusion::NeverApart`]): a larger margin never removes a pair, and a pair that no
+/// configuration holds `margin` apart stays a constraint, which the solver reports violated.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SelfCollision {
     /// Clearance kept between links (m), >= 0.
@@ -46,7 +48,8 @@ pub struct SelfCollision {
 pub enum Exclusion {
     /// The two links share an end point on the chain (a joint).
     Adjacent,
-    /// Closer than the margin at every sampled configuration: they can never separate.
+    /// The two capsules overlap (clearance < 0) at every sampled configuration: they can never
+    /// separate. Decided with no margin, so the self margin never removes a pair.
     NeverApart,
     /// Named in the ignore list.
     Ignored,
@@ -67,8 +70,8 @@ impl Exclusion {
     }
 }
 
-/// How many configurations decide [`Exclusion::NeverApart`]: a Halton set over the limits,
-/// seeded, the same for every solver of the same robot.
+/// How many configurations decide [`Exclusion::NeverApart`] (the capsules overlap at all of
+/// them): a Halton set over the limits, seeded, the same for every solver of the same robot.
 pub const SELF_COLLISION_SAMPLES: usize = 256;
 
 /// The pairs of every link segment against every obstacle, link-major.
@@ -112,11 +115,13 @@ pub(crate) fn link_link_pairs(robot: &Robot, rule: &SelfCollision) -> Result<Lin
             } else if ignored.contains(&(a, b)) {
                 excluded.push((pair, Exclusion::Ignored));
             } else {
+                // Overlap, not the margin, decides: with the margin a large `self_margin` would
+                // drop every pair it cannot hold (and a track would then "converge" unchecked).
                 let apart = samples.iter().any(|q| {
                     forward_kinematics(robot, &mut data, q);
                     let (x0, x1) = (point_position(&data, &x.start), point_position(&data, &x.end));
                     let (y0, y1) = (point_position(&data, &y.start), point_position(&data, &y.end));
-                    capsule_capsule(&x0, &x1, x.radius, &y0, &y1, y.radius).clearance >= rule.margin
+                    capsule_capsule(&x0, &x1, x.radius, &y0, &y1, y.radius).clearance >= 0.0
                 });
                 if apart {
                     active.push(pair);
