@@ -8,5 +8,5 @@ mod urdf;
 
 pub use joint::{Joint, JointKind};
 pub use links::{BASE_COLUMN, LinkPoint, LinkSegment};
-pub use robot::Robot;
+pub use robot::{MAX_PLACEMENT, Robot};
 pub use urdf::PA10_URDF;

@@ -73,7 +73,14 @@ impl TryFrom<RobotParts> for Robot {
     }
 }
 
-fn check_transform(what: &str, t: &IsometryMatrix3<Real>) -> Result<(), ModelError> {
+/// Largest absolute translation (m) of the base and tool transforms, on each axis: the
+/// coordinate bound obstacles keep (`collision::MAX_COORDINATE`; the model sits below the
+/// collision layer, so it holds its own copy, pinned equal by a test).
+pub const MAX_PLACEMENT: Real = 1e6;
+
+/// Checks that `t` is a finite rigid transform (a proper rotation and a translation); `what`
+/// names it in the error.
+fn check_rigid(what: &str, t: &IsometryMatrix3<Real>) -> Result<(), ModelError> {
     let finite = t.translation.vector.iter().chain(t.rotation.matrix().iter()).all(|v| v.is_finite());
     let deviation = (t.rotation.matrix().transpose() * t.rotation.matrix() - nalgebra::Matrix3::identity()).abs().max();
     if !finite || deviation > crate::math::ROTATION_TOL || t.rotation.matrix().determinant() < 0.0 {
@@ -81,6 +88,35 @@ fn check_transform(what: &str, t: &IsometryMatrix3<Real>) -> Result<(), ModelErr
             joint: what.to_string(),
             field: "origin",
             reason: "it must be a finite rigid transform (a proper rotation and a translation)".into(),
+        });
+    }
+    Ok(())
+}
+
+/// [`check_rigid`], and a translation within [`MAX_PLACEMENT`] on every axis, so no position the robot reports is so large that
+/// the tolerances (1e-9 m) fall below its rounding.
+fn check_placement(what: &str, t: &IsometryMatrix3<Real>) -> Result<(), ModelError> {
+    check_rigid(what, t)?;
+    let far = t.translation.vector.iter().zip(["x", "y", "z"]).find(|(v, _)| v.abs() > MAX_PLACEMENT);
+    if let Some((value, axis)) = far {
+        return Err(ModelError::InvalidGeometry {
+            joint: what.to_string(),
+            field: "translation",
+            reason: format!("its {axis} = {value:e} m is beyond +-{MAX_PLACEMENT:e} m"),
+        });
+    }
+    Ok(())
+}
+
+/// Checks a joint's frame as decoding could break it: a rigid origin and a unit axis (the
+/// constructors normalise the axis; serde takes it as stored).
+fn check_joint_frame(joint: &Joint) -> Result<(), ModelError> {
+    check_rigid(&joint.name, &joint.origin)?;
+    if (joint.axis.norm() - 1.0).abs() > crate::math::ROTATION_TOL {
+        return Err(ModelError::InvalidGeometry {
+            joint: joint.name.clone(),
+            field: "axis",
+            reason: format!("it must be a unit vector, its length is {}", joint.axis.norm()),
         });
     }
     Ok(())
@@ -102,15 +138,9 @@ impl Robot {
         }
         for joint in &joints {
             joint.validate()?;
+            check_joint_frame(joint)?;
         }
-        let tip_ok = tip.translation.vector.iter().chain(tip.rotation.matrix().iter()).all(|v| v.is_finite());
-        if !tip_ok {
-            return Err(ModelError::InvalidGeometry {
-                joint: "tip".into(),
-                field: "origin",
-                reason: "it has a non-finite value".into(),
-            });
-        }
+        check_rigid("tip", &tip)?;
         let fallback: Vec<String>;
         let names = if point_names.len() == joints.len() + 1 {
             point_names
@@ -185,9 +215,11 @@ impl Robot {
     /// earlier tool. The link segments do not change (the tool is not checked for clearance).
     ///
     /// # Errors
-    /// [`ModelError::InvalidGeometry`] when the transform is not finite or not rigid.
+    /// [`ModelError::InvalidGeometry`] when the transform is not finite or not rigid (field
+    /// `origin`), or its translation is beyond [`MAX_PLACEMENT`] (1e6 m) on an axis (field
+    /// `translation`).
     pub fn with_tool(mut self, flange_to_tool: IsometryMatrix3<Real>) -> Result<Self, ModelError> {
-        check_transform("tool", &flange_to_tool)?;
+        check_placement("tool", &flange_to_tool)?;
         self.tool = flange_to_tool;
         self.tcp = self.tip * flange_to_tool;
         Ok(self)
@@ -198,9 +230,11 @@ impl Robot {
     /// Replaces any earlier placement.
     ///
     /// # Errors
-    /// [`ModelError::InvalidGeometry`] when the transform is not finite or not rigid.
+    /// [`ModelError::InvalidGeometry`] when the transform is not finite or not rigid (field
+    /// `origin`), or its translation is beyond [`MAX_PLACEMENT`] (1e6 m) on an axis (field
+    /// `translation`).
     pub fn with_base(mut self, world_to_base: IsometryMatrix3<Real>) -> Result<Self, ModelError> {
-        check_transform("base", &world_to_base)?;
+        check_placement("base", &world_to_base)?;
         self.base = world_to_base;
         self.placed = world_to_base != IsometryMatrix3::identity();
         Ok(self)
@@ -331,5 +365,37 @@ impl Robot {
             }
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use nalgebra::{IsometryMatrix3, Translation3};
+
+    use super::*;
+
+    #[test]
+    fn the_placement_bound_is_the_obstacles_coordinate_bound() {
+        assert_eq!(MAX_PLACEMENT, crate::collision::MAX_COORDINATE);
+    }
+
+    #[test]
+    fn base_and_tool_translations_beyond_the_bound_are_refused_naming_the_field() {
+        let far = |x: Real| IsometryMatrix3::from_parts(Translation3::new(0.0, 0.0, x), Default::default());
+        for (what, result) in [
+            ("base", Robot::pa10().with_base(far(1e12))),
+            ("tool", Robot::pa10().with_tool(far(-1e7))),
+            ("base", Robot::pa10().with_base(far(1e300))),
+        ] {
+            match result {
+                Err(ModelError::InvalidGeometry { joint, field: "translation", reason }) => {
+                    assert_eq!(joint, what);
+                    assert!(reason.contains("z = ") && reason.contains("1e6"), "{reason}");
+                }
+                other => panic!("{what}: {other:?}"),
+            }
+        }
+        // At the bound itself both are accepted.
+        assert!(Robot::pa10().with_base(far(1e6)).and_then(|r| r.with_tool(far(-1e6))).is_ok());
     }
 }

@@ -6,6 +6,11 @@ use crate::Real;
 use crate::error::{InputError, check_finite};
 use crate::math::{RotationProblem, pose_from_row_major};
 
+/// Largest absolute target coordinate (m, world frame): the bound obstacles and the base and tool
+/// placements keep. Beyond it the position error's tolerance (1e-9 m) is below the coordinates'
+/// rounding, and far enough out (1e154 m) its square overflows.
+pub const MAX_TARGET_COORDINATE: Real = crate::model::MAX_PLACEMENT;
+
 /// A target for the tool frame (the flange without a tool), in the world frame.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum Target {
@@ -47,15 +52,26 @@ impl Target {
         })
     }
 
-    /// Checks that every number is finite (`name` and `index` label the error).
+    /// Checks that every number is finite and the position within [`MAX_TARGET_COORDINATE`] on
+    /// every axis (`name` and `index` label the error).
+    ///
+    /// # Errors
+    /// [`InputError::NonFinite`], or [`InputError::OutOfScale`] naming the target's row and axis.
     pub(crate) fn check(&self, name: &'static str, index: usize) -> Result<(), InputError> {
         match self {
-            Target::Position(p) => check_finite(name, p.coords.as_slice(), 3).map_err(|e| shift_index(e, 3 * index)),
+            Target::Position(p) => check_finite(name, p.coords.as_slice(), 3).map_err(|e| shift_index(e, 3 * index))?,
             Target::Pose(pose) => {
                 let (t, q) = (pose.translation.vector, pose.rotation.coords);
                 let values = [t[0], t[1], t[2], q[0], q[1], q[2], q[3]];
-                check_finite(name, &values, 7).map_err(|e| shift_index(e, 7 * index))
+                check_finite(name, &values, 7).map_err(|e| shift_index(e, 7 * index))?;
             }
+        }
+        let position = self.position();
+        match position.iter().zip(["x", "y", "z"]).find(|(v, _)| v.abs() > MAX_TARGET_COORDINATE) {
+            Some((&value, axis)) => {
+                Err(InputError::OutOfScale { name, row: index, axis, value, limit: MAX_TARGET_COORDINATE })
+            }
+            None => Ok(()),
         }
     }
 }
