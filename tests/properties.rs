@@ -329,7 +329,7 @@ fn a_trajectory_too_large_for_memory_is_an_allocation_error_naming_its_size() {
     // A count that fits in usize, in bytes (2^66) past what any allocation may ask for.
     let e = Trajectory::try_with_capacity(4, 7, 1 << 61).unwrap_err();
     assert_eq!(e.bytes, 1_u128 << 66, "{e}");
-    assert_eq!(std::mem::size_of::<rnnik::Diagnostics>(), 152, "the documented memory per waypoint");
+    assert_eq!(std::mem::size_of::<rnnik::Diagnostics>(), 168, "the documented memory per waypoint");
     // And through the solver: far too many waypoints is Error::Allocation, before any solve.
     let solver =
         Solver::new(Robot::pa10(), vec![Sphere::new([0.6, 0.0, 0.5], 0.1).into()], SolverSettings::default()).unwrap();

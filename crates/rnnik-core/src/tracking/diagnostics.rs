@@ -2,7 +2,7 @@
 //! [`Trajectory`](super::Trajectory): a new diagnostic is one field here.
 
 use super::status::Status;
-use super::swept::SweptStatus;
+use super::swept::{SweptReport, SweptStatus};
 use crate::Real;
 use crate::integrate::{Statistics, StopReason};
 
@@ -38,9 +38,16 @@ pub struct Diagnostics {
     /// Certified lower bound of every clearance (obstacles and self, m) along the straight
     /// joint-space motion from the previous waypoint (the start for the first) to this one, when
     /// [`SolverSettings::swept_check`](super::SolverSettings::swept_check) is on; NaN otherwise.
+    /// A lower bound in every status (negative for [`SweptStatus::Contact`]).
     pub swept_clearance: Real,
     /// What that check found ([`SweptStatus::Off`] without it).
     pub swept_status: SweptStatus,
+    /// The smallest clearance the check sampled along that motion (m): the motion comes this
+    /// close, so its true minimum lies between `swept_clearance` and this. NaN without the check.
+    pub swept_witness_clearance: Real,
+    /// Where that sample lies along the motion, a fraction in [0, 1] (0 the previous waypoint,
+    /// 1 this one). NaN without the check, or without pairs.
+    pub swept_witness: Real,
     /// Integrator counters, summed over every attempt.
     pub stats: Statistics,
     /// Attempts made: 1, plus the restarts used ([`SolverSettings::restarts`](super::SolverSettings::restarts)).
@@ -66,6 +73,8 @@ impl Default for Diagnostics {
             active_constraints: 0,
             swept_clearance: Real::NAN,
             swept_status: SweptStatus::Off,
+            swept_witness_clearance: Real::NAN,
+            swept_witness: Real::NAN,
             stats: Statistics::default(),
             attempts: 0,
             solve_time: 0.0,
@@ -77,5 +86,13 @@ impl Diagnostics {
     /// Whether the status is [`Status::Converged`].
     pub fn converged(&self) -> bool {
         self.status.is_converged()
+    }
+
+    /// Records what the swept check of the motion into this waypoint found.
+    pub fn record_swept(&mut self, report: &SweptReport) {
+        self.swept_clearance = report.bound;
+        self.swept_status = report.status;
+        self.swept_witness_clearance = report.witness_clearance;
+        self.swept_witness = report.witness;
     }
 }

@@ -310,8 +310,7 @@ impl Solver {
                     &workspace.previous,
                     solution.q.as_slice(),
                 );
-                solution.diagnostics.swept_clearance = report.bound;
-                solution.diagnostics.swept_status = report.status;
+                solution.diagnostics.record_swept(&report);
                 workspace.previous.copy_from_slice(solution.q.as_slice());
             }
             out.q.row_mut(k).tr_copy_from(&solution.q);

@@ -12,8 +12,11 @@
 //! `M`. The motion is certified against contact (clearance >= 0; a waypoint may sit on its margin):
 //! pieces whose bound is negative are split at their middle until every bound is >= 0 (`clear`), a
 //! sampled configuration touches (`contact`), or [`MAX_SWEPT_SAMPLES`] configurations have been
-//! evaluated (`undecided`). The reported bound is the smallest over the pieces: never more than
-//! what is certified.
+//! evaluated (`undecided`). In every status the reported bound is the smallest over the pieces
+//! that cover the motion, each no more than its ends' clearances: a true lower bound of the
+//! clearance along the whole motion, never more than what is certified (for `contact` it is
+//! negative, and at most the touching sample's clearance). The witness, reported apart, is the
+//! smallest clearance actually sampled and where along the motion it was found.
 
 use nalgebra::DVector;
 
@@ -52,16 +55,24 @@ impl SweptStatus {
     }
 }
 
-/// The result of checking one motion: the certified lower bound of the clearance of every pair
-/// along it (m; for `contact`, the smallest sampled clearance) and the status.
+/// The result of checking one motion: a lower bound of the clearance of every pair along it
+/// (certified in every status) and the status, with the smallest clearance sampled (the witness)
+/// and where.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SweptReport {
-    /// Lower bound of every pair's clearance along the motion (m).
+    /// Lower bound of every pair's clearance along the whole motion (m), in every status; `inf`
+    /// without pairs.
     pub bound: Real,
     /// What the check found.
     pub status: SweptStatus,
     /// Configurations evaluated.
     pub samples: usize,
+    /// The smallest clearance at a sampled configuration (m; `inf` without pairs): the motion
+    /// does come this close, so the true minimum lies in `[bound, witness_clearance]`.
+    pub witness_clearance: Real,
+    /// Where that sample lies along the motion, `s` in [0, 1] (0 the previous waypoint, 1 this
+    /// one; NaN without pairs).
+    pub witness: Real,
 }
 
 /// Per-joint motion bounds `L_j` (m per rad, or 1 for a prismatic joint).
@@ -143,7 +154,13 @@ pub(crate) fn certify(
 ) -> SweptReport {
     let m = problem.constraint_count();
     if m == 0 {
-        return SweptReport { bound: Real::INFINITY, status: SweptStatus::Clear, samples: 0 };
+        return SweptReport {
+            bound: Real::INFINITY,
+            status: SweptStatus::Clear,
+            samples: 0,
+            witness_clearance: Real::INFINITY,
+            witness: Real::NAN,
+        };
     }
     let SweptBuffers { clearances, stack, motion, q, kinematics } = buffers;
     for (j, (a, b)) in qa.iter().zip(qb).enumerate() {
@@ -154,23 +171,27 @@ pub(crate) fn certify(
         let sum = |hi: usize| if hi > lo { motion[lo..hi].iter().sum::<Real>() } else { 0.0 };
         sum(hi_a) + sum(hi_b)
     };
+    // The Lipschitz bound of a piece, capped by its ends' clearances (the motion reaches them, so
+    // the minimum is no larger): a lower bound of every clearance over the piece.
+    let piece_bound = |s0: Real, s1: Real, c0: &DVector<Real>, c1: &DVector<Real>| {
+        (0..m)
+            .map(|j| (0.5 * (c0[j] + c1[j] - (s1 - s0) * pair_bound(j))).min(c0[j]).min(c1[j]))
+            .fold(Real::INFINITY, Real::min)
+    };
+    let smallest = |c: &DVector<Real>| c.iter().copied().fold(Real::INFINITY, Real::min);
     problem.clearances(kinematics, qa, &mut clearances[0]);
     problem.clearances(kinematics, qb, &mut clearances[1]);
     let mut samples = 2;
-    let touching = |c: &DVector<Real>| c.iter().copied().fold(Real::INFINITY, Real::min);
-    let ends = touching(&clearances[0]).min(touching(&clearances[1]));
-    if ends < 0.0 {
-        return SweptReport { bound: ends, status: SweptStatus::Contact, samples };
-    }
+    let (a, b) = (smallest(&clearances[0]), smallest(&clearances[1]));
+    let (mut witness_clearance, mut witness) = if b < a { (b, 1.0) } else { (a, 0.0) };
     stack.clear();
     stack.push((0.0, 1.0, 0, 1));
     let mut bound = Real::INFINITY;
-    let mut status = SweptStatus::Clear;
+    let mut status = if witness_clearance < 0.0 { SweptStatus::Contact } else { SweptStatus::Clear };
     while let Some((s0, s1, i0, i1)) = stack.pop() {
-        let length = s1 - s0;
-        let (c0, c1) = (&clearances[i0], &clearances[i1]);
-        let piece = (0..m).map(|j| 0.5 * (c0[j] + c1[j] - length * pair_bound(j))).fold(Real::INFINITY, Real::min);
-        if piece >= 0.0 {
+        let piece = piece_bound(s0, s1, &clearances[i0], &clearances[i1]);
+        // After contact the pieces left only complete the bound over the whole motion.
+        if piece >= 0.0 || status != SweptStatus::Clear {
             bound = bound.min(piece);
             continue;
         }
@@ -187,12 +208,15 @@ pub(crate) fn certify(
         let im = samples;
         problem.clearances(kinematics, q, &mut clearances[im]);
         samples += 1;
-        let sampled = touching(&clearances[im]);
+        let sampled = smallest(&clearances[im]);
+        if sampled < witness_clearance {
+            (witness_clearance, witness) = (sampled, mid);
+        }
         if sampled < 0.0 {
-            return SweptReport { bound: sampled, status: SweptStatus::Contact, samples };
+            status = SweptStatus::Contact;
         }
         stack.push((mid, s1, im, i1));
         stack.push((s0, mid, i0, im));
     }
-    SweptReport { bound, status, samples }
+    SweptReport { bound, status, samples, witness_clearance, witness }
 }
