@@ -4,6 +4,11 @@
 //! Python pickles and `Trajectory.save` files are these bytes, so every language binding reads
 //! and writes the same thing and the binding crates never spell out a value's fields. Floats are
 //! stored bit for bit (NaN and infinities included), so a round trip is exact.
+//!
+//! Decoding is safe on any bytes: sizes are checked with checked arithmetic, and every decoded
+//! value is validated as its constructor validates it (a robot's radii and limits, an obstacle's
+//! shape, a solver's settings, a trajectory's row counts), so crafted bytes give an
+//! [`InputError::Format`], never a value that breaks an invariant.
 
 use serde::Serialize;
 use serde::de::DeserializeOwned;
@@ -13,7 +18,8 @@ use crate::error::InputError;
 /// The first bytes of every encoding.
 const MAGIC: &[u8; 5] = b"rnnik";
 /// Bumped whenever an encoded struct changes; older bytes are refused with a clear message.
-pub const VERSION: u16 = 1;
+/// Version 2: the diagnostics record gained the swept check's witness (clearance and place).
+pub const VERSION: u16 = 2;
 
 /// Encodes `value`, tagged as `kind` (e.g. `"trajectory"`).
 pub fn to_bytes<T: Serialize>(kind: &'static str, value: &T) -> Vec<u8> {
@@ -59,6 +65,30 @@ pub fn from_bytes<T: DeserializeOwned>(kind: &'static str, bytes: &[u8]) -> Resu
         return Err(fail(format!("{} unexpected bytes after the value", unused.len())));
     }
     Ok(value)
+}
+
+/// Serde for a `DMatrix<Real>`, in nalgebra's own layout (the column-major values, then the row
+/// and column counts), whose reading checks `rows * cols == values` without wrapping:
+/// nalgebra's reader multiplies with wrap-around, so a crafted `2^32 x 2^32` header over no
+/// values passes it and the first read of the matrix is out of bounds.
+pub(crate) mod matrix {
+    use nalgebra::DMatrix;
+    use serde::de::Error as _;
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    use crate::Real;
+
+    pub(crate) fn serialize<S: Serializer>(m: &DMatrix<Real>, serializer: S) -> Result<S::Ok, S::Error> {
+        (m.as_slice(), m.nrows(), m.ncols()).serialize(serializer)
+    }
+
+    pub(crate) fn deserialize<'de, D: Deserializer<'de>>(deserializer: D) -> Result<DMatrix<Real>, D::Error> {
+        let (values, rows, cols): (Vec<Real>, usize, usize) = Deserialize::deserialize(deserializer)?;
+        match rows.checked_mul(cols) {
+            Some(count) if count == values.len() => Ok(DMatrix::from_vec(rows, cols, values)),
+            _ => Err(D::Error::custom(format!("a {rows} x {cols} matrix cannot hold {} values", values.len()))),
+        }
+    }
 }
 
 #[cfg(test)]

@@ -14,9 +14,10 @@ use crate::math::Real;
 /// Built with [`Obstacle::new`] (or `From` any shape). Construction never fails: a shape with
 /// bad numbers is kept and reported by [`Obstacle::validate`], which every solver calls before
 /// use; the queries of an invalid obstacle return NaN clearances rather than panic.
-/// Cloning is cheap (meshes and hulls are shared).
+/// Cloning is cheap (meshes and hulls are shared). Decoding one (serde) refuses a shape that
+/// [`Obstacle::check`] refuses, so decoded bytes never hold an invalid obstacle.
 #[derive(Clone, Serialize, Deserialize)]
-#[serde(from = "Record", into = "Record")]
+#[serde(try_from = "Record", into = "Record")]
 pub struct Obstacle {
     shape: Shape,
     name: Option<String>,
@@ -34,13 +35,17 @@ struct Record {
     name: Option<String>,
 }
 
-impl From<Record> for Obstacle {
-    fn from(record: Record) -> Self {
+impl TryFrom<Record> for Obstacle {
+    type Error = InputError;
+
+    fn try_from(record: Record) -> Result<Self, InputError> {
         let obstacle = Obstacle::new(record.shape);
-        match record.name {
+        let obstacle = match record.name {
             Some(name) => obstacle.with_name(name),
             None => obstacle,
-        }
+        };
+        obstacle.check().map_err(|problem| obstacle.error(None, problem))?;
+        Ok(obstacle)
     }
 }
 

@@ -9,6 +9,7 @@ use crate::Real;
 /// record, reached as fields of the solution (`solution.status`, `solution.position_error`) by
 /// `Deref`.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(try_from = "Unchecked")]
 pub struct Solution {
     /// Joint values (rad or m), length `dof`.
     pub q: DVector<Real>,
@@ -20,6 +21,37 @@ pub struct Solution {
     pub pose: IsometryMatrix3<Real>,
     /// Status, errors, clearances, KKT measures, counters.
     pub diagnostics: Diagnostics,
+}
+
+/// A solution as decoded, before its shapes are checked: the same fields in the same order.
+#[derive(serde::Deserialize)]
+struct Unchecked {
+    q: DVector<Real>,
+    multipliers: DVector<Real>,
+    clearances: DVector<Real>,
+    pose: IsometryMatrix3<Real>,
+    diagnostics: Diagnostics,
+}
+
+impl TryFrom<Unchecked> for Solution {
+    type Error = String;
+
+    fn try_from(u: Unchecked) -> Result<Self, String> {
+        if u.multipliers.len() != u.clearances.len() {
+            return Err(format!(
+                "{} multipliers for {} clearances: one per pair in both",
+                u.multipliers.len(),
+                u.clearances.len()
+            ));
+        }
+        Ok(Solution {
+            q: u.q,
+            multipliers: u.multipliers,
+            clearances: u.clearances,
+            pose: u.pose,
+            diagnostics: u.diagnostics,
+        })
+    }
 }
 
 impl std::ops::Deref for Solution {
@@ -53,10 +85,11 @@ impl Solution {
         crate::format::to_bytes("solution", self)
     }
 
-    /// Decodes a solution encoded by [`Solution::to_bytes`].
+    /// Decodes a solution encoded by [`Solution::to_bytes`] (one multiplier per clearance).
     ///
     /// # Errors
-    /// [`crate::InputError::Format`] when the bytes are not an encoded solution.
+    /// [`crate::InputError::Format`] when the bytes are not an encoded solution, or hold an
+    /// inconsistent one.
     pub fn from_bytes(bytes: &[u8]) -> Result<Self, crate::InputError> {
         crate::format::from_bytes("solution", bytes)
     }

@@ -10,19 +10,26 @@ use crate::error::{AllocationError, InputError};
 /// A tracked path: row `k` of `q` is the solution at waypoint `k`, reached at time `(k + 1) dt`.
 ///
 /// Memory per waypoint: `8 (dof + 2 m)` bytes for the three matrices plus
-/// `size_of::<Diagnostics>()` (152 bytes) for the diagnostics, with `m` the number of
+/// `size_of::<Diagnostics>()` (168 bytes) for the diagnostics, with `m` the number of
 /// pairs (link-obstacle and link-link). With [`SolverSettings::pair_clearances`](super::SolverSettings) off the
-/// two `N x m` matrices have no columns (`8 dof + 152` bytes a waypoint) and each waypoint keeps
+/// two `N x m` matrices have no columns (`8 dof + 168` bytes a waypoint) and each waypoint keeps
 /// the smallest clearance only: 10,000 spheres around the PA-10's 3 links take 480 kB a waypoint
-/// with pairs and 208 bytes without.
+/// with pairs and 224 bytes without.
+///
+/// Decoding ([`Trajectory::from_bytes`], any serde reader) checks what [`Trajectory::check`]
+/// checks, so a decoded trajectory's matrices always have one row per waypoint.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(try_from = "Unchecked")]
 pub struct Trajectory {
     /// Joint values, `N x dof` (rad or m).
+    #[serde(serialize_with = "crate::format::matrix::serialize")]
     pub q: DMatrix<Real>,
     /// Multipliers, `N x m` (`N x 0` without per-pair results).
+    #[serde(serialize_with = "crate::format::matrix::serialize")]
     pub multipliers: DMatrix<Real>,
     /// Signed clearances of every link-obstacle pair, `N x m` (m) (`N x 0` without per-pair
     /// results).
+    #[serde(serialize_with = "crate::format::matrix::serialize")]
     pub clearances: DMatrix<Real>,
     /// Diagnostics per waypoint.
     pub waypoints: Vec<Diagnostics>,
@@ -30,7 +37,61 @@ pub struct Trajectory {
     pub dt: Option<Real>,
 }
 
+/// A trajectory as decoded, before [`Trajectory::check`]: the same fields in the same order.
+#[derive(serde::Deserialize)]
+struct Unchecked {
+    #[serde(with = "crate::format::matrix")]
+    q: DMatrix<Real>,
+    #[serde(with = "crate::format::matrix")]
+    multipliers: DMatrix<Real>,
+    #[serde(with = "crate::format::matrix")]
+    clearances: DMatrix<Real>,
+    waypoints: Vec<Diagnostics>,
+    dt: Option<Real>,
+}
+
+impl TryFrom<Unchecked> for Trajectory {
+    type Error = String;
+
+    fn try_from(u: Unchecked) -> Result<Self, String> {
+        let trajectory = Trajectory {
+            q: u.q,
+            multipliers: u.multipliers,
+            clearances: u.clearances,
+            waypoints: u.waypoints,
+            dt: u.dt,
+        };
+        trajectory.check()?;
+        Ok(trajectory)
+    }
+}
+
 impl Trajectory {
+    /// Checks the shapes a tracked path has: `q`, `multipliers` and `clearances` with one row per
+    /// waypoint, the two per-pair matrices of one width, and `dt` (when given) finite and > 0.
+    ///
+    /// # Errors
+    /// What is inconsistent, as a sentence.
+    pub fn check(&self) -> Result<(), String> {
+        let n = self.waypoints.len();
+        for (name, m) in [("q", &self.q), ("multipliers", &self.multipliers), ("clearances", &self.clearances)] {
+            if m.nrows() != n {
+                return Err(format!("`{name}` has {} rows for {n} waypoints", m.nrows()));
+            }
+        }
+        if self.multipliers.ncols() != self.clearances.ncols() {
+            return Err(format!(
+                "`multipliers` has {} columns and `clearances` {}: one per pair in both",
+                self.multipliers.ncols(),
+                self.clearances.ncols()
+            ));
+        }
+        if let Some(dt) = self.dt.filter(|dt| !(dt.is_finite() && *dt > 0.0)) {
+            return Err(format!("`dt` = {dt} must be finite and > 0"));
+        }
+        Ok(())
+    }
+
     /// An empty trajectory with room for `len` waypoints. Aborts the process when the memory is
     /// not to be had, as any `Vec` does: for sizes that come from a user, use
     /// [`Trajectory::try_with_capacity`].
@@ -126,10 +187,12 @@ impl Trajectory {
         crate::format::to_bytes("trajectory", self)
     }
 
-    /// Decodes a trajectory encoded by [`Trajectory::to_bytes`].
+    /// Decodes a trajectory encoded by [`Trajectory::to_bytes`], checked as [`Trajectory::check`]
+    /// says.
     ///
     /// # Errors
-    /// [`InputError::Format`] when the bytes are not an encoded trajectory.
+    /// [`InputError::Format`] when the bytes are not an encoded trajectory, or hold an
+    /// inconsistent one.
     pub fn from_bytes(bytes: &[u8]) -> Result<Self, InputError> {
         crate::format::from_bytes("trajectory", bytes)
     }
