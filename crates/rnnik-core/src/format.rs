@@ -10,6 +10,9 @@
 //! shape, a solver's settings, a trajectory's row counts), so crafted bytes give an
 //! [`InputError::Format`], never a value that breaks an invariant.
 
+use std::cell::RefCell;
+use std::fmt::Display;
+
 use serde::Serialize;
 use serde::de::DeserializeOwned;
 
@@ -20,6 +23,19 @@ const MAGIC: &[u8; 5] = b"rnnik";
 /// Bumped whenever an encoded struct changes; older bytes are refused with a clear message.
 /// Version 2: the diagnostics record gained the swept check's witness (clearance and place).
 pub const VERSION: u16 = 2;
+
+thread_local! {
+    /// Why the last value decoded on this thread was refused: postcard keeps no message of a
+    /// serde `custom` error, so the validating conversions leave theirs here for [`from_bytes`].
+    static REFUSAL: RefCell<Option<String>> = const { RefCell::new(None) };
+}
+
+/// Notes `error` as the reason a value being decoded is refused, and returns it (for the
+/// `TryFrom` conversions serde runs after reading a value's parts).
+pub(crate) fn refuse<E: Display>(error: E) -> E {
+    REFUSAL.with(|r| *r.borrow_mut() = Some(error.to_string()));
+    error
+}
 
 /// Encodes `value`, tagged as `kind` (e.g. `"trajectory"`).
 pub fn to_bytes<T: Serialize>(kind: &'static str, value: &T) -> Vec<u8> {
@@ -60,7 +76,11 @@ pub fn from_bytes<T: DeserializeOwned>(kind: &'static str, bytes: &[u8]) -> Resu
     if tag != kind.as_bytes() {
         return Err(fail(format!("the data holds a {}, not a {kind}", String::from_utf8_lossy(tag))));
     }
-    let (value, unused) = postcard::take_from_bytes(body).map_err(|e| fail(e.to_string()))?;
+    REFUSAL.with(|r| r.borrow_mut().take());
+    let (value, unused) = postcard::take_from_bytes(body).map_err(|e| {
+        let noted = REFUSAL.with(|r| r.borrow_mut().take());
+        fail(noted.unwrap_or_else(|| e.to_string()))
+    })?;
     if !unused.is_empty() {
         return Err(fail(format!("{} unexpected bytes after the value", unused.len())));
     }
@@ -86,7 +106,10 @@ pub(crate) mod matrix {
         let (values, rows, cols): (Vec<Real>, usize, usize) = Deserialize::deserialize(deserializer)?;
         match rows.checked_mul(cols) {
             Some(count) if count == values.len() => Ok(DMatrix::from_vec(rows, cols, values)),
-            _ => Err(D::Error::custom(format!("a {rows} x {cols} matrix cannot hold {} values", values.len()))),
+            _ => Err(D::Error::custom(super::refuse(format!(
+                "a {rows} x {cols} matrix cannot hold {} values",
+                values.len()
+            )))),
         }
     }
 }

@@ -44,7 +44,7 @@ impl TryFrom<Record> for Obstacle {
             Some(name) => obstacle.with_name(name),
             None => obstacle,
         };
-        obstacle.check().map_err(|problem| obstacle.error(None, problem))?;
+        obstacle.check().map_err(|problem| crate::format::refuse(obstacle.error(None, problem)))?;
         Ok(obstacle)
     }
 }

@@ -65,11 +65,15 @@ impl TryFrom<RobotParts> for Robot {
     type Error = ModelError;
 
     fn try_from(p: RobotParts) -> Result<Self, ModelError> {
-        let mut robot = Robot::from_parts(p.name, p.joints, p.tip, p.segments)?.with_base(p.base)?.with_tool(p.tool)?;
-        if let Some(column) = p.base_column {
-            robot.set_base_column(column)?;
-        }
-        Ok(robot)
+        let build = || {
+            let mut robot =
+                Robot::from_parts(p.name, p.joints, p.tip, p.segments)?.with_base(p.base)?.with_tool(p.tool)?;
+            if let Some(column) = p.base_column {
+                robot.set_base_column(column)?;
+            }
+            Ok(robot)
+        };
+        build().map_err(crate::format::refuse)
     }
 }
 

@@ -38,11 +38,11 @@ impl TryFrom<Unchecked> for Solution {
 
     fn try_from(u: Unchecked) -> Result<Self, String> {
         if u.multipliers.len() != u.clearances.len() {
-            return Err(format!(
+            return Err(crate::format::refuse(format!(
                 "{} multipliers for {} clearances: one per pair in both",
                 u.multipliers.len(),
                 u.clearances.len()
-            ));
+            )));
         }
         Ok(Solution {
             q: u.q,

@@ -67,7 +67,7 @@ impl TryFrom<SolverParts> for Solver {
     type Error = crate::Error;
 
     fn try_from(p: SolverParts) -> Result<Self> {
-        Solver::with_ignored_pairs(p.robot, p.obstacles, p.settings, p.ignore_pairs)
+        Solver::with_ignored_pairs(p.robot, p.obstacles, p.settings, p.ignore_pairs).map_err(crate::format::refuse)
     }
 }
 

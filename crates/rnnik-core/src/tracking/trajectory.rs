@@ -61,7 +61,7 @@ impl TryFrom<Unchecked> for Trajectory {
             waypoints: u.waypoints,
             dt: u.dt,
         };
-        trajectory.check()?;
+        trajectory.check().map_err(crate::format::refuse)?;
         Ok(trajectory)
     }
 }
