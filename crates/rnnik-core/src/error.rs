@@ -93,8 +93,8 @@ pub enum ModelError {
         /// The segments the robot does have, comma separated.
         available: String,
     },
-    /// A link radius is negative or not finite.
-    #[error("link radius of `{segment}` must be finite and >= 0, got {radius}")]
+    /// A link radius is negative, not finite, or beyond 1e6 m.
+    #[error("link radius of `{segment}` must be finite and >= 0 (at most 1e6 m), got {radius}")]
     InvalidLinkRadius {
         /// The segment's name.
         segment: String,

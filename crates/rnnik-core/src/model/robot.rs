@@ -112,10 +112,21 @@ fn check_placement(what: &str, t: &IsometryMatrix3<Real>) -> Result<(), ModelErr
     Ok(())
 }
 
-/// Checks a joint's frame as decoding could break it: a rigid origin and a unit axis (the
-/// constructors normalise the axis; serde takes it as stored).
+/// Checks a link radius: finite, >= 0 and at most [`MAX_PLACEMENT`] (the size bound of
+/// obstacles), so no clearance computed from it overflows.
+fn check_radius(segment: &str, radius: Real) -> Result<(), ModelError> {
+    if !(radius.is_finite() && (0.0..=MAX_PLACEMENT).contains(&radius)) {
+        return Err(ModelError::InvalidLinkRadius { segment: segment.to_string(), radius });
+    }
+    Ok(())
+}
+
+/// Checks a joint's frame as decoding could break it: a rigid origin within [`MAX_PLACEMENT`]
+/// and a unit axis (the constructors normalise it; serde takes it as stored). A chain of such
+/// joints keeps every point it carries, prismatic travel aside, within `(dof + 1)` times the
+/// bound, far from overflow.
 fn check_joint_frame(joint: &Joint) -> Result<(), ModelError> {
-    check_rigid(&joint.name, &joint.origin)?;
+    check_placement(&joint.name, &joint.origin)?;
     if (joint.axis.norm() - 1.0).abs() > crate::math::ROTATION_TOL {
         return Err(ModelError::InvalidGeometry {
             joint: joint.name.clone(),
@@ -144,7 +155,7 @@ impl Robot {
             joint.validate()?;
             check_joint_frame(joint)?;
         }
-        check_rigid("tip", &tip)?;
+        check_placement("tip", &tip)?;
         let fallback: Vec<String>;
         let names = if point_names.len() == joints.len() + 1 {
             point_names
@@ -168,17 +179,17 @@ impl Robot {
         let mut robot = Self::from_chain(name, joints, tip, &[])?;
         let dof = robot.dof();
         for segment in &segments {
-            let finite = segment.start.offset.iter().chain(segment.end.offset.iter()).all(|v| v.is_finite());
+            let finite = segment.start.offset.iter().chain(segment.end.offset.iter()).all(|v| v.abs() <= MAX_PLACEMENT);
             if segment.start.carried_by > dof || segment.end.carried_by > dof || !finite {
                 return Err(ModelError::InvalidGeometry {
                     joint: segment.name.clone(),
                     field: "origin",
-                    reason: format!("link segment endpoints must be finite and carried by at most {dof} joints"),
+                    reason: format!(
+                        "link segment endpoints must be finite, within +-{MAX_PLACEMENT:e} m, and carried by at most {dof} joints"
+                    ),
                 });
             }
-            if !segment.radius.is_finite() || segment.radius < 0.0 {
-                return Err(ModelError::InvalidLinkRadius { segment: segment.name.clone(), radius: segment.radius });
-            }
+            check_radius(&segment.name, segment.radius)?;
         }
         robot.segments = segments;
         Ok(robot)
@@ -281,17 +292,17 @@ impl Robot {
     /// [`ModelError::InvalidGeometry`] when its points move with a joint or are not finite, or
     /// [`ModelError::InvalidLinkRadius`].
     pub fn set_base_column(&mut self, column: LinkSegment) -> Result<(), ModelError> {
-        let finite = column.start.offset.iter().chain(column.end.offset.iter()).all(|v| v.is_finite());
+        let finite = column.start.offset.iter().chain(column.end.offset.iter()).all(|v| v.abs() <= MAX_PLACEMENT);
         if column.start.carried_by != 0 || column.end.carried_by > self.dof() || !finite {
             return Err(ModelError::InvalidGeometry {
                 joint: column.name.clone(),
                 field: "origin",
-                reason: "the base column must start on the base and have finite points".into(),
+                reason: format!(
+                    "the base column must start on the base and have finite points within +-{MAX_PLACEMENT:e} m"
+                ),
             });
         }
-        if !column.radius.is_finite() || column.radius < 0.0 {
-            return Err(ModelError::InvalidLinkRadius { segment: column.name.clone(), radius: column.radius });
-        }
+        check_radius(&column.name, column.radius)?;
         self.base_column = Some(column);
         Ok(())
     }
@@ -314,9 +325,7 @@ impl Robot {
     /// Sets the capsule radius (m) of the named link segment (`base` names the base column).
     pub fn set_segment_radius(&mut self, name: &str, radius: Real) -> Result<(), ModelError> {
         if let Some(column) = self.base_column.as_mut().filter(|c| c.name == name) {
-            if !radius.is_finite() || radius < 0.0 {
-                return Err(ModelError::InvalidLinkRadius { segment: column.name.clone(), radius });
-            }
+            check_radius(&column.name, radius)?;
             column.radius = radius;
             return Ok(());
         }
@@ -333,9 +342,7 @@ impl Robot {
 
     fn set_segment_radius_at(&mut self, i: usize, radius: Real) -> Result<(), ModelError> {
         let segment = &mut self.segments[i];
-        if !radius.is_finite() || radius < 0.0 {
-            return Err(ModelError::InvalidLinkRadius { segment: segment.name.clone(), radius });
-        }
+        check_radius(&segment.name, radius)?;
         segment.radius = radius;
         Ok(())
     }
