@@ -600,7 +600,16 @@ class Trajectory:
     @property
     def swept_clearance(self) -> _FloatArray:
         """Certified lower bound of every clearance along the motion to each waypoint, shape
-        (N,), m (NaN without ``swept_check``)."""
+        (N,), m (NaN without ``swept_check``): a lower bound in every status, negative for
+        ``"contact"`` and ``"undecided"``."""
+    @property
+    def swept_witness_clearance(self) -> _FloatArray:
+        """Smallest clearance the swept check sampled along each motion, shape (N,), m (NaN
+        without ``swept_check``); the true minimum lies between ``swept_clearance`` and this."""
+    @property
+    def swept_witness(self) -> _FloatArray:
+        """Where that sample lies along each motion, shape (N,): a fraction in [0, 1] (0 the
+        previous waypoint, 1 this one; NaN without ``swept_check`` or without pairs)."""
     @property
     def swept_status(self) -> list[str]:
         """``"clear"``, ``"contact"``, ``"undecided"`` or ``"off"`` for each motion."""

@@ -316,9 +316,11 @@ def test_crash_prone_inputs_in_a_subprocess() -> None:
         expect(rnnik.UrdfError, lambda: rnnik.Robot.from_urdf_string("<robot>" + "<a>" * 200000, tip_link="a"))
         expect(rnnik.UrdfError, lambda: rnnik.Robot.from_urdf_string("\\x00" * 1000, tip_link="a"))
         # Extreme but finite targets and starts: a status, not a crash.
-        for target in ([1e300, 0.0, 0.0], [0.0, 0.0, 0.0], [0.6, 0.0, 0.5], [1e-300, -1e-300, 0.0]):
+        for target in ([1e6, 0.0, 0.0], [0.0, 0.0, 0.0], [0.6, 0.0, 0.5], [1e-300, -1e-300, 0.0]):
             sol = solver.solve(target, q0)
             assert sol.status in rnnik.STATUSES, sol
+        # Beyond the 1e6 m coordinate bound a target is refused, not solved to an infinite error.
+        expect(rnnik.InputError, lambda: solver.solve([1e300, 0.0, 0.0], q0))
         assert solver.solve([0.5, 0.0, 0.5], robot.lower).status in rnnik.STATUSES
         assert solver.solve([0.5, 0.0, 0.5], robot.upper).status in rnnik.STATUSES
         # Zero-radius sphere on the arm's axis, zero margin, a link inside the obstacle at the start.

@@ -96,6 +96,77 @@ def test_solution_and_trajectory_roundtrip(circle_solver: rnnik.Solver, circle) 
 
 
 def test_stalled_solution_roundtrip(pa10: rnnik.Robot) -> None:
-    sol = rnnik.Solver(pa10).solve([1e300, 0.0, 0.0], CIRCLE_Q0)
+    sol = rnnik.Solver(pa10, max_steps=2).solve([1e6, 0.0, 0.0], CIRCLE_Q0)
+    assert not sol.converged
     again = roundtrip(sol)
     assert (again.status, again.stop_reason) == (sol.status, sol.stop_reason)
+
+
+# Run in a child interpreter: a decoder that read out of bounds would kill it, and the parent
+# then sees the signal instead of an exception.
+CRAFTED = r"""
+import pickle, sys
+import rnnik
+
+good = rnnik.Solver(rnnik.Robot.pa10()).track([[0.5, 0.0, 0.5]], [0.1, 0.4, 0.0, 0.8, 0.0, 0.5, 0.0])
+head = good.__reduce__()[1][0][:18]  # b"rnnik", the version, the kind's length and "trajectory"
+assert head.endswith(b"trajectory"), head
+big = bytes([0x80, 0x80, 0x80, 0x80, 0x10])  # 2^32 as a varint
+# q: no values in a 2^32 x 2^32 matrix (the product wraps to 0); empty per-pair matrices; no
+# waypoint; no dt.
+crafted = head + b"\x00" + big + big + b"\x00\x00\x00" * 2 + b"\x00\x00"
+
+class Crafted:
+    def __reduce__(self):
+        return (rnnik.Trajectory._from_bytes, (crafted,))
+
+path = sys.argv[1]
+with open(path, "wb") as f:
+    f.write(crafted)
+for name, load in (("load", lambda: rnnik.Trajectory.load(path)),
+                   ("pickle", lambda: pickle.loads(pickle.dumps(Crafted())))):
+    try:
+        traj = load()
+    except rnnik.InputError as e:
+        print(name, type(e).__name__, e)
+    else:
+        print(name, "decoded", traj.q.shape)
+"""
+
+
+def test_a_crafted_trajectory_header_is_refused_without_a_crash(tmp_path) -> None:
+    import subprocess
+    import sys
+
+    child = subprocess.run([sys.executable, "-c", CRAFTED, str(tmp_path / "crafted.traj")],
+                           capture_output=True, text=True, timeout=120)
+    assert child.returncode == 0, (child.returncode, child.stdout, child.stderr)
+    lines = child.stdout.splitlines()
+    assert len(lines) == 2, child.stdout
+    for line, name in zip(lines, ("load", "pickle")):
+        assert line.startswith(f"{name} InputError"), line
+        assert "4294967296 x 4294967296 matrix" in line, line
+
+
+def test_decoded_objects_are_checked_as_constructed_ones(pa10: rnnik.Robot) -> None:
+    robot = pa10.with_link_radius(0.0437)
+    data = robot.__reduce__()[1][0]
+    bad = data.replace(np.float64(0.0437).tobytes(), np.float64(-1.0).tobytes())
+    assert bad != data
+    with pytest.raises(rnnik.InputError, match="link radius"):
+        rnnik.Robot._from_bytes(bad)
+
+
+def test_swept_witness_survives_a_round_trip() -> None:
+    sc = rnnik.scenarios.workcell()
+    solver = rnnik.Solver(sc.robot, obstacles=sc.obstacles, orientation_weights=sc.orientation_weights,
+                          self_collision=True, swept_check=True)
+    traj = solver.track(sc.waypoints[:20], sc.q0, dt=sc.dt)
+    # The bound is below the smallest sampled clearance, which lies on the motion.
+    assert np.all(traj.swept_clearance <= traj.swept_witness_clearance)
+    assert np.all((traj.swept_witness >= 0.0) & (traj.swept_witness <= 1.0))
+    again = roundtrip(traj)
+    for name in ("swept_clearance", "swept_witness_clearance", "swept_witness"):
+        np.testing.assert_array_equal(getattr(again, name), getattr(traj, name))
+    off = rnnik.Solver(sc.robot).track(sc.waypoints[:2], sc.q0)
+    assert np.all(np.isnan(off.swept_witness)) and np.all(np.isnan(off.swept_witness_clearance))

@@ -267,10 +267,26 @@ impl PyTrajectory {
 
     /// Certified lower bound of every clearance (obstacles and self) along the joint-space motion
     /// from the previous waypoint (the start for the first), shape (N,), m; NaN without
-    /// `swept_check`.
+    /// `swept_check`. A lower bound in every status: negative for `"contact"` and
+    /// `"undecided"`.
     #[getter]
     fn swept_clearance<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray1<f64>> {
         self.column(py, |w| w.swept_clearance)
+    }
+
+    /// The smallest clearance the swept check sampled along each motion, shape (N,), m; NaN
+    /// without `swept_check`. The motion comes this close, so its true minimum lies between
+    /// `swept_clearance` and this.
+    #[getter]
+    fn swept_witness_clearance<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray1<f64>> {
+        self.column(py, |w| w.swept_witness_clearance)
+    }
+
+    /// Where along each motion that sample lies, shape (N,): a fraction in [0, 1] (0 the
+    /// previous waypoint, 1 this one); NaN without `swept_check` or without pairs.
+    #[getter]
+    fn swept_witness<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray1<f64>> {
+        self.column(py, |w| w.swept_witness)
     }
 
     /// What the swept check found for each motion: `"clear"`, `"contact"`, `"undecided"` or
