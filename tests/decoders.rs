@@ -172,7 +172,7 @@ fn seeds() -> &'static Seeds {
     SEEDS.get_or_init(|| {
         let scenario = rnnik::scenarios::workcell();
         let tool = IsometryMatrix3::from_parts(Translation3::new(0.0, 0.0, 0.1), Default::default());
-        let robots = vec![Robot::pa10(), scenario.robot.clone(), scenario.robot.clone().with_tool(tool).unwrap()];
+        let robots = [Robot::pa10(), scenario.robot.clone(), scenario.robot.clone().with_tool(tool).unwrap()];
         let cube: Vec<Point3<f64>> = (0..8)
             .map(|k| Point3::new((k & 1) as f64 * 0.1, (k >> 1 & 1) as f64 * 0.1, (k >> 2 & 1) as f64 * 0.1))
             .collect();
@@ -196,7 +196,7 @@ fn seeds() -> &'static Seeds {
         .unwrap();
         let plain = Solver::new(Robot::pa10(), obstacles[..2].to_vec(), SolverSettings::default()).unwrap();
         let targets = scenario.targets();
-        let solution = solver.solve(&targets[0], &scenario.q0).unwrap();
+        let solution = solver.solve(targets[0], &scenario.q0).unwrap();
         let trajectory = solver.track(&targets[..4], &scenario.q0, Some(scenario.dt)).unwrap();
         let empty = Trajectory::with_capacity(0, 7, 0);
         Seeds {

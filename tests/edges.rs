@@ -113,6 +113,7 @@ fn a_large_self_margin_removes_no_pair() {
     let s = solver.solve(flange(&robot, &[0.1, 0.4, 0.0, 1.0, 0.0, 0.6, 0.0]), &q0).unwrap();
     assert!(!s.converged(), "{:?}", s.status);
     assert!(s.max_violation > 0.1, "{}", s.max_violation);
+    assert_eq!(s.status, Status::Infeasible, "{:?}", s.stop);
 }
 
 #[test]
