@@ -93,8 +93,8 @@ pub enum ModelError {
         /// The segments the robot does have, comma separated.
         available: String,
     },
-    /// A link radius is negative or not finite.
-    #[error("link radius of `{segment}` must be finite and >= 0, got {radius}")]
+    /// A link radius is negative, not finite, or beyond 1e6 m.
+    #[error("link radius of `{segment}` must be finite and >= 0 (at most 1e6 m), got {radius}")]
     InvalidLinkRadius {
         /// The segment's name.
         segment: String,
@@ -225,6 +225,20 @@ pub enum InputError {
         value: Real,
         /// What it must satisfy.
         requirement: &'static str,
+    },
+    /// A target position lies beyond the coordinate bound (1e6 m, the bound obstacles keep).
+    #[error("`{name}`[{row}] has {axis} = {value:e} m, beyond +-{limit:e} m")]
+    OutOfScale {
+        /// The argument's name.
+        name: &'static str,
+        /// Which target (row of a batch; 0 for a single one).
+        row: usize,
+        /// The coordinate at fault (`x`, `y` or `z`).
+        axis: &'static str,
+        /// Its value (m).
+        value: Real,
+        /// The bound (m).
+        limit: Real,
     },
     /// An obstacle is invalid.
     #[error("obstacle {index}: {reason}")]

@@ -4,6 +4,14 @@
 //! Python pickles and `Trajectory.save` files are these bytes, so every language binding reads
 //! and writes the same thing and the binding crates never spell out a value's fields. Floats are
 //! stored bit for bit (NaN and infinities included), so a round trip is exact.
+//!
+//! Decoding is safe on any bytes: sizes are checked with checked arithmetic, and every decoded
+//! value is validated as its constructor validates it (a robot's radii and limits, an obstacle's
+//! shape, a solver's settings, a trajectory's row counts), so crafted bytes give an
+//! [`InputError::Format`], never a value that breaks an invariant.
+
+use std::cell::RefCell;
+use std::fmt::Display;
 
 use serde::Serialize;
 use serde::de::DeserializeOwned;
@@ -13,7 +21,21 @@ use crate::error::InputError;
 /// The first bytes of every encoding.
 const MAGIC: &[u8; 5] = b"rnnik";
 /// Bumped whenever an encoded struct changes; older bytes are refused with a clear message.
-pub const VERSION: u16 = 1;
+/// Version 2: the diagnostics record gained the swept check's witness (clearance and place).
+pub const VERSION: u16 = 2;
+
+thread_local! {
+    /// Why the last value decoded on this thread was refused: postcard keeps no message of a
+    /// serde `custom` error, so the validating conversions leave theirs here for [`from_bytes`].
+    static REFUSAL: RefCell<Option<String>> = const { RefCell::new(None) };
+}
+
+/// Notes `error` as the reason a value being decoded is refused, and returns it (for the
+/// `TryFrom` conversions serde runs after reading a value's parts).
+pub(crate) fn refuse<E: Display>(error: E) -> E {
+    REFUSAL.with(|r| *r.borrow_mut() = Some(error.to_string()));
+    error
+}
 
 /// Encodes `value`, tagged as `kind` (e.g. `"trajectory"`).
 pub fn to_bytes<T: Serialize>(kind: &'static str, value: &T) -> Vec<u8> {
@@ -54,11 +76,42 @@ pub fn from_bytes<T: DeserializeOwned>(kind: &'static str, bytes: &[u8]) -> Resu
     if tag != kind.as_bytes() {
         return Err(fail(format!("the data holds a {}, not a {kind}", String::from_utf8_lossy(tag))));
     }
-    let (value, unused) = postcard::take_from_bytes(body).map_err(|e| fail(e.to_string()))?;
+    REFUSAL.with(|r| r.borrow_mut().take());
+    let (value, unused) = postcard::take_from_bytes(body).map_err(|e| {
+        let noted = REFUSAL.with(|r| r.borrow_mut().take());
+        fail(noted.unwrap_or_else(|| e.to_string()))
+    })?;
     if !unused.is_empty() {
         return Err(fail(format!("{} unexpected bytes after the value", unused.len())));
     }
     Ok(value)
+}
+
+/// Serde for a `DMatrix<Real>`, in nalgebra's own layout (the column-major values, then the row
+/// and column counts), whose reading checks `rows * cols == values` without wrapping:
+/// nalgebra's reader multiplies with wrap-around, so a crafted `2^32 x 2^32` header over no
+/// values passes it and the first read of the matrix is out of bounds.
+pub(crate) mod matrix {
+    use nalgebra::DMatrix;
+    use serde::de::Error as _;
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    use crate::Real;
+
+    pub(crate) fn serialize<S: Serializer>(m: &DMatrix<Real>, serializer: S) -> Result<S::Ok, S::Error> {
+        (m.as_slice(), m.nrows(), m.ncols()).serialize(serializer)
+    }
+
+    pub(crate) fn deserialize<'de, D: Deserializer<'de>>(deserializer: D) -> Result<DMatrix<Real>, D::Error> {
+        let (values, rows, cols): (Vec<Real>, usize, usize) = Deserialize::deserialize(deserializer)?;
+        match rows.checked_mul(cols) {
+            Some(count) if count == values.len() => Ok(DMatrix::from_vec(rows, cols, values)),
+            _ => Err(D::Error::custom(super::refuse(format!(
+                "a {rows} x {cols} matrix cannot hold {} values",
+                values.len()
+            )))),
+        }
+    }
 }
 
 #[cfg(test)]

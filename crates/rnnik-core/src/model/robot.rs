@@ -65,15 +65,26 @@ impl TryFrom<RobotParts> for Robot {
     type Error = ModelError;
 
     fn try_from(p: RobotParts) -> Result<Self, ModelError> {
-        let mut robot = Robot::from_parts(p.name, p.joints, p.tip, p.segments)?.with_base(p.base)?.with_tool(p.tool)?;
-        if let Some(column) = p.base_column {
-            robot.set_base_column(column)?;
-        }
-        Ok(robot)
+        let build = || {
+            let mut robot =
+                Robot::from_parts(p.name, p.joints, p.tip, p.segments)?.with_base(p.base)?.with_tool(p.tool)?;
+            if let Some(column) = p.base_column {
+                robot.set_base_column(column)?;
+            }
+            Ok(robot)
+        };
+        build().map_err(crate::format::refuse)
     }
 }
 
-fn check_transform(what: &str, t: &IsometryMatrix3<Real>) -> Result<(), ModelError> {
+/// Largest absolute translation (m) of the base and tool transforms, on each axis: the
+/// coordinate bound obstacles keep (`collision::MAX_COORDINATE`; the model sits below the
+/// collision layer, so it holds its own copy, pinned equal by a test).
+pub const MAX_PLACEMENT: Real = 1e6;
+
+/// Checks that `t` is a finite rigid transform (a proper rotation and a translation); `what`
+/// names it in the error.
+fn check_rigid(what: &str, t: &IsometryMatrix3<Real>) -> Result<(), ModelError> {
     let finite = t.translation.vector.iter().chain(t.rotation.matrix().iter()).all(|v| v.is_finite());
     let deviation = (t.rotation.matrix().transpose() * t.rotation.matrix() - nalgebra::Matrix3::identity()).abs().max();
     if !finite || deviation > crate::math::ROTATION_TOL || t.rotation.matrix().determinant() < 0.0 {
@@ -81,6 +92,46 @@ fn check_transform(what: &str, t: &IsometryMatrix3<Real>) -> Result<(), ModelErr
             joint: what.to_string(),
             field: "origin",
             reason: "it must be a finite rigid transform (a proper rotation and a translation)".into(),
+        });
+    }
+    Ok(())
+}
+
+/// [`check_rigid`], and a translation within [`MAX_PLACEMENT`] on every axis, so no position the robot reports is so large that
+/// the tolerances (1e-9 m) fall below its rounding.
+fn check_placement(what: &str, t: &IsometryMatrix3<Real>) -> Result<(), ModelError> {
+    check_rigid(what, t)?;
+    let far = t.translation.vector.iter().zip(["x", "y", "z"]).find(|(v, _)| v.abs() > MAX_PLACEMENT);
+    if let Some((value, axis)) = far {
+        return Err(ModelError::InvalidGeometry {
+            joint: what.to_string(),
+            field: "translation",
+            reason: format!("its {axis} = {value:e} m is beyond +-{MAX_PLACEMENT:e} m"),
+        });
+    }
+    Ok(())
+}
+
+/// Checks a link radius: finite, >= 0 and at most [`MAX_PLACEMENT`] (the size bound of
+/// obstacles), so no clearance computed from it overflows.
+fn check_radius(segment: &str, radius: Real) -> Result<(), ModelError> {
+    if !(radius.is_finite() && (0.0..=MAX_PLACEMENT).contains(&radius)) {
+        return Err(ModelError::InvalidLinkRadius { segment: segment.to_string(), radius });
+    }
+    Ok(())
+}
+
+/// Checks a joint's frame as decoding could break it: a rigid origin within [`MAX_PLACEMENT`]
+/// and a unit axis (the constructors normalise it; serde takes it as stored). A chain of such
+/// joints keeps every point it carries, prismatic travel aside, within `(dof + 1)` times the
+/// bound, far from overflow.
+fn check_joint_frame(joint: &Joint) -> Result<(), ModelError> {
+    check_placement(&joint.name, &joint.origin)?;
+    if (joint.axis.norm() - 1.0).abs() > crate::math::ROTATION_TOL {
+        return Err(ModelError::InvalidGeometry {
+            joint: joint.name.clone(),
+            field: "axis",
+            reason: format!("it must be a unit vector, its length is {}", joint.axis.norm()),
         });
     }
     Ok(())
@@ -102,15 +153,9 @@ impl Robot {
         }
         for joint in &joints {
             joint.validate()?;
+            check_joint_frame(joint)?;
         }
-        let tip_ok = tip.translation.vector.iter().chain(tip.rotation.matrix().iter()).all(|v| v.is_finite());
-        if !tip_ok {
-            return Err(ModelError::InvalidGeometry {
-                joint: "tip".into(),
-                field: "origin",
-                reason: "it has a non-finite value".into(),
-            });
-        }
+        check_placement("tip", &tip)?;
         let fallback: Vec<String>;
         let names = if point_names.len() == joints.len() + 1 {
             point_names
@@ -134,17 +179,17 @@ impl Robot {
         let mut robot = Self::from_chain(name, joints, tip, &[])?;
         let dof = robot.dof();
         for segment in &segments {
-            let finite = segment.start.offset.iter().chain(segment.end.offset.iter()).all(|v| v.is_finite());
+            let finite = segment.start.offset.iter().chain(segment.end.offset.iter()).all(|v| v.abs() <= MAX_PLACEMENT);
             if segment.start.carried_by > dof || segment.end.carried_by > dof || !finite {
                 return Err(ModelError::InvalidGeometry {
                     joint: segment.name.clone(),
                     field: "origin",
-                    reason: format!("link segment endpoints must be finite and carried by at most {dof} joints"),
+                    reason: format!(
+                        "link segment endpoints must be finite, within +-{MAX_PLACEMENT:e} m, and carried by at most {dof} joints"
+                    ),
                 });
             }
-            if !segment.radius.is_finite() || segment.radius < 0.0 {
-                return Err(ModelError::InvalidLinkRadius { segment: segment.name.clone(), radius: segment.radius });
-            }
+            check_radius(&segment.name, segment.radius)?;
         }
         robot.segments = segments;
         Ok(robot)
@@ -185,9 +230,11 @@ impl Robot {
     /// earlier tool. The link segments do not change (the tool is not checked for clearance).
     ///
     /// # Errors
-    /// [`ModelError::InvalidGeometry`] when the transform is not finite or not rigid.
+    /// [`ModelError::InvalidGeometry`] when the transform is not finite or not rigid (field
+    /// `origin`), or its translation is beyond [`MAX_PLACEMENT`] (1e6 m) on an axis (field
+    /// `translation`).
     pub fn with_tool(mut self, flange_to_tool: IsometryMatrix3<Real>) -> Result<Self, ModelError> {
-        check_transform("tool", &flange_to_tool)?;
+        check_placement("tool", &flange_to_tool)?;
         self.tool = flange_to_tool;
         self.tcp = self.tip * flange_to_tool;
         Ok(self)
@@ -198,9 +245,11 @@ impl Robot {
     /// Replaces any earlier placement.
     ///
     /// # Errors
-    /// [`ModelError::InvalidGeometry`] when the transform is not finite or not rigid.
+    /// [`ModelError::InvalidGeometry`] when the transform is not finite or not rigid (field
+    /// `origin`), or its translation is beyond [`MAX_PLACEMENT`] (1e6 m) on an axis (field
+    /// `translation`).
     pub fn with_base(mut self, world_to_base: IsometryMatrix3<Real>) -> Result<Self, ModelError> {
-        check_transform("base", &world_to_base)?;
+        check_placement("base", &world_to_base)?;
         self.base = world_to_base;
         self.placed = world_to_base != IsometryMatrix3::identity();
         Ok(self)
@@ -243,17 +292,17 @@ impl Robot {
     /// [`ModelError::InvalidGeometry`] when its points move with a joint or are not finite, or
     /// [`ModelError::InvalidLinkRadius`].
     pub fn set_base_column(&mut self, column: LinkSegment) -> Result<(), ModelError> {
-        let finite = column.start.offset.iter().chain(column.end.offset.iter()).all(|v| v.is_finite());
+        let finite = column.start.offset.iter().chain(column.end.offset.iter()).all(|v| v.abs() <= MAX_PLACEMENT);
         if column.start.carried_by != 0 || column.end.carried_by > self.dof() || !finite {
             return Err(ModelError::InvalidGeometry {
                 joint: column.name.clone(),
                 field: "origin",
-                reason: "the base column must start on the base and have finite points".into(),
+                reason: format!(
+                    "the base column must start on the base and have finite points within +-{MAX_PLACEMENT:e} m"
+                ),
             });
         }
-        if !column.radius.is_finite() || column.radius < 0.0 {
-            return Err(ModelError::InvalidLinkRadius { segment: column.name.clone(), radius: column.radius });
-        }
+        check_radius(&column.name, column.radius)?;
         self.base_column = Some(column);
         Ok(())
     }
@@ -276,9 +325,7 @@ impl Robot {
     /// Sets the capsule radius (m) of the named link segment (`base` names the base column).
     pub fn set_segment_radius(&mut self, name: &str, radius: Real) -> Result<(), ModelError> {
         if let Some(column) = self.base_column.as_mut().filter(|c| c.name == name) {
-            if !radius.is_finite() || radius < 0.0 {
-                return Err(ModelError::InvalidLinkRadius { segment: column.name.clone(), radius });
-            }
+            check_radius(&column.name, radius)?;
             column.radius = radius;
             return Ok(());
         }
@@ -295,9 +342,7 @@ impl Robot {
 
     fn set_segment_radius_at(&mut self, i: usize, radius: Real) -> Result<(), ModelError> {
         let segment = &mut self.segments[i];
-        if !radius.is_finite() || radius < 0.0 {
-            return Err(ModelError::InvalidLinkRadius { segment: segment.name.clone(), radius });
-        }
+        check_radius(&segment.name, radius)?;
         segment.radius = radius;
         Ok(())
     }
@@ -332,5 +377,37 @@ impl Robot {
             }
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use nalgebra::{IsometryMatrix3, Translation3};
+
+    use super::*;
+
+    #[test]
+    fn the_placement_bound_is_the_obstacles_coordinate_bound() {
+        assert_eq!(MAX_PLACEMENT, crate::collision::MAX_COORDINATE);
+    }
+
+    #[test]
+    fn base_and_tool_translations_beyond_the_bound_are_refused_naming_the_field() {
+        let far = |x: Real| IsometryMatrix3::from_parts(Translation3::new(0.0, 0.0, x), Default::default());
+        for (what, result) in [
+            ("base", Robot::pa10().with_base(far(1e12))),
+            ("tool", Robot::pa10().with_tool(far(-1e7))),
+            ("base", Robot::pa10().with_base(far(1e300))),
+        ] {
+            match result {
+                Err(ModelError::InvalidGeometry { joint, field: "translation", reason }) => {
+                    assert_eq!(joint, what);
+                    assert!(reason.contains("z = ") && reason.contains("1e6"), "{reason}");
+                }
+                other => panic!("{what}: {other:?}"),
+            }
+        }
+        // At the bound itself both are accepted.
+        assert!(Robot::pa10().with_base(far(1e6)).and_then(|r| r.with_tool(far(-1e6))).is_ok());
     }
 }
