@@ -61,7 +61,7 @@ import numpy.typing as npt
 from rnnik import _geometry
 from rnnik._rnnik import InputError, Robot
 
-__all__ = ["write_html", "render_html", "MARGIN_SLACK", "OPTIONAL_FIELDS"]
+__all__ = ["write_html", "render_html", "estimate_bytes", "MARGIN_SLACK", "MAX_PAGE_BYTES", "OPTIONAL_FIELDS"]
 
 MARGIN_SLACK = 1e-9
 """How far (m) a clearance may sit below its margin before the waypoint is flagged: the solver
@@ -78,6 +78,17 @@ OPTIONAL_FIELDS: tuple[str, ...] = (
     "rhs_evals",
 )
 """Per-waypoint trajectory fields shown when the trajectory has them."""
+
+MAX_PAGE_BYTES = 100_000_000
+"""The largest page written by default, bytes (``max_bytes`` raises it): a browser takes tens of
+seconds and gigabytes of memory to parse and play a page of some hundred MB. plotly.js is about
+4.8 MB of every page; a waypoint adds about 1.3 KB with bare links and 7 KB with link capsules,
+so the default admits some 70,000 or 13,000 waypoints."""
+
+_PLOTLY_BYTES = 4_900_000
+# What a waypoint costs besides its animation frame: the slider step, the chart points and the
+# panel's data (measured on the scenarios' pages, rounded up).
+_WAYPOINT_OVERHEAD_BYTES = 700
 
 _REQUIRED_FIELDS = ("status", "position_error", "min_clearance")
 _SWEPT_FAILURES = ("contact", "undecided")
@@ -185,7 +196,7 @@ def _read_track(robot: Robot, trajectory: object) -> _Track:
     dt_value = getattr(trajectory, "dt", None)
     dt: Optional[float] = None
     if dt_value is not None:
-        dt = float(dt_value)
+        dt = _real(dt_value, "trajectory.dt", "s")
         if not math.isfinite(dt) or dt <= 0.0:
             raise InputError(f"trajectory.dt must be finite and > 0, got {dt}")
     track = _Track(
@@ -209,10 +220,18 @@ def _read_track(robot: Robot, trajectory: object) -> _Track:
     return track
 
 
+def _real(value: object, name: str, unit: str) -> float:
+    """``value`` as a float; anything but a real number (a string, a bool, an array) is an
+    InputError that names it."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise InputError(f"{name} must be a number ({unit}), got {value!r} ({type(value).__name__})")
+    return float(value)
+
+
 def _margin(value: Optional[float], name: str) -> Optional[float]:
     if value is None:
         return None
-    margin = float(value)
+    margin = _real(value, name, "m")
     if not math.isfinite(margin) or margin < 0.0:
         raise InputError(f"{name} must be finite and >= 0, got {margin}")
     return margin
@@ -352,6 +371,8 @@ class _Scene:
 def _build_scene(robot: Robot, trajectory: object, obstacles: Iterable[object], title: Optional[str],
                  safety_margin: Optional[float], self_margin: Optional[float],
                  waypoints: Optional[npt.ArrayLike]) -> _Scene:
+    if title is not None and not isinstance(title, str):
+        raise TypeError(f"title must be a string, got {title!r} ({type(title).__name__})")
     track = _read_track(robot, trajectory)
     safety = _margin(safety_margin, "safety_margin")
     self_m = _margin(self_margin, "self_margin")
@@ -392,6 +413,36 @@ def _build_scene(robot: Robot, trajectory: object, obstacles: Iterable[object], 
         center=center,
         half=half,
     )
+
+
+def _arm_frame(scene: _Scene, k: int) -> dict[str, Any]:
+    """The arm trace's points at waypoint ``k``."""
+    return _xyz(_polyline(scene.segments[k]))
+
+
+def _capsules_frame(scene: _Scene, k: int) -> dict[str, Any]:
+    """The link capsules' mesh at waypoint ``k``."""
+    vertices, faces = _capsule_frame(scene.segments[k], scene.radii)
+    return {"x": _round(vertices[:, 0]), "y": _round(vertices[:, 1]), "z": _round(vertices[:, 2]),
+            "i": faces[:, 0].tolist(), "j": faces[:, 1].tolist(), "k": faces[:, 2].tolist()}
+
+
+def _flange_frame(scene: _Scene, k: int, flagged: bool) -> dict[str, Any]:
+    """The flange marker at waypoint ``k``, red when the waypoint is flagged."""
+    color = _COLORS["not_converged"] if flagged else _COLORS["ok"]
+    return {**_xyz([_round(scene.flange[k])]), "marker": {"color": color, "size": 7, "symbol": "circle"}}
+
+
+def _page_bytes(scene: _Scene) -> int:
+    """About how large the page of ``scene`` will be, bytes, reckoned before any figure is made:
+    plotly.js, the first waypoint's animation frame (every frame has its size) plus what each
+    waypoint adds besides, and the obstacle meshes (about 11 bytes a coordinate, 6 an index)."""
+    frame = [_arm_frame(scene, 0), _flange_frame(scene, 0, False)]
+    if np.any(scene.radii > 0.0):
+        frame.append(_capsules_frame(scene, 0))
+    per_waypoint = len(json.dumps(frame, separators=(",", ":"))) + _WAYPOINT_OVERHEAD_BYTES
+    meshes = sum(11 * m.vertices.size + 6 * m.faces.size for m in scene.meshes)
+    return _PLOTLY_BYTES + scene.track.count * per_waypoint + meshes
 
 
 def _scene_figure(scene: _Scene) -> tuple[Any, dict[str, Any]]:
@@ -451,16 +502,13 @@ def _scene_figure(scene: _Scene) -> tuple[Any, dict[str, Any]]:
     has_capsules = bool(np.any(scene.radii > 0.0))
 
     def arm(k: int) -> dict[str, Any]:
-        return _xyz(_polyline(scene.segments[k]))
+        return _arm_frame(scene, k)
 
     def capsules(k: int) -> dict[str, Any]:
-        vertices, faces = _capsule_frame(scene.segments[k], scene.radii)
-        return {"x": _round(vertices[:, 0]), "y": _round(vertices[:, 1]), "z": _round(vertices[:, 2]),
-                "i": faces[:, 0].tolist(), "j": faces[:, 1].tolist(), "k": faces[:, 2].tolist()}
+        return _capsules_frame(scene, k)
 
     def flange_marker(k: int) -> dict[str, Any]:
-        color = _COLORS["not_converged"] if k in flagged else _COLORS["ok"]
-        return {**_xyz([_round(scene.flange[k])]), "marker": {"color": color, "size": 7, "symbol": "circle"}}
+        return _flange_frame(scene, k, k in flagged)
 
     traces["arm"] = add(go.Scatter3d(
         **arm(0), mode="lines+markers", line={"color": _COLORS["arm"], "width": 9},
@@ -842,16 +890,51 @@ def _summary(scene: _Scene) -> str:
     return ", ".join(parts)
 
 
+def _json_for_script(text: str) -> str:
+    """JSON text that is safe inside a ``<script>`` element: every ``<``, ``>`` and ``&`` (JSON
+    has them only inside strings) as a unicode escape (``<`` as ``\\u003c``), the same string.
+    Escaping ``</`` alone is not enough: ``<!--<script>`` in a name puts the HTML parser in a
+    state where the element's own end tag no longer ends it, and the later scripts become text."""
+    return text.replace("<", "\\u003c").replace(">", "\\u003e").replace("&", "\\u0026")
+
+
+def _checked_size(scene: _Scene, max_bytes: Optional[int]) -> None:
+    if max_bytes is None:
+        return
+    if isinstance(max_bytes, bool) or not isinstance(max_bytes, (int, np.integer)) or max_bytes < 1:
+        raise InputError(f"max_bytes must be a whole number of bytes >= 1 or None, got {max_bytes!r}")
+    size = _page_bytes(scene)
+    if size > max_bytes:
+        raise InputError(
+            f"the page would be about {size / 1e6:.0f} MB ({scene.track.count} waypoints, "
+            f"{len(scene.meshes)} obstacle shapes), above max_bytes = {max_bytes / 1e6:g} MB: "
+            f"view part of the path or every k-th waypoint, or pass a larger max_bytes (None: no limit)"
+        )
+
+
+def estimate_bytes(robot: Robot, trajectory: object, obstacles: Iterable[object] = (), *,
+                   waypoints: Optional[npt.ArrayLike] = None) -> int:
+    """About how many bytes the page of this path would take (within some 20 %), reckoned from
+    the first waypoint's frame and the obstacle meshes without building the page.
+
+    Raises:
+        InputError: see ``write_html``.
+    """
+    return _page_bytes(_build_scene(robot, trajectory, obstacles, None, None, None, waypoints))
+
+
 def render_html(robot: Robot, trajectory: object, obstacles: Iterable[object] = (), title: Optional[str] = None,
                 safety_margin: Optional[float] = None, self_margin: Optional[float] = None, *,
-                waypoints: Optional[npt.ArrayLike] = None) -> str:
+                waypoints: Optional[npt.ArrayLike] = None, max_bytes: Optional[int] = MAX_PAGE_BYTES) -> str:
     """The viewer page as a string (``write_html`` without the file); see ``write_html``.
 
     Raises:
         InputError: see ``write_html``.
+        TypeError: ``title`` is not a string.
         ImportError: plotly is not installed.
     """
     scene = _build_scene(robot, trajectory, obstacles, title, safety_margin, self_margin, waypoints)
+    _checked_size(scene, max_bytes)
     scene_figure, traces = _scene_figure(scene)
     charts_figure = _charts_figure(scene)
     _, pio, _ = _import_plotly()
@@ -864,8 +947,7 @@ def render_html(robot: Robot, trajectory: object, obstacles: Iterable[object] = 
         "rnnik-charts-figure": pio.to_json(charts_figure, validate=False),
         "rnnik-data": json.dumps(data, allow_nan=False, separators=(",", ":")),
     }
-    # "</" inside a script element would end it; "<\/" is the same JSON string.
-    escaped = {key: text.replace("</", "<\\/") for key, text in figures.items()}
+    escaped = {key: _json_for_script(text) for key, text in figures.items()}
     blobs = "\n".join(f'<script type="application/json" id="{key}">{text}</script>' for key, text in escaped.items())
     flagged = scene.flags.any()
     flagged_html = ""
@@ -921,7 +1003,8 @@ def render_html(robot: Robot, trajectory: object, obstacles: Iterable[object] = 
 
 def write_html(path: PathLike, robot: Robot, trajectory: object, obstacles: Iterable[object] = (),
                title: Optional[str] = None, safety_margin: Optional[float] = None,
-               self_margin: Optional[float] = None, *, waypoints: Optional[npt.ArrayLike] = None) -> Path:
+               self_margin: Optional[float] = None, *, waypoints: Optional[npt.ArrayLike] = None,
+               max_bytes: Optional[int] = MAX_PAGE_BYTES) -> Path:
     """Writes the viewer of a planned path as one self-contained HTML file.
 
     Everything is checked and the page is built before the file is opened, so bad input leaves
@@ -939,17 +1022,22 @@ def write_html(path: PathLike, robot: Robot, trajectory: object, obstacles: Iter
             waypoints closer than it are flagged (without it, only penetration is flagged).
         self_margin: the same for the link-link clearance, m.
         waypoints: the desired path, shape (N, 3) positions or (N, 4, 4) poses, m, drawn dashed.
+        max_bytes: the largest page to write, bytes (default ``MAX_PAGE_BYTES``, 100 MB; None:
+            no limit); the size is reckoned (``estimate_bytes``) before the page is built.
 
     Returns:
         The path written.
 
     Raises:
         InputError: the trajectory's joint count differs from the robot's, its fields differ
-            in length, it is empty or holds a non-finite joint value, a margin is negative or not
-            finite, the waypoints do not match, or an obstacle cannot be drawn.
+            in length, it is empty or holds a non-finite joint value, ``dt`` or a margin is not a
+            number, a margin is negative or not finite, the waypoints do not match, an obstacle
+            cannot be drawn, or the page would be larger than ``max_bytes``.
+        TypeError: ``title`` is not a string.
         ImportError: plotly is not installed.
     """
-    page = render_html(robot, trajectory, obstacles, title, safety_margin, self_margin, waypoints=waypoints)
+    page = render_html(robot, trajectory, obstacles, title, safety_margin, self_margin, waypoints=waypoints,
+                       max_bytes=max_bytes)
     target = Path(path)
     target.write_text(page, encoding="utf-8")
     return target
