@@ -115,8 +115,9 @@ def _probe(target: Address, timeout: float) -> None:
         raise ClusterError(f"Ray address {target.text!r}: cannot reach {where} ({error})") from None
 
 
-def _join(target: Address, timeout: float) -> None:
-    """``ray.init(address=...)`` in a thread, waited for at most ``timeout`` seconds."""
+def _join(target: Address, wait: float, timeout: float) -> None:
+    """``ray.init(address=...)`` in a thread, waited for at most ``wait`` seconds (what is left
+    of ``timeout``, which the message names)."""
     global _pending_join
     outcome: dict[str, BaseException] = {}
 
@@ -133,7 +134,7 @@ def _join(target: Address, timeout: float) -> None:
     thread = threading.Thread(target=run, name="rnnik-ray-connect", daemon=True)
     try:
         thread.start()
-        thread.join(timeout)
+        thread.join(wait)
     finally:
         worker_log.removeFilter(quiet)
     if thread.is_alive():
@@ -177,22 +178,21 @@ def connect(address: Optional[str] = None, *, timeout: float = DEFAULT_CONNECT_T
             refused (its message is quoted).
     """
     timeout = _check_timeout(timeout)
+    target = None if address is None else parse_address(address)
     if ray.is_initialized():
         return
-    if address is None:
+    if target is None:
         ray.init()
         return
-    target = parse_address(address)
     if _pending_join is not None and _pending_join[1].is_alive():
         raise ClusterError(
             f"Ray address {target.text!r}: an earlier attempt to join {_pending_join[0]!r} timed out and is "
             f"still under way in this process; start a new process to join another cluster"
         )
+    started = time.monotonic()
     if target.host is not None:
-        started = time.monotonic()
         _probe(target, timeout)
-        timeout = max(0.1, timeout - (time.monotonic() - started))
-    _join(target, timeout)
+    _join(target, max(0.1, timeout - (time.monotonic() - started)), timeout)
 
 
 def _check_resources(cpus_per_task: int) -> int:

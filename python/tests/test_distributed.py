@@ -291,3 +291,112 @@ def test_import_rnnik_does_not_import_ray() -> None:
     )
     assert result.returncode == 0, result.stderr
     assert result.stdout.strip() == "False"
+
+
+def test_cpus_per_task_above_every_node_raises_at_once(cluster: str) -> None:
+    # In a child process joined to the 2-CPU cluster, so that a call that never returns (Ray
+    # keeps a 3-CPU task pending for ever) fails this test by its timeout instead of hanging it.
+    result = run_python(
+        f"""
+        import time
+        import numpy as np, rnnik, rnnik.distributed
+
+        solver = rnnik.Solver(rnnik.Robot.pa10())
+        started = time.monotonic()
+        try:
+            rnnik.distributed.solve_many(solver, np.tile([0.5, 0.1, 0.6], (10, 1)), np.zeros(7),
+                                         address={cluster!r}, cpus_per_task=3, progress=False)
+            print("returned")
+        except rnnik.SettingsError as error:
+            print("SettingsError", time.monotonic() - started, error)
+        """,
+        timeout=90,
+    )
+    assert result.returncode == 0, result.stderr
+    words = result.stdout.split()
+    assert words[0] == "SettingsError", result.stdout
+    assert "cpus_per_task = 3" in result.stdout and "CPUs per node: 2" in result.stdout, result.stdout
+    assert float(words[1]) < 20.0  # the join itself; no task was submitted
+    free_cpus_within(5.0)
+
+
+def test_address_forms_are_checked_before_ray() -> None:
+    from rnnik._address import parse_address
+
+    assert parse_address("ray://127.0.0.1:10001").client
+    assert (parse_address("head.example:6379").host, parse_address("head.example:6379").port) == ("head.example", 6379)
+    assert parse_address("[::1]:6379").host == "::1"
+    assert parse_address("auto").host is None
+    bad = ["garbage", "ray://:10001", "ray://head", "http://head:10001", "head:0", "head:99999", "head:port",
+           "999.1.1.1:6379", "-head:6379", "ray://head:10001/x", ""]
+    for address in bad:
+        with pytest.raises(rnnik.SettingsError, match="Ray address"):
+            parse_address(address)
+        # Raised by the form check even though this process already has Ray.
+        with pytest.raises(rnnik.SettingsError, match="Ray address"):
+            rnnik.distributed.connect(address)
+    with pytest.raises(rnnik.SettingsError, match="must be a string"):
+        parse_address(6379)
+    with pytest.raises(rnnik.SettingsError, match="timeout"):
+        rnnik.distributed.connect("auto", timeout=0)
+    with pytest.raises(rnnik.SettingsError, match="Ray address"):
+        reach(rnnik.Robot.pa10(), resolution=0.5, restarts=0, ray="garbage", progress=False)
+
+
+_BAD_ADDRESS = """
+    import os, socket, sys, threading, time
+    import rnnik, rnnik.distributed
+
+    address = sys.argv[1]
+    if "SILENT" in address:
+        # A port that accepts connections and never says a word: Ray waits on it for minutes.
+        server = socket.create_server(("127.0.0.1", 0))
+        held = []
+        threading.Thread(target=lambda: [held.append(server.accept()) for _ in range(100)], daemon=True).start()
+        address = address.replace("SILENT", f"127.0.0.1:{server.getsockname()[1]}")
+    started = time.monotonic()
+    try:
+        rnnik.distributed.connect(address, timeout=float(sys.argv[2]))
+        print("connected")
+    except rnnik.distributed.ClusterError as error:
+        assert isinstance(error, rnnik.RnnikError) and isinstance(error, ConnectionError)
+        print("ClusterError", time.monotonic() - started, error)
+"""
+
+
+def _connect_in_child(address: str, timeout: float) -> tuple[float, str]:
+    import subprocess
+    import textwrap
+
+    # Ray's token authentication off, as on a cluster that runs without it: with it on, Ray
+    # refuses an address at once for want of a token, before it would wait on the port.
+    env = dict(__import__("os").environ, RAY_AUTH_MODE="disabled")
+    result = subprocess.run([sys.executable, "-c", textwrap.dedent(_BAD_ADDRESS), address, str(timeout)],
+                            capture_output=True, text=True, timeout=120, env=env)
+    assert result.returncode == 0, result.stderr
+    words = result.stdout.split()
+    assert words and words[0] == "ClusterError", (result.stdout, result.stderr[-2000:])
+    return float(words[1]), result.stdout
+
+
+@pytest.mark.parametrize("address", ["127.0.0.1:1", "ray://127.0.0.1:1"])
+def test_connect_to_a_closed_port_fails_at_once(address: str) -> None:
+    elapsed, text = _connect_in_child(address, 30.0)
+    assert elapsed < 2.0 and "nothing listens at 127.0.0.1:1 (connection refused)" in text, text
+
+
+@pytest.mark.parametrize("address", ["SILENT", "ray://SILENT"])
+def test_connect_to_a_silent_port_times_out(address: str) -> None:
+    elapsed, text = _connect_in_child(address, 3.0)
+    print(f"{address}: ClusterError after {elapsed:.2f} s with a 3 s timeout")
+    assert 3.0 <= elapsed < 6.0 and "no Ray cluster answered within 3 s (timeout)" in text, text
+
+
+def test_ray_client_is_installed() -> None:
+    # ray:// needs Ray's client (grpcio), which the extra pins.
+    import grpc  # noqa: F401
+
+    requirements = (Path(__file__).resolve().parents[1] / "requirements-ray.txt").read_text(encoding="utf-8")
+    assert "grpcio==" in requirements
+    pyproject = (Path(__file__).resolve().parents[2] / "pyproject.toml").read_text(encoding="utf-8")
+    assert 'ray = ["ray[client]==2.61.0"]' in pyproject
