@@ -10,12 +10,15 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
+import os
 import sys
 import time
 from pathlib import Path
-from typing import Any, Optional, Sequence
+from typing import Any, Callable, Optional, Sequence
 
-from rnnik._rnnik import INTEGRATORS, RnnikError, __version__
+from rnnik._address import ADDRESS_FORMS, parse_address
+from rnnik._rnnik import INTEGRATORS, RnnikError, SettingsError, __version__
 
 __all__ = ["main", "build_parser", "format_table"]
 
@@ -52,6 +55,76 @@ them, and write into OUT:
 """
 
 
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a whole number: {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be >= 1, got {value}")
+    return value
+
+
+def _count(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a whole number: {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must be >= 0, got {value}")
+    return value
+
+
+def _number(least: float, strict: bool) -> Callable[[str], float]:
+    """A finite number > ``least`` (``strict``) or >= it."""
+
+    def parse(text: str) -> float:
+        try:
+            value = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+        if not math.isfinite(value) or value < least or (strict and value == least):
+            raise argparse.ArgumentTypeError(f"must be a finite number {'>' if strict else '>='} {least:g}, got {text}")
+        return value
+
+    return parse
+
+
+def _ray_address(text: str) -> str:
+    if text == "local":
+        return text
+    try:
+        parse_address(text)
+    except SettingsError as error:
+        raise argparse.ArgumentTypeError(f"{error}; or 'local'") from None
+    return text
+
+
+def _writable_file(path: Path) -> Optional[str]:
+    """Why ``path`` cannot be written as a file (None when it can), checked before the work."""
+    folder = path.parent
+    if path.is_dir():
+        return f"{path} is a folder, not a file"
+    if not folder.is_dir():
+        return f"cannot write {path}: folder {folder} does not exist" if not folder.exists() else \
+            f"cannot write {path}: {folder} is not a folder"
+    if not os.access(folder, os.W_OK | os.X_OK) or (path.exists() and not os.access(path, os.W_OK)):
+        return f"cannot write {path}: permission denied"
+    return None
+
+
+def _writable_folder(path: Path) -> Optional[str]:
+    """Makes the output folder ``path`` (and its parents) and says why it cannot be written
+    (None when it can)."""
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except OSError as error:
+        return f"cannot make the output folder {path}: {error.strerror or error}"
+    if not os.access(path, os.W_OK | os.X_OK):
+        return f"cannot write into the output folder {path}: permission denied"
+    return None
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``python -m rnnik``."""
     parser = argparse.ArgumentParser(
@@ -82,7 +155,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     demo.add_argument("--no-figures", action="store_true", help="write metrics.json only")
     demo.add_argument("--no-html", action="store_true", help="write no HTML viewers")
-    demo.add_argument("--dpi", type=int, default=120, help="resolution of the PNGs (default: 120)")
+    demo.add_argument("--dpi", type=_positive_int, default=120, help="resolution of the PNGs (default: 120)")
     _add_view_parser(commands)
     _add_reach_command(commands)
     return parser
@@ -120,7 +193,9 @@ def _demo(args: argparse.Namespace) -> int:
 
     names = scenarios.NAMES if args.scenario == "all" else (args.scenario,)
     out: Path = args.out
-    out.mkdir(parents=True, exist_ok=True)
+    problem = _writable_folder(out)
+    if problem is not None:
+        return _fail(args, problem)
     rows = []
     for name in names:
         scenario = scenarios.by_name(name)
@@ -178,9 +253,9 @@ def _add_view_parser(commands: Any) -> None:
     view.add_argument("--urdf", type=Path, metavar="FILE", help="the robot of a saved trajectory (default: PA-10)")
     view.add_argument("--tip", metavar="LINK", help="the URDF's tip link (required with --urdf)")
     view.add_argument("--base-link", metavar="LINK", help="the URDF's base link (default: its root)")
-    view.add_argument("--safety-margin", type=float, metavar="M",
+    view.add_argument("--safety-margin", type=_number(0.0, False), metavar="M",
                       help="link-obstacle margin to check a saved trajectory against, m (default: none)")
-    view.add_argument("--self-margin", type=float, metavar="M",
+    view.add_argument("--self-margin", type=_number(0.0, False), metavar="M",
                       help="link-link margin to check a saved trajectory against, m (default: none)")
     view.add_argument("--integrator", choices=INTEGRATORS, default="rosenbrock",
                       help="network integrator for --scenario (default: rosenbrock)")
@@ -210,6 +285,10 @@ def _view(args: argparse.Namespace) -> int:
     import rnnik
     from rnnik import scenarios, viewer
 
+    # Before any tracking: a scenario takes seconds to track, and the page would be lost.
+    problem = _writable_file(args.out)
+    if problem is not None:
+        return _fail(args, f"--out: {problem}")
     if args.scenario is not None:
         if args.scene or args.urdf:
             print("error: --scene and --urdf go with --trajectory, not --scenario", file=sys.stderr)
@@ -255,10 +334,24 @@ def _view(args: argparse.Namespace) -> int:
     return 0
 
 
+def _fail(args: argparse.Namespace, message: str) -> int:
+    """Reports bad input in one line, as argparse does (``prog command: error: ...``), and
+    returns its exit code, 2."""
+    text = " ".join(str(message).split())
+    print(f"python -m rnnik {args.command}: error: {text}", file=sys.stderr)
+    return 2
+
+
 def main(argv: Optional[Sequence[str]] = None) -> int:
-    """Runs the command line with ``argv`` (default: ``sys.argv[1:]``) and returns the exit code."""
+    """Runs the command line with ``argv`` (default: ``sys.argv[1:]``) and returns the exit code:
+    0 done, 2 bad input (a bad option, file, scene, robot, address or setting, said in one line
+    on stderr), 1 a missing optional dependency, 130 Ctrl-C."""
     parser = build_parser()
-    args = parser.parse_args(argv)
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as stop:
+        # argparse has printed its usage and the error (or the help): the code, not an exit.
+        return stop.code if isinstance(stop.code, int) else 2
     if args.command is None:
         parser.print_help()
         return 2
@@ -269,12 +362,16 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
             return _view(args)
         if args.command == "reach":
             return _reach(args)
-    except RnnikError as error:
-        print(f"error: {error}", file=sys.stderr)
+    except (RnnikError, OSError) as error:
+        # Bad input reaches here from the library (a setting, a file, a scene, an address):
+        # its message says what is wrong, and a traceback would add nothing.
+        return _fail(args, str(error) or type(error).__name__)
+    except ImportError as error:
+        print(f"python -m rnnik {args.command}: error: {error}", file=sys.stderr)
         return 1
-    except OSError as error:
-        print(f"error: {error}", file=sys.stderr)
-        return 1
+    except KeyboardInterrupt:
+        print(f"python -m rnnik {args.command}: interrupted", file=sys.stderr)
+        return 130
     parser.error(f"unknown command {args.command}")
     return 2
 
@@ -303,27 +400,31 @@ def _add_reach_command(commands: Any) -> None:
     reach.add_argument("--tip", help="the URDF's tip link (needed with --urdf)")
     reach.add_argument("--base", help="the URDF's base link (default: its root)")
     reach.add_argument("--scene", type=Path, help="obstacles from a scene JSON file")
-    reach.add_argument("--resolution", type=float, default=0.05, help="grid spacing, m (default: 0.05)")
-    reach.add_argument("--orientations", type=int, default=0, metavar="K",
+    reach.add_argument("--resolution", type=_number(0.0, True), default=0.05, help="grid spacing, m (default: 0.05)")
+    reach.add_argument("--orientations", type=_count, default=0, metavar="K",
                        help="tool orientations per cell (default: 0, position only)")
-    reach.add_argument("--restarts", type=int, default=8, help="restarts per unconverged solve (default: 8)")
-    reach.add_argument("--seed", type=int, default=0, help="seed of the restart starts (default: 0)")
+    reach.add_argument("--restarts", type=_count, default=8, help="restarts per unconverged solve (default: 8)")
+    reach.add_argument("--seed", type=_count, default=0, help="seed of the restart starts (default: 0)")
     reach.add_argument("--bounds", type=float, nargs=6, metavar=("X0", "Y0", "Z0", "X1", "Y1", "Z1"),
                        help="grid corners, m, world frame (default: around the reach sphere)")
-    reach.add_argument("--safety-margin", type=float, default=0.01, help="clearance to obstacles, m (default: 0.01)")
-    reach.add_argument("--ray", metavar="auto|local|ADDRESS",
-                       help="spread the cells over Ray: join a cluster (auto, ADDRESS) or start a local one")
+    reach.add_argument("--safety-margin", type=_number(0.0, False), default=0.01,
+                       help="clearance to obstacles, m (default: 0.01)")
+    reach.add_argument("--ray", metavar="auto|local|ADDRESS", type=_ray_address,
+                       help=f"spread the cells over Ray: start a local one (local) or join a cluster, {ADDRESS_FORMS}")
+    reach.add_argument("--force", action="store_true",
+                       help="build a map past the limits (1e8 solves, 4 GiB of map; see docs/scale.md)")
+    reach.add_argument("--dry-run", action="store_true", help="print the estimate of the map's cost and stop")
     reach.add_argument("--out", type=Path, default=Path("out"), help="output folder (default: out)")
     reach.add_argument("--no-figures", action="store_true", help="write reach.npz only")
     reach.add_argument("--no-progress", action="store_true", help="no progress bar")
-    reach.add_argument("--dpi", type=int, default=120, help="resolution of the PNGs (default: 120)")
+    reach.add_argument("--dpi", type=_positive_int, default=120, help="resolution of the PNGs (default: 120)")
 
 
 def _reach(args: argparse.Namespace) -> int:
     import time
 
     import rnnik
-    from rnnik.reach import reach, save_figures
+    from rnnik.reach import estimate, reach, save_figures
 
     if args.urdf is not None:
         if args.tip is None:
@@ -340,22 +441,23 @@ def _reach(args: argparse.Namespace) -> int:
             return 2
         scene = load_scene(args.scene)
         obstacles = getattr(scene, "obstacles", scene)
-    started = time.perf_counter()
-    result = reach(
-        robot,
-        obstacles=obstacles,
-        resolution=args.resolution,
-        orientations=args.orientations,
-        restarts=args.restarts,
-        seed=args.seed,
-        bounds=None if args.bounds is None else [args.bounds[:3], args.bounds[3:]],
-        ray=args.ray,
-        progress=not args.no_progress,
-        safety_margin=args.safety_margin,
-    )
-    elapsed = time.perf_counter() - started
+    bounds = None if args.bounds is None else [args.bounds[:3], args.bounds[3:]]
+    settings: dict[str, Any] = {"obstacles": obstacles, "resolution": args.resolution,
+                                "orientations": args.orientations, "restarts": args.restarts, "seed": args.seed,
+                                "bounds": bounds, "safety_margin": args.safety_margin}
+    guess = estimate(robot, **settings)
+    print(f"estimate: {guess.describe()}", flush=True)
+    guess.check(args.force)
+    if args.dry_run:
+        return 0
     out: Path = args.out
-    out.mkdir(parents=True, exist_ok=True)
+    # Before the work: a map can take hours, and then it would be lost.
+    problem = _writable_folder(out)
+    if problem is not None:
+        return _fail(args, problem)
+    started = time.perf_counter()
+    result = reach(robot, ray=args.ray, progress=not args.no_progress, force=args.force, **settings)
+    elapsed = time.perf_counter() - started
     print(f"wrote {result.save(out / 'reach.npz')}")
     if not args.no_figures:
         import matplotlib
@@ -364,10 +466,11 @@ def _reach(args: argparse.Namespace) -> int:
         for path in save_figures(result, out, dpi=args.dpi):
             print(f"wrote {path}")
     cells = result.success.size
-    solves = cells * result.targets_per_cell
+    solves = (cells - result.skipped_cells) * result.targets_per_cell
     print(
         f"{robot.name}: {result.shape[0]} x {result.shape[1]} x {result.shape[2]} = {cells:,} cells at "
-        f"{result.resolution:g} m, {result.targets_per_cell} target(s) each: {solves:,} solves in {elapsed:.2f} s"
+        f"{result.resolution:g} m, {result.targets_per_cell} target(s) each: {solves:,} solves in {elapsed:.2f} s "
+        f"({result.skipped_cells:,} cells beyond the reach sphere marked unreachable, not solved)"
     )
     print(
         f"fully reachable: {int((result.success >= 1).sum()):,} cells ({result.reachable_volume():.4g} m^3); "

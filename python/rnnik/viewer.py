@@ -667,9 +667,12 @@ def _charts_figure(scene: _Scene) -> Any:
     return fig
 
 
+# The page is one screen high: the views take what the header leaves (at least 360 px), so the
+# scene's time slider, at its foot, is on screen in a window of 1200 x 800 or more.
 _STYLE = """
 body { font-family: system-ui, -apple-system, "Segoe UI", sans-serif; margin: 0; color: #222; }
-#rnnik-viewer { padding: 10px 16px; }
+#rnnik-viewer { padding: 10px 16px; box-sizing: border-box; height: 100vh; min-height: 520px;
+                display: flex; flex-direction: column; }
 #rnnik-viewer h1 { font-size: 18px; margin: 4px 0; }
 .rnnik-summary { font-size: 13px; color: #444; margin-bottom: 6px; }
 .rnnik-controls { display: flex; gap: 6px; align-items: center; flex-wrap: wrap; font-size: 13px; margin: 6px 0; }
@@ -681,9 +684,10 @@ body { font-family: system-ui, -apple-system, "Segoe UI", sans-serif; margin: 0;
 .rnnik-good { color: #2e7d32; font-weight: 600; }
 .rnnik-flagged { font-size: 12px; margin-top: 6px; }
 .rnnik-flagged button { font-size: 11px; padding: 1px 5px; margin: 1px; cursor: pointer; }
-.rnnik-views { display: flex; gap: 8px; margin-top: 6px; }
-#rnnik-plot { flex: 3 1 0; min-width: 0; height: 720px; }
-#rnnik-charts { flex: 2 1 0; min-width: 0; height: 720px; }
+#rnnik-viewer > * { flex: none; }
+#rnnik-viewer > .rnnik-views { display: flex; gap: 8px; margin-top: 6px; flex: 1 1 0; min-height: 360px; }
+#rnnik-plot { flex: 3 1 0; min-width: 0; }
+#rnnik-charts { flex: 2 1 0; min-width: 0; }
 """
 
 _SCRIPT = """

@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 import rnnik
-from conftest import interrupt_python
+from conftest import interrupt_python, run_python
 from rnnik import cli
 from rnnik.progress import ProgressBar, format_duration
 from rnnik.reach import ReachMap, default_bounds, default_start, grid_axes, save_figures, tool_orientations
@@ -367,3 +367,120 @@ def test_ctrl_c_stops_a_local_map_quickly() -> None:
     delay = float(words[words.index("interrupted") + 1]) - sent
     print(f"Ctrl-C on a local map: KeyboardInterrupt {delay * 1000:.0f} ms after SIGINT")
     assert 0.0 < delay < 2.0
+
+
+def test_cells_beyond_the_reach_sphere_are_not_solved(pa10: rnnik.Robot, coarse: ReachMap,
+                                                      monkeypatch: pytest.MonkeyPatch) -> None:
+    reach_module = sys.modules["rnnik.reach"]
+
+    beyond = coarse.beyond_reach
+    x, y, z = cell_grid(coarse)
+    distance = np.sqrt(x**2 + y**2 + (z - SHOULDER[2]) ** 2)
+    np.testing.assert_array_equal(beyond, distance > 1.0 + 1e-6)
+    assert coarse.skipped_cells == int(beyond.sum()) == 472  # of 729
+    assert np.all(coarse.success[beyond] == 0.0) and np.all(np.isnan(coarse.manipulability[beyond]))
+    solved: list[np.ndarray] = []
+    original = reach_module._reach_block
+
+    def recording(solver: rnnik.Solver, centres: np.ndarray, *args: object) -> object:
+        solved.append(centres)
+        return original(solver, centres, *args)
+
+    monkeypatch.setattr(reach_module, "_reach_block", recording)
+    again = rnnik.reach(pa10, resolution=0.25, restarts=0, progress=False, block_cells=50)
+    centres = np.vstack(solved)
+    assert len(centres) == 729 - 472 and max(len(c) for c in solved) == 50
+    assert np.linalg.norm(centres - SHOULDER, axis=1).max() <= 1.0 + 1e-6
+    np.testing.assert_array_equal(again.success, coarse.success)
+
+
+def test_reach_sphere_runs_match_a_brute_force_count() -> None:
+    from rnnik.reach import _Blocks
+
+    # An offset grid whose spacing does not divide the radius, so cells sit close to the sphere.
+    axes = tuple(np.asarray(a) for a in grid_axes([-0.93, -0.41, -0.2], [0.88, 1.07, 1.31], 0.0731))
+    centre, radius = np.array([0.011, 0.2, 0.317]), 0.9137
+    blocks = _Blocks(axes, centre, radius, 97)
+    x, y, z = np.meshgrid(*axes, indexing="ij")
+    inside = (x - centre[0]) ** 2 + (y - centre[1]) ** 2 + (z - centre[2]) ** 2 <= radius**2
+    flat = np.concatenate([f for f, _ in blocks])
+    np.testing.assert_array_equal(flat, np.flatnonzero(inside))  # the same cells, in grid order
+    assert blocks.cells == inside.sum() and sum(blocks.sizes) == blocks.cells and max(blocks.sizes) == 97
+    every = _Blocks(axes, centre, None, 1000)
+    assert every.cells == x.size
+
+
+def test_a_prismatic_joint_keeps_every_cell() -> None:
+    urdf = """<robot name="slide">
+      <link name="base"/><link name="carriage"/><link name="arm"/><link name="tip"/>
+      <joint name="j1" type="prismatic"><parent link="base"/><child link="carriage"/>
+        <origin xyz="0 0 0.1"/><axis xyz="1 0 0"/><limit lower="0" upper="0.5" effort="1" velocity="1"/></joint>
+      <joint name="j2" type="revolute"><parent link="carriage"/><child link="arm"/>
+        <origin xyz="0 0 0.2"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+      <joint name="j3" type="fixed"><parent link="arm"/><child link="tip"/><origin xyz="0.3 0 0"/></joint>
+    </robot>"""
+    robot = rnnik.Robot.from_urdf_string(urdf, tip_link="tip")
+    m = rnnik.reach(robot, resolution=0.2, restarts=0, progress=False, bounds=[[-0.4, -0.4, 0.3], [1.0, 0.4, 0.3]])
+    # The slide carries the arm past the sphere measured at one configuration: nothing is skipped.
+    assert m.skipped_cells == 0
+    assert m.success[m.x > 0.75].sum() > 0
+
+
+def test_estimate_and_the_limits(pa10: rnnik.Robot, coarse: ReachMap, monkeypatch: pytest.MonkeyPatch) -> None:
+    reach_module = sys.modules["rnnik.reach"]
+
+    guess = reach_module.estimate(pa10, resolution=0.25, restarts=0, cores=2)
+    assert (guess.shape, guess.cells, guess.solved_cells, guess.solves) == ((9, 9, 9), 729, 257, 257)
+    assert guess.result_bytes == 729 * 24 and guess.cores == 2
+    assert 1e-7 < guess.seconds_per_solve < 1e-2
+    assert guess.seconds == pytest.approx(257 * guess.seconds_per_solve / 2)
+    line = guess.describe()
+    assert "729 cells, 257 within the reach sphere (472 beyond it are unreachable, not solved)" in line
+    poses = reach_module.estimate(pa10, resolution=0.25, orientations=8, restarts=0)
+    assert poses.solves == 257 * 8 and poses.targets_per_cell == 8
+    # Past a limit: refused before anything is solved, unless forced.
+    monkeypatch.setattr(reach_module, "MAX_SOLVES", 200)
+    with pytest.raises(rnnik.SettingsError, match="257 solves .* above the limit of 200"):
+        rnnik.reach(pa10, resolution=0.25, restarts=0, progress=False)
+    forced = rnnik.reach(pa10, resolution=0.25, restarts=0, progress=False, force=True)
+    np.testing.assert_array_equal(forced.success, coarse.success)
+    monkeypatch.setattr(reach_module, "MAX_SOLVES", 10**8)
+    monkeypatch.setattr(reach_module, "MAX_RESULT_BYTES", 1000)
+    with pytest.raises(rnnik.SettingsError, match="17,496|0.0 GB, above the limit"):
+        rnnik.reach(pa10, resolution=0.25, restarts=0, progress=False)
+
+
+def test_huge_grids_are_refused_at_once() -> None:
+    # In a child process: before the limits, a 1e12-cell grid built its block list (and a 4 mm
+    # map with two orientations started 1.3e8 solves), far past this test's timeout.
+    result = run_python(
+        """
+        import time
+        import rnnik
+
+        pa10 = rnnik.Robot.pa10()
+        for kwargs in ({"resolution": 2e-4}, {"resolution": 0.004, "orientations": 2}):
+            started = time.monotonic()
+            try:
+                rnnik.reach(pa10, restarts=0, progress=False, **kwargs)
+                print("built")
+            except rnnik.SettingsError as error:
+                print(f"refused {time.monotonic() - started:.2f} {error}")
+        """,
+        timeout=90,
+    )
+    assert result.returncode == 0, result.stderr
+    lines = result.stdout.splitlines()
+    assert len(lines) == 2 and all(line.startswith("refused") for line in lines), result.stdout
+    assert "10001 x 10001 x 10001 = 1,000,300,030,001 cells" in lines[0] and "machine's" in lines[0]
+    assert "solves" in lines[1] and "above the limit of 100,000,000" in lines[1] and "--force" in lines[1]
+    assert all(float(line.split()[1]) < 10.0 for line in lines), lines
+
+
+def test_old_maps_load_without_the_skip_count(coarse: ReachMap, tmp_path: Path) -> None:
+    import dataclasses
+
+    fields = {f.name: getattr(coarse, f.name) for f in dataclasses.fields(coarse) if f.name != "skipped_cells"}
+    np.savez_compressed(tmp_path / "old.npz", **fields)
+    assert ReachMap.load(tmp_path / "old.npz").skipped_cells == 0
+    assert ReachMap.load(coarse.save(tmp_path / "new.npz")).skipped_cells == 472

@@ -293,3 +293,54 @@ def test_flagged_page_with_every_shape(browser: Any, tmp_path: Path, circle: Any
     wait_for(lambda: current(browser) == 70, 5, "the swept-flagged waypoint")
     assert "contact" in browser.find_element(By.ID, "rnnik-status").text
     assert not np.allclose(arm_points(browser), before)
+
+
+def _in_viewport(browser: Any, width: int, height: int, path: Path) -> dict[str, Any]:
+    """Opens ``path`` in a viewport of ``width`` x ``height`` CSS pixels and returns the slider
+    rail's and the scene's boxes and the viewport's size."""
+    browser.execute_cdp_cmd("Emulation.setDeviceMetricsOverride",
+                            {"width": width, "height": height, "deviceScaleFactor": 1, "mobile": False})
+    try:
+        loaded = open_page(browser, path)
+        assert loaded["errors"] == [], loaded["errors"]
+        return browser.execute_script("""
+            function box(selector) { return document.querySelector(selector).getBoundingClientRect().toJSON(); }
+            return {rail: box('.slider-rail-touch-rect'), plot: box('#rnnik-plot'), charts: box('#rnnik-charts'),
+                    width: window.innerWidth, height: window.innerHeight, scrollY: window.scrollY};
+        """)
+    finally:
+        browser.execute_cdp_cmd("Emulation.clearDeviceMetricsOverride", {})
+
+
+@pytest.mark.parametrize("page", ["circle", "flagged"])
+def test_time_slider_is_on_screen_in_a_1200_by_800_window(browser: Any, tmp_path: Path, circle: Any,
+                                                           circle_page: tuple[Path, Any], page: str) -> None:
+    path = circle_page[0]
+    if page == "flagged":
+        # Sixty flagged waypoints: the longest header the page has (a row of buttons).
+        traj = circle_page[1]
+        fake = FakeTrajectory(traj, status=["step_cap"] * 70 + ["converged"] * 30)
+        path = viewer.write_html(tmp_path / "flagged.html", circle.robot, fake, circle.obstacles, safety_margin=0.01)
+    boxes = _in_viewport(browser, 1200, 800, path)
+    assert (boxes["width"], boxes["height"], boxes["scrollY"]) == (1200, 800, 0)
+    rail = boxes["rail"]
+    print(f"{page}: slider rail {rail['top']:.0f}-{rail['bottom']:.0f} px in an 800 px high window; "
+          f"scene {boxes['plot']['top']:.0f}-{boxes['plot']['bottom']:.0f} px")
+    assert 0 <= rail["top"] and rail["bottom"] <= 800 and rail["width"] > 300
+    assert boxes["plot"]["bottom"] <= 800 and boxes["plot"]["height"] >= 360
+    assert boxes["charts"]["bottom"] <= 800
+
+
+def test_a_name_that_opens_a_comment_and_a_script_cannot_break_the_page(browser: Any, tmp_path: Path,
+                                                                         circle: Any,
+                                                                         circle_page: tuple[Path, Any]) -> None:
+    from test_viewer import shape
+
+    name = "<!--<script>alert(1)</script>"
+    shapes = [shape("Sphere", center=[0.6, 0.0, 0.5], radius=0.1, name=name)]
+    path = viewer.write_html(tmp_path / "name.html", circle.robot, circle_page[1], shapes, title=name)
+    loaded = open_page(browser, path)
+    assert loaded["errors"] == [] and [e for e in loaded["console"] if e["level"] == "SEVERE"] == []
+    held = browser.execute_script("return [window.rnnikViewer.shapeNames, document.title, "
+                                  "document.querySelectorAll('script').length];")
+    assert held[0] == [name] and held[1] == name and held[2] == 6  # 3 JSON, the config, plotly.js, the page's
