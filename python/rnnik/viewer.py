@@ -82,8 +82,8 @@ OPTIONAL_FIELDS: tuple[str, ...] = (
 MAX_PAGE_BYTES = 100_000_000
 """The largest page written by default, bytes (``max_bytes`` raises it): a browser takes tens of
 seconds and gigabytes of memory to parse and play a page of some hundred MB. plotly.js is about
-4.8 MB of every page; a waypoint adds about 1.3 KB with bare links and 7 KB with link capsules,
-so the default admits some 70,000 or 13,000 waypoints."""
+4.8 MB of every page; a waypoint adds about 1 KB with bare links and 7 KB with link capsules,
+so the default admits some 90,000 or 14,000 waypoints."""
 
 _PLOTLY_BYTES = 4_900_000
 # What a waypoint costs besides its animation frame: the slider step, the chart points and the

@@ -141,7 +141,7 @@ def test_cli_reach(coarse: ReachMap, tmp_path: Path, capsys: pytest.CaptureFixtu
 def test_cli_reach_errors(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     assert cli.main(["reach", "--urdf", "arm.urdf", "--out", str(tmp_path)]) == 2
     assert "--tip" in capsys.readouterr().err
-    assert cli.main(["reach", "--resolution", "-0.1", "--restarts", "0", "--out", str(tmp_path)]) == 1
+    assert cli.main(["reach", "--resolution", "-0.1", "--restarts", "0", "--out", str(tmp_path)]) == 2
     assert "resolution" in capsys.readouterr().err
 
 

@@ -567,7 +567,7 @@ def test_cli_view_loads_a_trajectory_and_a_scene(tmp_path: Path, monkeypatch: py
     urdf.write_text(rnnik.PA10_URDF, encoding="utf-8")
     bad = tmp_path / "bad.html"
     code = cli.main(["view", "--trajectory", "t", "--urdf", str(urdf), "--tip", "link6", "--out", str(bad)])
-    assert code == 1 and not bad.exists()
+    assert code == 2 and not bad.exists()
     assert "7 joint values per waypoint, but robot 'pa10' has 6 joints" in capsys.readouterr().err
 
 
@@ -589,3 +589,54 @@ def test_viewer_docs_match_the_page() -> None:
         assert name in docs, name
     for name in ("data-frames", "data-shapes", "data-links", "data-flagged", "data-current", "data-ready"):
         assert name in viewer.__doc__
+
+
+def test_json_in_the_page_cannot_open_a_comment_or_a_script(circle: Any, circle_track: Any) -> None:
+    name = "<!--<script>&</script>"
+    shapes = [shape("Sphere", center=[0.6, 0.0, 0.5], radius=0.1, name=name)]
+    page = viewer.render_html(circle.robot, circle_track, shapes, title=name)
+    for key in ("rnnik-data", "rnnik-scene-figure", "rnnik-charts-figure"):
+        body = re.search(f'<script type="application/json" id="{key}">(.*?)</script>', page, re.S)
+        assert body is not None and not set("<>&") & set(body.group(1)), key
+    assert page_data(page)["shapeNames"] == [name]  # the same string once parsed
+    names = [t.get("name") for t in page_data(page, "rnnik-scene-figure")["data"]]
+    assert f"{name} (Sphere)" in names
+
+
+def test_arguments_of_the_wrong_type_raise_typed_errors(circle: Any, circle_track: Any) -> None:
+    with pytest.raises(TypeError, match="title must be a string, got 123 \\(int\\)"):
+        viewer.render_html(circle.robot, circle_track, title=123)  # type: ignore[arg-type]
+    with pytest.raises(rnnik.InputError, match="trajectory.dt must be a number \\(s\\), got 'x'"):
+        viewer.render_html(circle.robot, FakeTrajectory(circle_track, dt="x"))
+    with pytest.raises(rnnik.InputError, match="safety_margin must be a number \\(m\\), got '0.01'"):
+        viewer.render_html(circle.robot, circle_track, safety_margin="0.01")  # type: ignore[arg-type]
+    with pytest.raises(rnnik.InputError, match="self_margin must be a number"):
+        viewer.render_html(circle.robot, circle_track, self_margin=True)
+    with pytest.raises(rnnik.InputError, match="max_bytes"):
+        viewer.render_html(circle.robot, circle_track, max_bytes=0)
+
+
+def test_page_size_is_estimated_and_guarded(tmp_path: Path, circle: Any, circle_track: Any) -> None:
+    bare = viewer.render_html(circle.robot, circle_track, circle.obstacles)
+    capsules = circle.robot.with_link_radius(0.05)
+    thick = viewer.render_html(capsules, circle_track, circle.obstacles)
+    for robot, page in ((circle.robot, bare), (capsules, thick)):
+        guess = viewer.estimate_bytes(robot, circle_track, circle.obstacles)
+        size = len(page.encode())
+        print(f"estimate {guess:,} B for a page of {size:,} B ({guess / size - 1:+.1%})")
+        assert abs(guess / size - 1) < 0.2
+    # Past the limit: refused before the page is built, nothing written.
+    path = tmp_path / "big.html"
+    with pytest.raises(rnnik.InputError, match="the page would be about 6 MB \\(100 waypoints, 1 obstacle shapes\\), "
+                                               "above max_bytes = 5 MB"):
+        viewer.write_html(path, capsules, circle_track, circle.obstacles, max_bytes=5_000_000)
+    assert not path.exists()
+    many = FakeTrajectory(circle_track)
+    for name in ("q", "position_error", "min_clearance", "orientation_error", "min_self_clearance",
+                 "swept_clearance"):
+        setattr(many, name, np.concatenate([getattr(many, name)] * 1000))
+    many.status, many.swept_status = many.status * 1000, many.swept_status * 1000
+    with pytest.raises(rnnik.InputError, match="100000 waypoints"):
+        viewer.write_html(path, capsules, many, circle.obstacles)
+    assert viewer.MAX_PAGE_BYTES == 100_000_000 and not path.exists()
+    assert len(viewer.render_html(circle.robot, circle_track, max_bytes=None)) > 4_000_000
