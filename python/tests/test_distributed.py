@@ -400,3 +400,22 @@ def test_ray_client_is_installed() -> None:
     assert "grpcio==" in requirements
     pyproject = (Path(__file__).resolve().parents[2] / "pyproject.toml").read_text(encoding="utf-8")
     assert 'ray = ["ray[client]==2.61.0"]' in pyproject
+
+
+def test_reach_over_ray_makes_blocks_as_tasks_are_submitted(monkeypatch: pytest.MonkeyPatch) -> None:
+    reach_module = sys.modules["rnnik.reach"]
+    outstanding: list[int] = []
+    original = reach_module._Chunks.__getitem__
+
+    def counting(self: object, k: int) -> object:
+        chunk = original(self, k)
+        outstanding.append(len(self.flat))  # type: ignore[attr-defined]
+        return chunk
+
+    monkeypatch.setattr(reach_module._Chunks, "__getitem__", counting)
+    pa10 = rnnik.Robot.pa10()
+    remote = reach(pa10, resolution=0.25, restarts=0, progress=False, ray="local", block_cells=3)
+    local = reach(pa10, resolution=0.25, restarts=0, progress=False)
+    np.testing.assert_array_equal(remote.success, local.success)
+    # 257 solved cells in 86 blocks, at most 8 in flight (4 per CPU of the 2-CPU cluster, at least 8).
+    assert len(outstanding) == 86 and max(outstanding) <= 8, outstanding
