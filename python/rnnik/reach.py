@@ -63,7 +63,7 @@ orientations holds about 5e8."""
 MAX_SOLVES = 100_000_000
 """Solves of one map (solved cells x targets per cell) above which ``reach`` refuses unless
 forced: some 20 min to several hours on a 2-core machine (8-75 us a solve, more with restarts
-and obstacles). A 1 cm PA-10 map of positions needs 4.3e6; with 64 orientations, 2.7e8."""
+and obstacles). A 1 cm PA-10 map of positions needs 4.2e6; with 64 orientations, 2.7e8."""
 
 MAX_RESULT_BYTES = 4 * 2**30
 """Memory of one map's per-cell arrays (24 bytes a cell) above which ``reach`` refuses unless
