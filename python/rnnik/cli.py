@@ -385,6 +385,9 @@ position or with K tool orientations (approach directions x rolls), with restart
   reach_overview.png  vertical and horizontal slices through the shoulder, manipulability,
                       the share of cells by success and the reachable volume
   reach_slices.png    horizontal slices of the success fraction
+Cells beyond the reach sphere (the chain length about the shoulder) are marked unreachable
+without a solve. The cost (cells, solves, memory, a rough time) is printed first; a map past 1e8
+solves or 4 GiB is refused unless --force (--dry-run prints the estimate and stops).
 """
 
 
