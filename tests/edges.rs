@@ -158,18 +158,15 @@ fn far_targets_are_refused_naming_the_row() {
     let solver = Solver::new(Robot::pa10(), vec![], SolverSettings::default()).unwrap();
     let q0 = [0.1, 0.4, 0.0, 0.8, 0.0, 0.5, 0.0];
     let err = solver.solve(Point3::new(1e155, 0.0, 0.5), &q0).unwrap_err();
-    assert!(matches!(err, Error::Input(InputError::OutOfScale { row: 0, axis: "x", .. })), "{err:?}");
+    assert!(matches!(err, Error::Input(InputError::OutOfScale { row: Some(0), .. })), "{err:?}");
     let mut waypoints: Vec<Target> = (0..5).map(|k| Point3::new(0.3, 0.1 * k as f64, 0.6).into()).collect();
     waypoints[3] = Point3::new(0.3, 0.0, -2e6).into();
     let err = solver.track(&waypoints, &q0, Some(0.1)).unwrap_err();
-    assert!(
-        matches!(err, Error::Input(InputError::OutOfScale { name: "waypoints", row: 3, axis: "z", .. })),
-        "{err:?}"
-    );
-    assert!(err.to_string().contains("`waypoints`[3]"), "{err}");
+    assert!(matches!(err, Error::Input(InputError::OutOfScale { name: "waypoints", row: Some(3), .. })), "{err:?}");
+    assert!(err.to_string().contains("`waypoints`[3] has z = -2e6"), "{err}");
     let pose = nalgebra::Isometry3::translation(0.0, 1e7, 0.0);
     let err = solver.solve_many(&[Target::from(pose)], &q0, None).unwrap_err();
-    assert!(matches!(err, Error::Input(InputError::OutOfScale { name: "targets", row: 0, axis: "y", .. })), "{err:?}");
+    assert!(matches!(err, Error::Input(InputError::OutOfScale { name: "targets", row: Some(0), .. })), "{err:?}");
     // At the bound the target is accepted, reported unreachable with a finite error.
     let s = solver.solve(Point3::new(1e6, 0.0, 0.5), &q0).unwrap();
     assert!(s.position_error.is_finite() && s.position_error > 9e5, "{}", s.position_error);
@@ -268,4 +265,34 @@ fn a_contact_bound_lies_below_the_touching_sample() {
         (report.witness - 0.5).abs() < 1e-12 && (report.witness_clearance - truth).abs() < 1e-9,
         "{report:?} vs {truth}"
     );
+}
+
+/// A prismatic rail without limits, then a revolute wrist 0.3 m up: configurations can carry
+/// the links past the 1e6 m scale that geometry queries are defined for.
+const SLIDER_URDF: &str = r#"
+<robot name="slider">
+  <link name="base"/><link name="carriage"/><link name="tip"/>
+  <joint name="rail" type="prismatic"><parent link="base"/><child link="carriage"/>
+    <axis xyz="1 0 0"/><limit lower="-1e300" upper="1e300" velocity="1" effort="1"/></joint>
+  <joint name="wrist" type="revolute"><parent link="carriage"/><child link="tip"/><origin xyz="0 0 0.3"/>
+    <axis xyz="0 0 1"/><limit lower="-1" upper="1" velocity="1" effort="1"/></joint>
+</robot>
+"#;
+
+#[test]
+fn a_clearance_nobody_could_measure_is_never_reported_as_kept() {
+    let mut robot = Robot::from_urdf_str(SLIDER_URDF, None, "tip").unwrap();
+    robot.set_link_radius(0.01).unwrap();
+    let table = rnnik::Cuboid::new([0.1, 0.1, 0.1], nalgebra::Isometry3::translation(9.9e5, 0.0, 0.0));
+    let mut settings = SolverSettings::default();
+    settings.integrator.kind = rnnik::IntegratorKind::Dopri5;
+    settings.integrator.max_steps = 1;
+    settings.restarts = 0;
+    let solver = Solver::new(robot, vec![rnnik::Shape::Box(table).into()], settings).unwrap();
+    // Starting 2e6 m down the rail, one step cannot bring the links back within the scale: the
+    // clearance there is NaN (no query is defined), and NaN must read as violated, not skipped.
+    let s = solver.solve(Point3::new(0.5, 0.0, 0.3), &[2e6, 0.0]).unwrap();
+    assert!(s.min_clearance.is_nan(), "{} {:?}", s.min_clearance, s.q);
+    assert!(s.max_violation.is_infinite(), "{}", s.max_violation);
+    assert_eq!(s.status, Status::Infeasible);
 }

@@ -226,20 +226,6 @@ pub enum InputError {
         /// What it must satisfy.
         requirement: &'static str,
     },
-    /// A target position lies beyond the coordinate bound (1e6 m, the bound obstacles keep).
-    #[error("`{name}`[{row}] has {axis} = {value:e} m, beyond +-{limit:e} m")]
-    OutOfScale {
-        /// The argument's name.
-        name: &'static str,
-        /// Which target (row of a batch; 0 for a single one).
-        row: usize,
-        /// The coordinate at fault (`x`, `y` or `z`).
-        axis: &'static str,
-        /// Its value (m).
-        value: Real,
-        /// The bound (m).
-        limit: Real,
-    },
     /// An obstacle is invalid.
     #[error("obstacle {index}: {reason}")]
     InvalidObstacle {

@@ -184,16 +184,26 @@ impl Evaluation {
 
     /// Smallest signed link-obstacle clearance (m); `inf` without obstacles.
     pub fn min_clearance(&self) -> Real {
-        self.clearances.as_slice()[..self.obstacle_pairs].iter().copied().fold(Real::INFINITY, Real::min)
+        smallest(&self.clearances.as_slice()[..self.obstacle_pairs])
     }
 
     /// Smallest signed link-link clearance (m); `inf` without self-collision pairs.
     pub fn min_self_clearance(&self) -> Real {
-        self.clearances.as_slice()[self.obstacle_pairs..].iter().copied().fold(Real::INFINITY, Real::min)
+        smallest(&self.clearances.as_slice()[self.obstacle_pairs..])
     }
 
     /// Largest constraint value `max_j g_j`, clipped at 0 (m): how far a constraint is violated.
+    /// A constraint that could not be evaluated (NaN) counts as violated without bound: `max`
+    /// would skip it, and a result would claim a clearance nobody measured.
     pub fn max_violation(&self) -> Real {
-        self.constraints.iter().copied().fold(0.0, Real::max)
+        self.constraints.iter().copied().fold(0.0, |worst, g| if g.is_nan() { Real::INFINITY } else { worst.max(g) })
     }
+}
+
+/// The smallest value, NaN if any is (`min` would skip it); `inf` for none.
+fn smallest(values: &[Real]) -> Real {
+    values
+        .iter()
+        .copied()
+        .fold(Real::INFINITY, |low, v| if v.is_nan() || low.is_nan() { Real::NAN } else { low.min(v) })
 }

@@ -69,7 +69,7 @@ impl Target {
         let position = self.position();
         match position.iter().zip(["x", "y", "z"]).find(|(v, _)| v.abs() > MAX_TARGET_COORDINATE) {
             Some((&value, axis)) => {
-                Err(InputError::OutOfScale { name, row: index, axis, value, limit: MAX_TARGET_COORDINATE })
+                Err(InputError::OutOfScale { name, row: Some(index), what: format!("has {axis} ="), value })
             }
             None => Ok(()),
         }
