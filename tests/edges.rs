@@ -296,3 +296,16 @@ fn a_clearance_nobody_could_measure_is_never_reported_as_kept() {
     assert!(s.max_violation.is_infinite(), "{}", s.max_violation);
     assert_eq!(s.status, Status::Infeasible);
 }
+
+#[test]
+fn a_motion_past_the_scale_of_shapes_is_never_certified_clear() {
+    let mut robot = Robot::from_urdf_str(SLIDER_URDF, None, "tip").unwrap();
+    robot.set_link_radius(0.01).unwrap();
+    let post = rnnik::Cuboid::new([0.1, 0.1, 0.1], nalgebra::Isometry3::translation(9.9e5, 0.0, 2.0));
+    let solver = Solver::new(robot, vec![rnnik::Shape::Box(post).into()], SolverSettings::default()).unwrap();
+    // Both ends 2e6 m down the rail: the link passes 2 m under the post, but no query is
+    // defined there, so the motion is undecided rather than certified.
+    let report = solver.certify_path(&[2e6, 0.0, 2.1e6, 0.0]).unwrap()[0];
+    assert_ne!(report.status, SweptStatus::Clear, "{report:?}");
+    assert!(report.bound.is_nan() || report.bound < 0.0, "{report:?}");
+}

@@ -172,10 +172,15 @@ pub(crate) fn certify(
         sum(hi_a) + sum(hi_b)
     };
     // The Lipschitz bound of a piece, capped by its ends' clearances (the motion reaches them, so
-    // the minimum is no larger): a lower bound of every clearance over the piece.
+    // the minimum is no larger): a lower bound of every clearance over the piece. An end whose
+    // clearance could not be measured (NaN: a link beyond the scale of shapes) bounds nothing,
+    // and `min` would skip it: such a piece is never certified.
     let piece_bound = |s0: Real, s1: Real, c0: &DVector<Real>, c1: &DVector<Real>| {
         (0..m)
-            .map(|j| (0.5 * (c0[j] + c1[j] - (s1 - s0) * pair_bound(j))).min(c0[j]).min(c1[j]))
+            .map(|j| {
+                let bound = (0.5 * (c0[j] + c1[j] - (s1 - s0) * pair_bound(j))).min(c0[j]).min(c1[j]);
+                if c0[j].is_nan() || c1[j].is_nan() { Real::NEG_INFINITY } else { bound }
+            })
             .fold(Real::INFINITY, Real::min)
     };
     let smallest = |c: &DVector<Real>| c.iter().copied().fold(Real::INFINITY, Real::min);
