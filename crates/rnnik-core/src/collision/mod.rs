@@ -3,7 +3,8 @@
 //! `shape` holds the shapes as plain data, `obstacle` a shape with its name and what is built
 //! once from it, `distance` the queries of a link capsule against an obstacle, `segment` the
 //! closed forms (sphere, capsule, link-link), `parry` the only code that speaks parry's types,
-//! `mesh_file` STL and OBJ reading, `scene` the JSON scene format.
+//! `shells` the closed shells a solid mesh is made of, `mesh_file` STL and OBJ reading, `scene`
+//! the JSON scene format.
 
 mod distance;
 mod mesh_file;
@@ -12,6 +13,7 @@ mod parry;
 mod scene;
 mod segment;
 mod shape;
+mod shells;
 
 pub use obstacle::Obstacle;
 pub use scene::{SCENE_FORMAT, SCENE_VERSION, Scene};
