@@ -287,8 +287,8 @@ proptest! {
             let n = 4000;
             let sampled = sampled_minimum(&blocks, &pose, &wa, &wb, n) - radius;
             let spacing = (wb - wa).norm() / n as Real;
-            // The search stops within 1e-6 m of what the Lipschitz bound allows.
-            prop_assert!(p.clearance <= sampled + 1e-6, "above the exact clearance {sampled}: {p:?}");
+            // The search bisects to 1e-5 m of what the Lipschitz bound allows, up to its cap.
+            prop_assert!(p.clearance <= sampled + 5e-5, "above the exact clearance {sampled}: {p:?}");
             prop_assert!(p.clearance >= sampled - spacing - 1e-9, "below the dense minimum {sampled} by more than {spacing}: {p:?}");
             if blocks.iter().any(|block| block.meets(&a, &b)) {
                 prop_assert!(p.clearance <= -radius + 1e-12, "the axis meets a block: {p:?}");

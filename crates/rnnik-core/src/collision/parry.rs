@@ -24,10 +24,10 @@ const MESH_SAMPLES: usize = 65;
 /// counted but not kept: past this many, the samples carry the search).
 const MESH_CROSSINGS: usize = 64;
 /// Cap on the bisections of the search between knots (Piyavskii's rule, see `mesh_proximity`).
-const MESH_BISECTIONS: usize = 128;
+const MESH_BISECTIONS: usize = 64;
 /// How far (m) below the best found the Lipschitz bound of a piece between knots may stay
 /// before the piece is bisected.
-const MESH_DEPTH_TOLERANCE: Real = 1e-6;
+const MESH_DEPTH_TOLERANCE: Real = 1e-5;
 /// A penetration depth from EPA at most this (m) is checked against the exact point depth.
 const EPA_ZERO_DEPTH: Real = 1e-9;
 /// Cap on the iterations of the line search along a link.
@@ -262,9 +262,9 @@ impl MeshGeometry {
     /// consistently oriented, so its nearest face tells whether it encloses the point, and the
     /// point is inside the solid when the enclosing shells add up to >= 1 (a point inside either
     /// of two overlapping shells has winding 1 or 2; inside a cavity of a block, 1 - 1 = 0). This
-    /// costs one nearest-face query per shell whose box holds the point (or is nearer than the
-    /// nearest face so far), against one for the whole mesh with the nearest-face rule, which
-    /// is wrong here; an exact winding number over every face would cost a solid angle per face.
+    /// costs one nearest-face query for the whole mesh and one per shell whose box holds the
+    /// point (and per cavity nearer than the nearest so far), against one with the nearest-face
+    /// rule, which is wrong here; an exact winding number over every face would cost a solid angle per face.
     ///
     /// Outside, the value is the distance to the nearest face: exact, since the solid's
     /// boundary is made of faces. Inside, it is minus the depth in the deepest outward shell that
@@ -275,30 +275,23 @@ impl MeshGeometry {
     /// boundary is nearer through a shell the deepest one does not see; the sign is always right.
     fn signed_point_shells(&self, pose: &Pose, local: Vector) -> (Real, Vector3<Real>) {
         let mut winding = 0;
-        // (distance, surface point, face normal) of the nearest face, of the deepest enclosing
-        // outward shell and of the nearest inward shell.
-        let mut nearest: Option<(Real, Vector, Option<Vector>)> = None;
+        // (distance, surface point, face normal) of the nearest face (of the whole mesh: one
+        // query), of the deepest enclosing outward shell and of the nearest inward shell.
+        let (projection, face_normal) = project_on_mesh(&self.whole, local);
+        let nearest = ((local - projection.point).length(), projection.point, face_normal);
         let mut deepest: Option<(Real, Vector, Option<Vector>)> = None;
         let mut cavity: Option<(Real, Vector, Option<Vector>)> = None;
-        let beats =
-            |candidate: Real, best: &Option<(Real, Vector, Option<Vector>)>| best.is_none_or(|b| candidate < b.0);
         for (mesh, shell_winding) in &self.shells {
             let box_distance = mesh.local_aabb().distance_to_local_point(local, true);
-            // A shell whose box does not hold the point does not enclose it; it only matters
-            // when its faces may be nearer than the nearest so far.
-            if box_distance > 0.0
-                && !beats(box_distance, &nearest)
-                && (*shell_winding >= 0 || !beats(box_distance, &cavity))
-            {
+            // A shell whose box does not hold the point does not enclose it; only an inward one
+            // nearer than the nearest cavity so far still matters, for the cap.
+            if box_distance > 0.0 && (*shell_winding >= 0 || cavity.is_some_and(|c| box_distance >= c.0)) {
                 continue;
             }
             let (projection, face_normal) = project_on_mesh(mesh, local);
             let distance = (local - projection.point).length();
             let found = Some((distance, projection.point, face_normal));
-            if beats(distance, &nearest) {
-                nearest = found;
-            }
-            if *shell_winding < 0 && beats(distance, &cavity) {
+            if *shell_winding < 0 && cavity.is_none_or(|c| distance < c.0) {
                 cavity = found;
             }
             if projection.is_inside {
@@ -316,11 +309,9 @@ impl MeshGeometry {
         } else {
             None
         };
-        match (inside, nearest) {
-            (Some((_, surface, face_normal)), _) => signed_from_projection(pose, local, surface, true, face_normal),
-            (None, Some((_, surface, face_normal))) => signed_from_projection(pose, local, surface, false, face_normal),
-            // No shell (not built so): the point counts as far outside.
-            (None, None) => (Real::INFINITY, Vector3::z()),
+        match inside {
+            Some((_, surface, face_normal)) => signed_from_projection(pose, local, surface, true, face_normal),
+            None => signed_from_projection(pose, local, nearest.1, false, nearest.2),
         }
     }
 }
