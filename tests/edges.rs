@@ -309,3 +309,15 @@ fn a_motion_past_the_scale_of_shapes_is_never_certified_clear() {
     assert_ne!(report.status, SweptStatus::Clear, "{report:?}");
     assert!(report.bound.is_nan() || report.bound < 0.0, "{report:?}");
 }
+
+#[test]
+fn an_obstacle_named_like_a_link_is_refused_by_the_core_solver() {
+    for name in ["forearm", "base"] {
+        let obstacle = rnnik::Obstacle::from(Sphere::new([0.6, 0.0, 0.5], 0.1)).with_name(name);
+        let err = Solver::new(Robot::pa10(), vec![obstacle], SolverSettings::default()).unwrap_err();
+        assert!(matches!(&err, Error::Input(InputError::NameClash { index: 0, .. })), "{err:?}");
+        assert!(err.to_string().contains(&format!("`{name}`")), "{err}");
+    }
+    let fine = rnnik::Obstacle::from(Sphere::new([0.6, 0.0, 0.5], 0.1)).with_name("ball");
+    assert!(Solver::new(Robot::pa10(), vec![fine], SolverSettings::default()).is_ok());
+}

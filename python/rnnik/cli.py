@@ -250,6 +250,8 @@ def _add_view_parser(commands: Any) -> None:
     view.add_argument("--out", type=Path, required=True, metavar="FILE.html", help="the HTML file to write")
     view.add_argument("--scene", type=Path, metavar="FILE",
                       help="the obstacles of a saved trajectory: a scene file (rnnik.load_scene)")
+    view.add_argument("--allow-outside-meshes", action="store_true",
+                      help="let the scene's mesh files lie outside its folder (refused by default)")
     view.add_argument("--urdf", type=Path, metavar="FILE", help="the robot of a saved trajectory (default: PA-10)")
     view.add_argument("--tip", metavar="LINK", help="the URDF's tip link (required with --urdf)")
     view.add_argument("--base-link", metavar="LINK", help="the URDF's base link (default: its root)")
@@ -315,11 +317,7 @@ def _view(args: argparse.Namespace) -> int:
                  else rnnik.Robot.from_urdf(str(args.urdf), tip_link=args.tip, base_link=args.base_link))
         obstacles = []
         if args.scene is not None:
-            load_scene = getattr(rnnik, "load_scene", None)
-            if load_scene is None:
-                print("error: this build of rnnik cannot load scene files", file=sys.stderr)
-                return 1
-            scene = load_scene(str(args.scene))
+            scene = rnnik.load_scene(str(args.scene), allow_outside=args.allow_outside_meshes)
             obstacles = list(getattr(scene, "obstacles", scene))
         margin, waypoints = args.safety_margin, None
         title = args.title or f"{args.trajectory.name} ({robot.name})"
@@ -403,6 +401,8 @@ def _add_reach_command(commands: Any) -> None:
     reach.add_argument("--tip", help="the URDF's tip link (needed with --urdf)")
     reach.add_argument("--base", help="the URDF's base link (default: its root)")
     reach.add_argument("--scene", type=Path, help="obstacles from a scene JSON file")
+    reach.add_argument("--allow-outside-meshes", action="store_true",
+                       help="let the scene's mesh files lie outside its folder (refused by default)")
     reach.add_argument("--resolution", type=_number(0.0, True), default=0.05, help="grid spacing, m (default: 0.05)")
     reach.add_argument("--orientations", type=_count, default=0, metavar="K",
                        help="tool orientations per cell (default: 0, position only)")
@@ -438,11 +438,7 @@ def _reach(args: argparse.Namespace) -> int:
         robot = rnnik.Robot.pa10()
     obstacles: Any = ()
     if args.scene is not None:
-        load_scene = getattr(rnnik, "load_scene", None)
-        if load_scene is None:
-            print("error: --scene needs rnnik.load_scene, which this build lacks", file=sys.stderr)
-            return 2
-        scene = load_scene(args.scene)
+        scene = rnnik.load_scene(args.scene, allow_outside=args.allow_outside_meshes)
         obstacles = getattr(scene, "obstacles", scene)
     bounds = None if args.bounds is None else [args.bounds[:3], args.bounds[3:]]
     settings: dict[str, Any] = {"obstacles": obstacles, "resolution": args.resolution,

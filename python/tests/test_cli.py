@@ -119,3 +119,16 @@ def test_reach_prints_the_estimate_and_refuses_past_the_limits(tmp_path: Path, m
     printed = capsys.readouterr().out
     assert "472 cells beyond the reach sphere marked unreachable, not solved" in printed
     assert "257 solves" in printed
+
+
+def test_scene_meshes_outside_the_scene_folder_need_the_flag(tmp_path: Path) -> None:
+    import json
+
+    (tmp_path / "part.obj").write_text("v 3 0 0\nv 4 0 0\nv 3 1 0\nv 3 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n")
+    (tmp_path / "cell").mkdir()
+    scene = {"format": "rnnik-scene", "version": 1, "obstacles": [{"type": "trimesh", "file": "../part.obj"}]}
+    (tmp_path / "cell" / "scene.json").write_text(json.dumps(scene))
+    args = ["reach", "--scene", "cell/scene.json", "--resolution", "0.5", "--dry-run", "--no-progress"]
+    assert_bad_input(run_cli(*args, cwd=tmp_path), "outside the scene's folder")
+    allowed = run_cli(*args, "--allow-outside-meshes", cwd=tmp_path)
+    assert allowed.returncode == 0, allowed.stderr

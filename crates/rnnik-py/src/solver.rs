@@ -6,7 +6,7 @@ use nalgebra::DVector;
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
 
-use rnnik_core::collision::{MAX_COORDINATE, check_obstacle_names};
+use rnnik_core::collision::MAX_COORDINATE;
 use rnnik_core::kinematics::{KinematicsData, forward_kinematics, point_position};
 use rnnik_core::{
     CancelToken, IntegratorKind, IntegratorSettings, Obstacle, OrientationWeights, Robot, Solution, Solver,
@@ -355,8 +355,6 @@ impl PySolver {
             ArgumentError::Type { name: "robot", expected: "an rnnik.Robot", got, setting: false }
         })?;
         let mut model: Robot = robot.get().inner.clone();
-        let bodies = model.segments().iter().map(|s| s.name.as_str()).chain([rnnik_core::model::BASE_COLUMN]);
-        check_obstacle_names(&obstacles, bodies).map_err(BindingError::from)?;
         // 0 keeps the robot's own radii (set with Robot.with_link_radius, say); a negative or
         // NaN value goes to the core, which names it.
         if link_radius != 0.0 {

@@ -14,7 +14,7 @@ use super::trajectory::Trajectory;
 use super::workspace::Workspace;
 use crate::Real;
 use crate::cancel::CancelToken;
-use crate::collision::Obstacle;
+use crate::collision::{Obstacle, check_obstacle_names};
 use crate::error::{Error, InputError, Result};
 use crate::integrate::{Statistics, StopReason};
 use crate::model::Robot;
@@ -75,7 +75,8 @@ impl Solver {
     /// A solver for `robot` among `obstacles` with `settings` (validated here).
     ///
     /// # Errors
-    /// [`crate::SettingsError`] for a bad setting, [`InputError`] for a bad obstacle.
+    /// [`crate::SettingsError`] for a bad setting, [`InputError`] for a bad obstacle or one named
+    /// like a link of the robot (or `base`).
     pub fn new(robot: Robot, obstacles: Vec<Obstacle>, settings: SolverSettings) -> Result<Self> {
         Self::with_ignored_pairs(robot, obstacles, settings, Vec::new())
     }
@@ -92,6 +93,9 @@ impl Solver {
         ignore_pairs: Vec<(String, String)>,
     ) -> Result<Self> {
         settings.validate()?;
+        // A pair is named by its two bodies: an obstacle named like a link would make them ambiguous.
+        let bodies = robot.segments().iter().map(|s| s.name.as_str()).chain([crate::model::BASE_COLUMN]);
+        check_obstacle_names(&obstacles, bodies)?;
         let mut problem = Problem::new(robot, obstacles, settings.safety_margin)?
             .with_orientation_weights(settings.orientation_weights);
         if settings.self_collision {
