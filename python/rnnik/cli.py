@@ -318,7 +318,7 @@ def _view(args: argparse.Namespace) -> int:
         obstacles = []
         if args.scene is not None:
             scene = rnnik.load_scene(str(args.scene), allow_outside=args.allow_outside_meshes)
-            obstacles = list(getattr(scene, "obstacles", scene))
+            obstacles = scene.obstacles
         margin, waypoints = args.safety_margin, None
         title = args.title or f"{args.trajectory.name} ({robot.name})"
     start = time.perf_counter()
@@ -439,7 +439,7 @@ def _reach(args: argparse.Namespace) -> int:
     obstacles: Any = ()
     if args.scene is not None:
         scene = rnnik.load_scene(args.scene, allow_outside=args.allow_outside_meshes)
-        obstacles = getattr(scene, "obstacles", scene)
+        obstacles = scene.obstacles
     bounds = None if args.bounds is None else [args.bounds[:3], args.bounds[3:]]
     settings: dict[str, Any] = {"obstacles": obstacles, "resolution": args.resolution,
                                 "orientations": args.orientations, "restarts": args.restarts, "seed": args.seed,

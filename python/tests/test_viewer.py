@@ -542,12 +542,13 @@ def test_cli_view_loads_a_trajectory_and_a_scene(tmp_path: Path, monkeypatch: py
             loaded.append(path)
             return saved
 
-    def load_scene(path: str) -> Any:
+    def load_scene(path: str, allow_outside: bool = False) -> Any:
+        assert not allow_outside
         loaded.append(path)
         return SimpleNamespace(obstacles=all_shapes())
 
     monkeypatch.setattr(rnnik, "Trajectory", Trajectory)
-    monkeypatch.setattr(rnnik, "load_scene", load_scene, raising=False)
+    monkeypatch.setattr(rnnik, "load_scene", load_scene)
     out = tmp_path / "saved.html"
     code = cli.main(["view", "--trajectory", str(tmp_path / "path.traj"), "--scene", str(tmp_path / "cell.json"),
                      "--safety-margin", "0.01", "--self-margin", "0.02", "--out", str(out)])
