@@ -5,7 +5,7 @@
 mod common;
 
 use nalgebra::{DMatrix, DVector, Point3};
-use rnnik::network::{Linearization, Network};
+use rnnik::network::{Equations, Linearization, Network};
 use rnnik::problem::{Bounds, Problem};
 use rnnik::{Robot, Solver, SolverSettings, Sphere};
 
@@ -28,14 +28,7 @@ fn rhs_jacobian_matches_central_differences_where_the_active_sets_are_fixed() {
         let mut data = rnnik::kinematics::KinematicsData::new(problem.robot());
         rnnik::kinematics::forward_kinematics(problem.robot(), &mut data, &q);
         let at_flange = Point3::from(data.tip.translation.vector);
-        let network = Network {
-            problem: &problem,
-            bounds: &bounds,
-            goal: at_flange.into(),
-            gain: 2.0,
-            alpha: 0.05,
-            cancel: None,
-        };
+        let network = Network { problem: &problem, bounds: &bounds, goal: at_flange.into(), gain: 2.0, alpha: 0.05 };
         let mut z = DVector::zeros(n + m);
         z.as_mut_slice()[..n].copy_from_slice(&q);
         // With y = 0 and the target at the flange, the x-block of the Jacobian in docs/method.md §3 is exact (no
@@ -96,8 +89,7 @@ fn rhs_vanishes_at_a_solved_equilibrium_and_not_elsewhere() {
     let mut eval = problem.evaluation();
     let (n, m) = (problem.dof(), problem.constraint_count());
     for alpha in [0.1, 1.0, 20.0] {
-        let network =
-            Network { problem: &problem, bounds: &bounds, goal: target.into(), gain: 3.0, alpha, cancel: None };
+        let network = Network { problem: &problem, bounds: &bounds, goal: target.into(), gain: 3.0, alpha };
         let mut z = DVector::zeros(n + m);
         z.as_mut_slice()[..n].copy_from_slice(solution.q.as_slice());
         z.as_mut_slice()[n..].copy_from_slice(solution.multipliers.as_slice());
@@ -114,14 +106,8 @@ fn rhs_vanishes_at_a_solved_equilibrium_and_not_elsewhere() {
 fn projection_keeps_the_state_in_the_box_and_multipliers_non_negative() {
     let problem = problem();
     let bounds = Bounds::joint_limits(problem.robot());
-    let network = Network {
-        problem: &problem,
-        bounds: &bounds,
-        goal: Point3::new(0.5, 0.0, 0.5).into(),
-        gain: 1.0,
-        alpha: 1.0,
-        cancel: None,
-    };
+    let network =
+        Network { problem: &problem, bounds: &bounds, goal: Point3::new(0.5, 0.0, 0.5).into(), gain: 1.0, alpha: 1.0 };
     let (n, m) = (problem.dof(), problem.constraint_count());
     let mut z = DVector::from_element(n + m, -10.0);
     assert!(network.project(&mut z));

@@ -20,7 +20,7 @@ pub use collision::{Capsule, ConvexHull, Cuboid, Cylinder, HalfSpace, Obstacle, 
 pub use error::{AllocationError, Error, InputError, ModelError, Result, SettingsError};
 pub use integrate::{IntegratorKind, IntegratorSettings, Statistics, StopReason};
 pub use model::{Joint, JointKind, LinkPoint, LinkSegment, Robot};
-pub use problem::{OrientationWeights, Pair, Target};
+pub use problem::{Limit, OrientationWeights, Pair, Target, Task};
 pub use scenarios::{Scenario, paper_circle, paper_circle_pose, paper_rectangle};
 pub use tracking::{
     Diagnostics, Solution, Solver, SolverSettings, Status, SweptReport, SweptStatus, Trajectory, Workspace,

@@ -3,16 +3,13 @@
 use nalgebra::DVector;
 
 use super::statistics::{Statistics, StopReason};
-use super::{Integrator, IntegratorSettings, check_caps, check_stop};
+use super::{Integrator, IntegratorSettings, StopTest};
 use crate::Real;
-use crate::network::Network;
+use crate::network::Equations;
 use crate::problem::Evaluation;
 
-// Butcher tableau (Dormand & Prince 1980).
-const C2: Real = 1.0 / 5.0;
-const C3: Real = 3.0 / 10.0;
-const C4: Real = 4.0 / 5.0;
-const C5: Real = 8.0 / 9.0;
+// Butcher tableau (Dormand & Prince 1980). The system is autonomous, so the nodes
+// c = (0, 1/5, 3/10, 4/5, 8/9, 1, 1) never enter a stage.
 const A21: Real = 1.0 / 5.0;
 const A31: Real = 3.0 / 40.0;
 const A32: Real = 9.0 / 40.0;
@@ -89,10 +86,6 @@ fn error_norm(v: &DVector<Real>, a: &DVector<Real>, b: &DVector<Real>, settings:
 }
 
 impl Integrator for Dopri5 {
-    fn name(&self) -> &'static str {
-        "dopri5"
-    }
-
     fn reset(&mut self) {
         self.last_step = None;
     }
@@ -111,24 +104,25 @@ impl Integrator for Dopri5 {
 
     fn integrate(
         &mut self,
-        network: &Network<'_>,
+        equations: &dyn Equations,
         eval: &mut Evaluation,
         z: &mut DVector<Real>,
         dz: &mut DVector<Real>,
         settings: &IntegratorSettings,
+        stop: &dyn StopTest,
         stats: &mut Statistics,
     ) -> StopReason {
         let Self { k, stage, next, last_step } = self;
-        network.rhs(eval, z, &mut k[0]);
+        equations.rhs(eval, z, &mut k[0]);
         stats.rhs_evals += 1;
         dz.copy_from(&k[0]);
-        if let Some(stop) = check_stop(network, eval, z, dz, settings, stats) {
-            return stop;
+        if let Some(reason) = stop.accepted(equations, eval, z, dz, stats) {
+            return reason;
         }
         let mut h = match *last_step {
             Some(h) => h,
             None => {
-                let h = initial_step(network, eval, z, k, stage, settings);
+                let h = initial_step(equations, eval, z, k, stage, settings);
                 stats.rhs_evals += 1;
                 h
             }
@@ -136,25 +130,24 @@ impl Integrator for Dopri5 {
         let mut rejected_last = false;
         loop {
             if h.is_nan() || h < settings.min_step {
-                network.rhs(eval, z, dz);
+                equations.rhs(eval, z, dz);
                 stats.rhs_evals += 1;
                 return StopReason::Stalled { step: h };
             }
             let [k1, k2, k3, k4, k5, k6, k7] = k;
             combine(stage, z, h, &[(A21, k1)]);
-            network.rhs(eval, stage, k2);
+            equations.rhs(eval, stage, k2);
             combine(stage, z, h, &[(A31, k1), (A32, k2)]);
-            network.rhs(eval, stage, k3);
+            equations.rhs(eval, stage, k3);
             combine(stage, z, h, &[(A41, k1), (A42, k2), (A43, k3)]);
-            network.rhs(eval, stage, k4);
+            equations.rhs(eval, stage, k4);
             combine(stage, z, h, &[(A51, k1), (A52, k2), (A53, k3), (A54, k4)]);
-            network.rhs(eval, stage, k5);
+            equations.rhs(eval, stage, k5);
             combine(stage, z, h, &[(A61, k1), (A62, k2), (A63, k3), (A64, k4), (A65, k5)]);
-            network.rhs(eval, stage, k6);
+            equations.rhs(eval, stage, k6);
             combine(next, z, h, &[(A71, k1), (A73, k3), (A74, k4), (A75, k5), (A76, k6)]);
-            network.rhs(eval, next, k7);
+            equations.rhs(eval, next, k7);
             stats.rhs_evals += 6;
-            let _ = (C2, C3, C4, C5); // autonomous system: the nodes only document the tableau
 
             // stage <- h * sum(E_i k_i): the local error estimate (5th minus 4th order).
             stage.copy_from(k1);
@@ -167,10 +160,10 @@ impl Integrator for Dopri5 {
                 h *= FACTOR_MIN;
                 stats.rejected += 1;
                 rejected_last = true;
-                if let Some(stop) = check_caps(network, settings, stats) {
-                    network.rhs(eval, z, dz);
+                if let Some(reason) = stop.rejected(stats) {
+                    equations.rhs(eval, z, dz);
                     stats.rhs_evals += 1;
-                    return stop;
+                    return reason;
                 }
                 continue;
             }
@@ -179,8 +172,8 @@ impl Integrator for Dopri5 {
             if err <= 1.0 {
                 stats.steps += 1;
                 z.copy_from(next);
-                if network.project(z) {
-                    network.rhs(eval, z, k1);
+                if equations.project(z) {
+                    equations.rhs(eval, z, k1);
                     stats.rhs_evals += 1;
                 } else {
                     // FSAL: the last stage was evaluated at the new state, and `eval` holds it.
@@ -190,17 +183,17 @@ impl Integrator for Dopri5 {
                 h *= factor;
                 rejected_last = false;
                 dz.copy_from(k1);
-                if let Some(stop) = check_stop(network, eval, z, dz, settings, stats) {
-                    return stop;
+                if let Some(reason) = stop.accepted(equations, eval, z, dz, stats) {
+                    return reason;
                 }
             } else {
                 stats.rejected += 1;
                 h *= factor.min(1.0);
                 rejected_last = true;
-                if let Some(stop) = check_caps(network, settings, stats) {
-                    network.rhs(eval, z, dz);
+                if let Some(reason) = stop.rejected(stats) {
+                    equations.rhs(eval, z, dz);
                     stats.rhs_evals += 1;
-                    return stop;
+                    return reason;
                 }
             }
         }
@@ -210,7 +203,7 @@ impl Integrator for Dopri5 {
 /// Hairer's starting step (II.4): from the sizes of `z`, `f(z)` and a trial Euler step's change
 /// in `f`. Uses one right-hand-side evaluation; `k[0]` holds `f(z)` and is kept.
 fn initial_step(
-    network: &Network<'_>,
+    equations: &dyn Equations,
     eval: &mut Evaluation,
     z: &DVector<Real>,
     k: &mut [DVector<Real>; 7],
@@ -222,9 +215,9 @@ fn initial_step(
     let h0 = if d0 < 1e-5 || d1 < 1e-5 { 1e-6 } else { 0.01 * d0 / d1 };
     stage.copy_from(z);
     stage.axpy(h0, &k[0], 1.0);
-    network.project(stage);
+    equations.project(stage);
     let [k1, k2, ..] = k;
-    network.rhs(eval, stage, k2);
+    equations.rhs(eval, stage, k2);
     k2.axpy(-1.0, k1, 1.0);
     let d2 = error_norm(k2, z, z, settings) / h0;
     let h1 = if d1.max(d2) <= 1e-15 { (h0 * 1e-3).max(1e-6) } else { (0.01 / d1.max(d2)).powf(0.2) };

@@ -5,103 +5,59 @@ mod dopri5;
 mod rosenbrock;
 mod settings;
 mod statistics;
+mod stop;
 
 pub use dopri5::Dopri5;
 pub use rosenbrock::Rosenbrock;
 
 pub use settings::{IntegratorKind, IntegratorSettings};
 pub use statistics::{Statistics, StopReason};
+pub use stop::{SINGULAR_RATIO, StopTest, Tolerances};
 
 use nalgebra::DVector;
 
 use crate::Real;
-use crate::network::Network;
+use crate::network::Equations;
 use crate::problem::Evaluation;
 
-/// An adaptive integrator of the network's ODE that runs until a stop criterion holds.
+/// An adaptive integrator of a projected dynamical system that steps until the caller's stop
+/// test says stop, or its own step control fails.
 ///
-/// It sees the problem only through the network: the right-hand side, its residual and merit, and
-/// the linearisation an [`Evaluation`] holds (task Jacobian, gradient, constraint values and
-/// gradients, the box); it never reads kinematics. A new integrator is a new file here, a variant
-/// of [`IntegratorKind`] and a line in [`IntegratorKind::build`]; the solver and its workspace do
-/// not change.
+/// It sees the system only through [`Equations`]: the right-hand side, its residual and merit,
+/// the projection, and the linearisation an [`Evaluation`] holds (task Jacobian, constraint
+/// gradients); it never reads kinematics or the problem, and what a converged state is comes
+/// from the [`StopTest`] it is handed. A new integrator is a new file here and one row in the
+/// table of [`IntegratorKind`] (`settings.rs`); the solver and its workspace do not change.
 ///
-/// Contract: on entry `z` lies in Omega x R+^m; on return `z` is the final state (still inside),
-/// `eval` holds the problem evaluated at it and `dz` the right-hand side there, so the caller
-/// reads the diagnostics without evaluating again. Buffers are sized for one state dimension
-/// ([`Integrator::resize`]) and reused; a run does not allocate.
+/// Contract: on entry `z` lies in the feasible set; on return `z` is the final state (still
+/// inside), `eval` holds the system evaluated at it and `dz` the right-hand side there, so the
+/// caller reads the diagnostics without evaluating again. Buffers are sized for one state
+/// dimension ([`Integrator::resize`]) and reused; a run does not allocate.
 pub trait Integrator: Send + std::fmt::Debug {
-    /// The name used to select it (`"dopri5"`, `"rosenbrock"`).
-    fn name(&self) -> &'static str;
-
-    /// Sizes the buffers for a state of dimension `n + m`.
+    /// Sizes the buffers for a state of dimension `dof + constraints`.
     fn resize(&mut self, dof: usize, constraints: usize);
 
     /// Forgets what carries over from one run to the next (a step size): a cold solve then
     /// depends on its inputs alone.
     fn reset(&mut self);
 
-    /// Integrates from `z` until converged, at an equilibrium, or at a cap.
+    /// The largest network scaling `alpha` the method is built for: the caller integrates the
+    /// network with its `alpha` capped at this (every `alpha` has the same equilibria).
+    fn max_alpha(&self) -> Real {
+        Real::INFINITY
+    }
+
+    /// Integrates from `z` until `stop` says so or the step control fails. `settings` gives
+    /// the step control's tolerances (`rtol`, `atol`, `min_step`).
+    #[allow(clippy::too_many_arguments)]
     fn integrate(
         &mut self,
-        network: &Network<'_>,
+        equations: &dyn Equations,
         eval: &mut Evaluation,
         z: &mut DVector<Real>,
         dz: &mut DVector<Real>,
         settings: &IntegratorSettings,
+        stop: &dyn StopTest,
         stats: &mut Statistics,
     ) -> StopReason;
-}
-
-/// Below this ratio of the task Jacobian's smallest to largest singular value an equilibrium
-/// short of the target counts as singular.
-pub const SINGULAR_RATIO: Real = 1e-3;
-
-/// The stop test after an accepted step: `None` to go on. `z` is the state `eval` and `dz` were
-/// made at. The network residual must be small at the network's own `alpha` and at `alpha = 1`:
-/// the first alone rounds to zero for a tiny `alpha`, a false equilibrium.
-#[inline]
-pub(crate) fn check_stop(
-    network: &Network<'_>,
-    eval: &Evaluation,
-    z: &DVector<Real>,
-    dz: &DVector<Real>,
-    settings: &IntegratorSettings,
-    stats: &Statistics,
-) -> Option<StopReason> {
-    if network.residual(dz) <= settings.tol && (network.alpha == 1.0 || network.unit_residual(eval, z) <= settings.tol)
-    {
-        let reached =
-            eval.position_error() <= settings.position_tol && eval.orientation_error() <= settings.orientation_tol;
-        if reached {
-            return Some(StopReason::Converged);
-        }
-        let ratio = eval.conditioning();
-        return Some(if ratio < SINGULAR_RATIO { StopReason::Singular { ratio } } else { StopReason::Equilibrium });
-    }
-    check_caps(network, settings, stats)
-}
-
-/// The caps on steps (accepted plus rejected) and right-hand-side evaluations, and the
-/// cancellation flag every [`crate::cancel::CHECK_EVERY`] steps: `None` to go on.
-#[inline]
-pub(crate) fn check_caps(
-    network: &Network<'_>,
-    settings: &IntegratorSettings,
-    stats: &Statistics,
-) -> Option<StopReason> {
-    let taken = stats.steps + stats.rejected;
-    if taken % crate::cancel::CHECK_EVERY == 0
-        && let Some(cancel) = network.cancel
-        && cancel.is_cancelled()
-    {
-        return Some(StopReason::Cancelled);
-    }
-    if taken >= settings.max_steps {
-        Some(StopReason::StepCap)
-    } else if stats.rhs_evals >= settings.max_rhs_evals {
-        Some(StopReason::EvaluationCap)
-    } else {
-        None
-    }
 }

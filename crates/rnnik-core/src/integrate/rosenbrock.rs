@@ -13,7 +13,8 @@
 //! 6 x 6 for a pose).
 //!
 //! A network with `alpha > 1` is integrated as the one with `alpha = 1` (the same equilibria; see
-//! `integrate`), so results do not depend on `alpha` above 1.
+//! [`Integrator::max_alpha`](super::Integrator::max_alpha)), so results do not depend on `alpha`
+//! above 1.
 //!
 //! Step control: a step is accepted when it lowers the network residual *or* the merit `f +
 //! sum max(0, g)` (residual decrease alone stalls at joint limits); the step grows 3x
@@ -23,9 +24,9 @@
 use nalgebra::{DMatrix, DVector, SMatrix, SVector};
 
 use super::statistics::{Statistics, StopReason};
-use super::{Integrator, IntegratorSettings, check_caps, check_stop};
+use super::{Integrator, IntegratorSettings, StopTest};
 use crate::Real;
-use crate::network::{Linearization, Network};
+use crate::network::{Equations, Linearization};
 use crate::problem::Evaluation;
 
 /// Step growth after an accepted step, and cut after a rejected one.
@@ -95,28 +96,45 @@ impl Rosenbrock {
 
     /// Fills `self.hessian` with `J^T J` of the stacked tasks, plus the position task's curvature
     /// when `curvature`.
-    fn build_hessian(&mut self, network: &Network<'_>, eval: &Evaluation, curvature: bool) {
+    fn build_hessian(&mut self, equations: &dyn Equations, eval: &Evaluation, curvature: bool) {
         match eval.rows() {
-            3 => self.gauss_newton::<3>(network.dof(), eval),
-            _ => self.gauss_newton::<6>(network.dof(), eval),
+            3 => self.gauss_newton::<3>(equations.dof(), eval),
+            6 => self.gauss_newton::<6>(equations.dof(), eval),
+            rows => self.gauss_newton_any(equations.dof(), eval, rows),
         }
         if curvature {
-            network.problem.add_curvature(eval, &mut self.hessian);
+            equations.add_curvature(eval, &mut self.hessian);
         }
     }
 
-    /// `self.hessian = J^T J` for a task Jacobian of `K` rows.
+    /// `self.hessian = J^T J` for a task Jacobian of `K` rows: the position and pose targets'
+    /// heights, unrolled.
     fn gauss_newton<const K: usize>(&mut self, n: usize, eval: &Evaluation) {
-        let jac = eval.task_jacobian.as_slice(); // column i: 6 values, the first K used
+        let (jac, stride) = eval.task_jacobian_columns(); // column i: the first K of `stride` values
         let hs = self.hessian.as_mut_slice();
         for col in 0..n {
-            let a = &jac[6 * col..6 * col + K];
+            let a = &jac[stride * col..stride * col + K];
             for row in col..n {
-                let b = &jac[6 * row..6 * row + K];
+                let b = &jac[stride * row..stride * row + K];
                 let mut value = 0.0;
                 for k in 0..K {
                     value += a[k] * b[k];
                 }
+                hs[col * n + row] = value;
+                hs[row * n + col] = value;
+            }
+        }
+    }
+
+    /// `self.hessian = J^T J` for a task Jacobian of any height `rows`.
+    fn gauss_newton_any(&mut self, n: usize, eval: &Evaluation, rows: usize) {
+        let (jac, stride) = eval.task_jacobian_columns();
+        let hs = self.hessian.as_mut_slice();
+        for col in 0..n {
+            let a = &jac[stride * col..stride * col + rows];
+            for row in col..n {
+                let b = &jac[stride * row..stride * row + rows];
+                let value = a.iter().zip(b).map(|(x, y)| x * y).sum();
                 hs[col * n + row] = value;
                 hs[row * n + col] = value;
             }
@@ -134,11 +152,11 @@ impl Rosenbrock {
         n: usize,
         (h, c, damped): (Real, Real, Real),
     ) -> bool {
-        let jac = eval.task_jacobian.as_slice(); // column i: 6 values, the first K used
+        let (jac, stride) = eval.task_jacobian_columns(); // column i: the first K of `stride` values
         let mut jjt = SMatrix::<Real, K, K>::identity();
         let mut t = SVector::<Real, K>::zeros();
         for (i, &f) in dzs[..n].iter().enumerate() {
-            let column = &jac[6 * i..6 * i + K];
+            let column = &jac[stride * i..stride * i + K];
             // The upper triangle only (the matrix is symmetric; the solve reads no more).
             for a in 0..K {
                 let ca = c * column[a];
@@ -167,16 +185,16 @@ impl Rosenbrock {
     /// (only with non-finite numbers, or an indefinite curvature model).
     fn solve_step(
         &mut self,
-        network: &Network<'_>,
+        equations: &dyn Equations,
         eval: &Evaluation,
         dz: &DVector<Real>,
         h: Real,
         curvature: bool,
     ) -> bool {
-        let n = network.dof();
-        let m = network.constraint_count();
-        let gain = network.gain;
-        let c = h * gain * network.alpha;
+        let n = equations.dof();
+        let m = equations.constraint_count();
+        let gain = equations.gain();
+        let c = h * gain * equations.alpha();
         let damped = h / (1.0 + h * gain);
         let g = eval.constraint_gradients.as_slice(); // column j = grad g_j, length n
         let Self { lin, normal, hessian, rhs, delta, engaged, .. } = self;
@@ -202,10 +220,11 @@ impl Rosenbrock {
         let all_free = free.iter().all(|&f| f);
         if all_free && engaged.is_empty() && !curvature {
             // Nothing held, nothing engaged, Gauss-Newton Hessian: a solve of the task's size does.
-            return match eval.rows() {
-                3 => Self::solve_step_reduced::<3>(eval, dzs, ds, n, (h, c, damped)),
-                _ => Self::solve_step_reduced::<6>(eval, dzs, ds, n, (h, c, damped)),
-            };
+            match eval.rows() {
+                3 => return Self::solve_step_reduced::<3>(eval, dzs, ds, n, (h, c, damped)),
+                6 => return Self::solve_step_reduced::<6>(eval, dzs, ds, n, (h, c, damped)),
+                _ => {} // other heights: the general solve below, with `hessian` built for it
+            }
         }
         // Normal matrix over the free joints, I + c H + c^2 G_E^T G_E (identity rows and columns
         // for held joints), and its right-hand side
@@ -279,10 +298,6 @@ impl Rosenbrock {
 }
 
 impl Integrator for Rosenbrock {
-    fn name(&self) -> &'static str {
-        "rosenbrock"
-    }
-
     fn reset(&mut self) {
         self.last_scaled_step = None;
     }
@@ -293,32 +308,34 @@ impl Integrator for Rosenbrock {
         }
     }
 
+    /// Every alpha gives the same equilibria; above 1 the projection `P(x - alpha w)` clips
+    /// nearly every joint that is not at rest, so the linearisation holds them at their bounds
+    /// and the steps jump between corners of the box (measured: 62 of 200 reachable targets at
+    /// alpha = 1e3 against 200 at 1). The step is therefore built for the network with alpha
+    /// capped at 1: the same equilibria, reached as at alpha = 1.
+    fn max_alpha(&self) -> Real {
+        1.0
+    }
+
     fn integrate(
         &mut self,
-        network: &Network<'_>,
+        equations: &dyn Equations,
         eval: &mut Evaluation,
         z: &mut DVector<Real>,
         dz: &mut DVector<Real>,
         settings: &IntegratorSettings,
+        stop: &dyn StopTest,
         stats: &mut Statistics,
     ) -> StopReason {
-        // Every alpha gives the same equilibria; above 1 the projection `P(x - alpha w)` clips
-        // nearly every joint that is not at rest, so the linearisation holds them at their
-        // bounds and the steps jump between corners of the box (measured: 62 of 200 reachable
-        // targets at alpha = 1e3 against 200 at 1). The step is therefore built for the network
-        // with alpha capped at 1: the same equilibria, reached as at alpha = 1.
-        let capped = Network { alpha: network.alpha.min(1.0), ..*network };
-        let network = &capped;
-        let scale = network.gain * network.alpha;
-        let n = network.dof();
-        network.problem.evaluate(eval, &z.as_slice()[..n], &network.goal, true);
-        network.rhs_from(eval, z, dz, Some(&mut self.lin));
+        let scale = equations.gain() * equations.alpha();
+        equations.evaluate(eval, z);
+        equations.rhs_from(eval, z, dz, Some(&mut self.lin));
         stats.rhs_evals += 1;
-        if let Some(stop) = check_stop(network, eval, z, dz, settings, stats) {
-            return stop;
+        if let Some(reason) = stop.accepted(equations, eval, z, dz, stats) {
+            return reason;
         }
-        let mut residual = network.residual(dz);
-        let mut merit = network.merit(eval);
+        let mut residual = equations.residual(dz);
+        let mut merit = equations.merit(eval);
         let mut scaled = self.last_scaled_step.unwrap_or_else(|| {
             let e2 = 2.0 * eval.cost();
             if e2 > 0.0 {
@@ -338,37 +355,40 @@ impl Integrator for Rosenbrock {
             since_best += 1;
             let h = scaled / scale;
             if h.is_nan() || h < settings.min_step {
-                network.problem.evaluate(eval, &z.as_slice()[..n], &network.goal, true);
-                network.rhs_from(eval, z, dz, None);
+                equations.evaluate(eval, z);
+                equations.rhs_from(eval, z, dz, None);
                 stats.rhs_evals += 1;
                 return StopReason::Stalled { step: h };
             }
             stats.jacobian_evals += 1;
             let curvature = stats.rejected >= CURVATURE_AFTER_REJECTIONS && eval.position_error() > CURVATURE_ERROR;
-            let reduced = !curvature && self.lin.free.iter().all(|&f| f) && !self.lin.engaged.iter().any(|&e| e);
+            let reduced = !curvature
+                && has_reduced_step(eval.rows())
+                && self.lin.free.iter().all(|&f| f)
+                && !self.lin.engaged.iter().any(|&e| e);
             // The Hessian model depends on the state only: a rejected step reuses it.
             if !reduced && hessian_model != Some(curvature) {
-                self.build_hessian(network, eval, curvature);
+                self.build_hessian(equations, eval, curvature);
                 hessian_model = Some(curvature);
             }
-            let mut solved = self.solve_step(network, eval, dz, h, curvature);
+            let mut solved = self.solve_step(equations, eval, dz, h, curvature);
             if !solved && curvature {
                 // The curvature made the model indefinite at this step size: fall back to Gauss-Newton.
-                self.build_hessian(network, eval, false);
+                self.build_hessian(equations, eval, false);
                 hessian_model = Some(false);
-                solved = self.solve_step(network, eval, dz, h, false);
+                solved = self.solve_step(equations, eval, dz, h, false);
             }
             if solved {
                 self.trial.copy_from(z);
                 self.trial += &self.delta;
-                network.project(&mut self.trial);
+                equations.project(&mut self.trial);
                 // Evaluate at the trial point: `eval` now describes it, not `z`.
-                network.problem.evaluate(eval, &self.trial.as_slice()[..n], &network.goal, true);
-                network.rhs_from(eval, &self.trial, &mut self.trial_dz, Some(&mut self.trial_lin));
+                equations.evaluate(eval, &self.trial);
+                equations.rhs_from(eval, &self.trial, &mut self.trial_dz, Some(&mut self.trial_lin));
                 stats.rhs_evals += 1;
             }
-            let trial_residual = if solved { network.residual(&self.trial_dz) } else { Real::INFINITY };
-            let trial_merit = if solved { network.merit(eval) } else { Real::INFINITY };
+            let trial_residual = if solved { equations.residual(&self.trial_dz) } else { Real::INFINITY };
+            let trial_merit = if solved { equations.merit(eval) } else { Real::INFINITY };
             if trial_residual < residual || trial_merit < merit {
                 stats.steps += 1;
                 std::mem::swap(z, &mut self.trial);
@@ -384,22 +404,30 @@ impl Integrator for Rosenbrock {
                 }
                 self.last_scaled_step = Some(scaled);
                 scaled = (scaled * GROW).min(MAX_SCALED_STEP);
-                if let Some(stop) = check_stop(network, eval, z, dz, settings, stats) {
-                    return stop;
+                if let Some(reason) = stop.accepted(equations, eval, z, dz, stats) {
+                    return reason;
                 }
             } else {
                 stats.rejected += 1;
                 scaled *= CUT;
                 // `eval` describes the rejected trial; restore it to `z` before the next solve.
-                network.problem.evaluate(eval, &z.as_slice()[..n], &network.goal, true);
+                equations.evaluate(eval, z);
                 stats.rhs_evals += 1;
-                if let Some(stop) = check_caps(network, settings, stats) {
-                    network.rhs_from(eval, z, dz, None);
-                    return stop;
+                if let Some(reason) = stop.rejected(stats) {
+                    equations.rhs_from(eval, z, dz, None);
+                    return reason;
                 }
             }
         }
     }
+}
+
+/// Whether a task stack of `rows` rows has a step of its own size
+/// ([`Rosenbrock::solve_step_reduced`]): the position and pose targets' heights. Others take
+/// the general `dof x dof` solve.
+#[inline]
+fn has_reduced_step(rows: usize) -> bool {
+    matches!(rows, 3 | 6)
 }
 
 /// Solves `A x = b` for symmetric positive definite `A` (`n x n` in `a`, row-major; only the

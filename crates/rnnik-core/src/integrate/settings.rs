@@ -3,47 +3,61 @@
 use crate::Real;
 use crate::error::SettingsError;
 
-/// Which integrator runs the network.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum IntegratorKind {
+/// Declares [`IntegratorKind`] from one table: per row the variant, its name and the type that
+/// runs it (with `new(dof, constraints)`), in the order of [`IntegratorKind::ALL`].
+macro_rules! integrator_kinds {
+    ($($(#[$attr:meta])* $variant:ident = $name:literal => $integrator:ty,)+) => {
+        /// Which integrator runs the network.
+        #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+        pub enum IntegratorKind {
+            $($(#[$attr])* #[serde(rename = $name)] $variant,)+
+        }
+
+        impl IntegratorKind {
+            /// Every integrator, in the table's order.
+            pub const ALL: [IntegratorKind; [$($name),+].len()] = [$(IntegratorKind::$variant),+];
+
+            /// The names accepted by [`IntegratorKind::from_name`], comma-separated.
+            pub const NAMES: &'static str = integrator_kinds!(@join $($name),+);
+
+            /// A fresh integrator of this kind for `dof` joints and `constraints` constraints.
+            pub fn build(&self, dof: usize, constraints: usize) -> Box<dyn super::Integrator> {
+                match self {
+                    $(IntegratorKind::$variant => Box::new(<$integrator>::new(dof, constraints)),)+
+                }
+            }
+
+            /// The integrator's name.
+            pub fn as_str(&self) -> &'static str {
+                match self {
+                    $(IntegratorKind::$variant => $name,)+
+                }
+            }
+        }
+    };
+    (@join $first:literal $(, $rest:literal)*) => { concat!($first $(, ", ", $rest)*) };
+}
+
+// The one list of integrators: a new one is a file in this module and a row here.
+integrator_kinds! {
     /// Explicit Dormand-Prince 5(4) with error control: the faithful baseline.
-    Dopri5,
+    Dopri5 = "dopri5" => super::Dopri5,
     /// Linearly implicit (one-stage Rosenbrock) steps with merit-based step control.
     #[default]
-    Rosenbrock,
+    Rosenbrock = "rosenbrock" => super::Rosenbrock,
 }
 
 impl IntegratorKind {
-    /// Every integrator, the default first.
-    pub const ALL: [IntegratorKind; 2] = [IntegratorKind::Rosenbrock, IntegratorKind::Dopri5];
-
-    /// The names accepted by [`IntegratorKind::from_name`].
-    pub const NAMES: &'static str = "dopri5, rosenbrock";
-
-    /// A fresh integrator of this kind for `dof` joints and `constraints` constraints.
-    pub fn build(&self, dof: usize, constraints: usize) -> Box<dyn super::Integrator> {
-        match self {
-            IntegratorKind::Dopri5 => Box::new(super::Dopri5::new(dof, constraints)),
-            IntegratorKind::Rosenbrock => Box::new(super::Rosenbrock::new(dof, constraints)),
-        }
-    }
-
-    /// Parses `"dopri5"` or `"rosenbrock"`.
+    /// Parses a name of [`IntegratorKind::as_str`] (`"dopri5"`, `"rosenbrock"`).
+    ///
+    /// # Errors
+    /// [`SettingsError::UnknownIntegrator`] naming the known ones.
     pub fn from_name(name: &str) -> Result<Self, SettingsError> {
-        match name {
-            "dopri5" => Ok(IntegratorKind::Dopri5),
-            "rosenbrock" => Ok(IntegratorKind::Rosenbrock),
-            _ => Err(SettingsError::UnknownIntegrator { name: name.to_string(), known: Self::NAMES }),
-        }
-    }
-
-    /// The integrator's name.
-    pub fn as_str(&self) -> &'static str {
-        match self {
-            IntegratorKind::Dopri5 => "dopri5",
-            IntegratorKind::Rosenbrock => "rosenbrock",
-        }
+        Self::ALL
+            .iter()
+            .copied()
+            .find(|kind| kind.as_str() == name)
+            .ok_or_else(|| SettingsError::UnknownIntegrator { name: name.to_string(), known: Self::NAMES })
     }
 }
 
@@ -112,5 +126,23 @@ impl IntegratorSettings {
             return Err(SettingsError::Invalid { field: "max_rhs_evals", value: 0.0, requirement: "must be >= 1" });
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::IntegratorKind;
+
+    #[test]
+    fn every_kind_parses_from_its_name_and_serialises_as_it() {
+        let names: Vec<&str> = IntegratorKind::ALL.iter().map(|kind| kind.as_str()).collect();
+        assert_eq!(IntegratorKind::NAMES, names.join(", "));
+        for kind in IntegratorKind::ALL {
+            assert_eq!(IntegratorKind::from_name(kind.as_str()).ok(), Some(kind));
+            let json = serde_json::to_string(&kind).ok();
+            assert_eq!(json, Some(format!("\"{}\"", kind.as_str())));
+        }
+        assert!(IntegratorKind::from_name("rk4").is_err());
+        assert_eq!(IntegratorKind::default(), IntegratorKind::Rosenbrock);
     }
 }

@@ -8,11 +8,12 @@
 
 use nalgebra::{DMatrix, DVector};
 
+use super::equations::Equations;
 use crate::Real;
 use crate::problem::{Bounds, Evaluation, Goal, Problem};
 
 /// One waypoint's network: the problem, the box, the goal, the gain `lambda` and the scaling
-/// `alpha`. Cheap to build: it borrows everything.
+/// `alpha`. Cheap to build: it borrows everything. Integrators see it as [`Equations`].
 #[derive(Debug, Clone, Copy)]
 pub struct Network<'a> {
     /// The planning problem.
@@ -25,8 +26,6 @@ pub struct Network<'a> {
     pub gain: Real,
     /// Scaling `alpha` (> 0).
     pub alpha: Real,
-    /// Read by the integrators every [`crate::cancel::CHECK_EVERY`] steps, when given.
-    pub cancel: Option<&'a crate::CancelToken>,
 }
 
 /// Which parts of the projections are "on" at a state, and the pieces of the right-hand side's
@@ -47,32 +46,98 @@ impl Linearization {
 }
 
 impl Network<'_> {
-    /// Number of joints `n`.
-    pub fn dof(&self) -> usize {
-        self.problem.dof()
-    }
-
-    /// Number of constraints `m`.
-    pub fn constraint_count(&self) -> usize {
-        self.problem.constraint_count()
-    }
-
     /// State dimension `n + m`.
     pub fn dim(&self) -> usize {
         self.dof() + self.constraint_count()
     }
 
-    /// Evaluates the problem at `z`'s joint part into `eval` (with derivatives, which the
-    /// right-hand side needs) and writes the right-hand side into `dz`. Does not allocate.
-    pub fn rhs(&self, eval: &mut Evaluation, z: &DVector<Real>, dz: &mut DVector<Real>) {
-        let n = self.dof();
-        self.problem.evaluate(eval, &z.as_slice()[..n], &self.goal, true);
-        self.rhs_from(eval, z, dz, None);
+    /// The KKT stationarity `|| P_Omega(x - grad L) - x ||` with `grad L = grad f + G^T y`, from
+    /// the evaluation at `z` (alpha = 1, independent of the network's scaling).
+    pub fn stationarity(&self, eval: &Evaluation, z: &DVector<Real>) -> Real {
+        self.stationarity_squared(eval, z).sqrt()
     }
 
-    /// The right-hand side from an evaluation already made at `z`; records the active sets in
-    /// `linearization` when given.
-    pub fn rhs_from(
+    /// [`Network::stationarity`] squared: the joint part of [`Equations::unit_residual`].
+    fn stationarity_squared(&self, eval: &Evaluation, z: &DVector<Real>) -> Real {
+        let n = self.dof();
+        let (x, y) = z.as_slice().split_at(n);
+        let grads = eval.constraint_gradients.as_slice();
+        let (lower, upper) = (self.bounds.lower.as_slice(), self.bounds.upper.as_slice());
+        let mut sum = 0.0;
+        for i in 0..n {
+            let mut w = eval.gradient[i];
+            // Only engaged multipliers contribute (most are 0 among many far pairs).
+            for (j, &yj) in y.iter().enumerate() {
+                if yj != 0.0 {
+                    w += grads[j * n + i] * yj;
+                }
+            }
+            let step = (x[i] - w).clamp(lower[i], upper[i]) - x[i];
+            sum += step * step;
+        }
+        sum
+    }
+
+    /// Fills `jac` ((n + m) x (n + m)) with the right-hand side's Jacobian at the evaluation,
+    /// Gauss-Newton Hessian `H = J^T J` of the stacked tasks:
+    /// `[lambda (D (I - alpha H) - I), -lambda alpha D G^T; lambda alpha E G, lambda (E - I)]`.
+    pub fn jacobian(&self, eval: &Evaluation, lin: &Linearization, jac: &mut DMatrix<Real>) {
+        let n = self.dof();
+        let m = self.constraint_count();
+        let (gain, alpha) = (self.gain, self.alpha);
+        let jp = eval.task_jacobian();
+        let g = &eval.constraint_gradients;
+        for c in 0..n {
+            for r in 0..n {
+                let value = if lin.free[r] {
+                    let h = jp.column(r).dot(&jp.column(c));
+                    // lambda (D (I - alpha H) - I) on a free row: the identities cancel.
+                    -gain * alpha * h
+                } else if r == c {
+                    -gain
+                } else {
+                    0.0
+                };
+                jac[(r, c)] = value;
+            }
+            for j in 0..m {
+                jac[(n + j, c)] = if lin.engaged[j] { gain * alpha * g[(c, j)] } else { 0.0 };
+            }
+        }
+        for j in 0..m {
+            for r in 0..n {
+                jac[(r, n + j)] = if lin.free[r] { -gain * alpha * g[(r, j)] } else { 0.0 };
+            }
+            for k in 0..m {
+                jac[(n + k, n + j)] = if k == j && !lin.engaged[j] { -gain } else { 0.0 };
+            }
+        }
+    }
+}
+
+impl Equations for Network<'_> {
+    fn dof(&self) -> usize {
+        self.problem.dof()
+    }
+
+    fn constraint_count(&self) -> usize {
+        self.problem.constraint_count()
+    }
+
+    fn gain(&self) -> Real {
+        self.gain
+    }
+
+    fn alpha(&self) -> Real {
+        self.alpha
+    }
+
+    /// The problem at `z`'s joint part for the network's goal, derivatives included.
+    fn evaluate(&self, eval: &mut Evaluation, z: &DVector<Real>) {
+        self.problem.evaluate(eval, &z.as_slice()[..self.dof()], &self.goal, true);
+    }
+
+    fn rhs_from(
         &self,
         eval: &Evaluation,
         z: &DVector<Real>,
@@ -123,33 +188,20 @@ impl Network<'_> {
         }
     }
 
-    /// The residual `|| [P(x - alpha F) - x ; (y + alpha g)^+ - y] || / alpha` from a right-hand
-    /// side `dz` (which is `lambda` times that vector). Zero exactly at a KKT point.
+    /// `|| [P(x - alpha F) - x ; (y + alpha g)^+ - y] || / alpha` from a right-hand side `dz`
+    /// (which is `lambda` times that vector). Zero exactly at a KKT point.
     #[inline]
-    pub fn residual(&self, dz: &DVector<Real>) -> Real {
+    fn residual(&self, dz: &DVector<Real>) -> Real {
         dz.norm() / (self.gain * self.alpha)
     }
 
-    /// The residual at `alpha = 1`, `|| [P_Omega(x - grad L) - x ; (y + g)^+ - y] ||` with
-    /// `grad L = grad f + G^T y`, from the evaluation at `z`. It is zero exactly at a KKT point
-    /// too, but, unlike [`Network::residual`], it cannot round to zero for a tiny `alpha` (where
-    /// `x - alpha grad L` rounds to `x`), so the stop test asks for both.
-    pub fn unit_residual(&self, eval: &Evaluation, z: &DVector<Real>) -> Real {
-        let n = self.dof();
-        let (x, y) = z.as_slice().split_at(n);
-        let grads = eval.constraint_gradients.as_slice();
-        let (lower, upper) = (self.bounds.lower.as_slice(), self.bounds.upper.as_slice());
-        let mut sum = 0.0;
-        for i in 0..n {
-            let mut w = eval.gradient[i];
-            for (j, &yj) in y.iter().enumerate() {
-                if yj != 0.0 {
-                    w += grads[j * n + i] * yj;
-                }
-            }
-            let step = (x[i] - w).clamp(lower[i], upper[i]) - x[i];
-            sum += step * step;
-        }
+    /// `|| [P_Omega(x - grad L) - x ; (y + g)^+ - y] ||` with `grad L = grad f + G^T y`. It is
+    /// zero exactly at a KKT point too, but, unlike [`Equations::residual`], it cannot round to
+    /// zero for a tiny `alpha` (where `x - alpha grad L` rounds to `x`), so the stop test asks
+    /// for both.
+    fn unit_residual(&self, eval: &Evaluation, z: &DVector<Real>) -> Real {
+        let y = &z.as_slice()[self.dof()..];
+        let mut sum = self.stationarity_squared(eval, z);
         for (yj, gj) in y.iter().zip(eval.constraints.iter()) {
             let step = (yj + gj).max(0.0) - yj;
             sum += step * step;
@@ -157,9 +209,8 @@ impl Network<'_> {
         sum.sqrt()
     }
 
-    /// Puts `z` back into Omega x R+^m (the set a trajectory of the network never leaves);
-    /// returns whether anything moved.
-    pub fn project(&self, z: &mut DVector<Real>) -> bool {
+    /// Puts `z` back into Omega x R+^m (the set a trajectory of the network never leaves).
+    fn project(&self, z: &mut DVector<Real>) -> bool {
         let n = self.dof();
         let (x, y) = z.as_mut_slice().split_at_mut(n);
         let mut moved = self.bounds.clip(x);
@@ -172,46 +223,15 @@ impl Network<'_> {
         moved
     }
 
-    /// The merit `f + sum_j max(0, g_j)` (m^2 and m): what a step must lower to be accepted by
-    /// the linearly implicit integrator when the residual alone would stall.
+    /// `f + sum_j max(0, g_j)` (m^2 and m): what a step must lower to be accepted by the
+    /// linearly implicit integrator when the residual alone would stall.
     #[inline]
-    pub fn merit(&self, eval: &Evaluation) -> Real {
+    fn merit(&self, eval: &Evaluation) -> Real {
         eval.cost + eval.constraints.iter().map(|g| g.max(0.0)).sum::<Real>()
     }
 
-    /// Fills `jac` ((n + m) x (n + m)) with the right-hand side's Jacobian at the evaluation,
-    /// Gauss-Newton Hessian `H = J^T J` of the stacked tasks:
-    /// `[lambda (D (I - alpha H) - I), -lambda alpha D G^T; lambda alpha E G, lambda (E - I)]`.
-    pub fn jacobian(&self, eval: &Evaluation, lin: &Linearization, jac: &mut DMatrix<Real>) {
-        let n = self.dof();
-        let m = self.constraint_count();
-        let (gain, alpha) = (self.gain, self.alpha);
-        let jp = eval.task_jacobian();
-        let g = &eval.constraint_gradients;
-        for c in 0..n {
-            for r in 0..n {
-                let value = if lin.free[r] {
-                    let h = jp.column(r).dot(&jp.column(c));
-                    // lambda (D (I - alpha H) - I) on a free row: the identities cancel.
-                    -gain * alpha * h
-                } else if r == c {
-                    -gain
-                } else {
-                    0.0
-                };
-                jac[(r, c)] = value;
-            }
-            for j in 0..m {
-                jac[(n + j, c)] = if lin.engaged[j] { gain * alpha * g[(c, j)] } else { 0.0 };
-            }
-        }
-        for j in 0..m {
-            for r in 0..n {
-                jac[(r, n + j)] = if lin.free[r] { -gain * alpha * g[(r, j)] } else { 0.0 };
-            }
-            for k in 0..m {
-                jac[(n + k, n + j)] = if k == j && !lin.engaged[j] { -gain } else { 0.0 };
-            }
-        }
+    /// The tasks' curvature ([`Problem::add_curvature`]).
+    fn add_curvature(&self, eval: &Evaluation, hessian: &mut DMatrix<Real>) {
+        self.problem.add_curvature(eval, hessian);
     }
 }

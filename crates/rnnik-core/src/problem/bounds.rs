@@ -1,4 +1,4 @@
-//! The box Omega: joint position limits, with speed limits folded in when waypoints are dt apart.
+//! The box Omega: an interval per joint, the intersection of the problem's limits.
 
 use nalgebra::DVector;
 
@@ -23,22 +23,23 @@ impl Bounds {
         }
     }
 
-    /// Resets to the joint position limits, without allocating.
-    pub fn set_joint_limits(&mut self, robot: &Robot) {
-        for (i, joint) in robot.joints().iter().enumerate() {
-            self.lower[i] = joint.lower;
-            self.upper[i] = joint.upper;
-        }
+    /// Makes every interval the whole line, the start of an intersection, without allocating.
+    pub fn unbounded(&mut self) {
+        self.lower.fill(Real::NEG_INFINITY);
+        self.upper.fill(Real::INFINITY);
     }
 
-    /// The position limits intersected with what the speed limits allow in `dt` seconds from
-    /// `previous`: `l = max(lower, previous - v dt)`, `h = min(upper, previous + v dt)`.
-    /// `previous` must lie inside the position limits, so the box is never empty.
-    pub fn set_speed_box(&mut self, robot: &Robot, previous: &[Real], dt: Real) {
-        for (i, (joint, &p)) in robot.joints().iter().zip(previous).enumerate() {
-            let reach = joint.velocity * dt;
-            self.lower[i] = joint.lower.max(p - reach);
-            self.upper[i] = joint.upper.min(p + reach);
+    /// Intersects joint `joint`'s interval with `[lower, upper]`. An interval disjoint from the
+    /// box pins the joint at the box's end nearest to it, so the box is never empty (the limit
+    /// that cannot be met is then broken least); a NaN end is ignored.
+    #[inline]
+    pub fn intersect(&mut self, joint: usize, lower: Real, upper: Real) {
+        let (lo, hi) = (self.lower[joint].max(lower), self.upper[joint].min(upper));
+        if lo <= hi {
+            (self.lower[joint], self.upper[joint]) = (lo, hi);
+        } else {
+            let pin = if upper < self.lower[joint] { self.lower[joint] } else { self.upper[joint] };
+            (self.lower[joint], self.upper[joint]) = (pin, pin);
         }
     }
 

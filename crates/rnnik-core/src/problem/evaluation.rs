@@ -1,7 +1,8 @@
 //! The problem's workspace: cost, constraints and derivatives at the last evaluated configuration.
 
-use nalgebra::{DMatrix, DVector, Matrix6xX, Point3, Rotation3, Vector6};
+use nalgebra::{DMatrix, DMatrixView, DVector, DVectorView, Point3, Rotation3};
 
+use super::target::Goal;
 use crate::Real;
 use crate::kinematics::KinematicsData;
 
@@ -11,22 +12,30 @@ use crate::kinematics::KinematicsData;
 /// problem's pair `j` ([`Problem::pairs`](super::Problem::pairs)).
 #[derive(Debug, Clone)]
 pub struct Evaluation {
-    /// Joint frames and the tool's geometric Jacobian of the configuration.
+    /// Joint frames of the configuration (its `jacobian` stays unfilled: the tasks build their
+    /// rows from the frames).
     pub(crate) kinematics: KinematicsData,
     /// Tool position (world frame, m).
     pub(crate) position: Point3<Real>,
     /// Tool rotation (world frame).
     pub(crate) rotation: Rotation3<Real>,
-    /// Rows of the stacked task residual: 3 (a position target) or 6 (a pose target).
+    /// Rows of the stacked task residual for the last goal (3 for a position target and 6 for a
+    /// pose with the default tasks).
     pub(crate) rows: usize,
-    /// The stacked task residual (first `rows` entries; m): position, then orientation.
-    pub(crate) residual: Vector6<Real>,
-    /// The stacked task Jacobian (first `rows` rows), `r(q + dq) = r - J dq + ...`.
-    pub(crate) task_jacobian: Matrix6xX<Real>,
-    /// Distance from the tool to the target position (m).
+    /// The stacked task residual (first `rows` entries; m), the tasks in the problem's order;
+    /// as long as the most rows the tasks can give.
+    pub(crate) residual: DVector<Real>,
+    /// The stacked task Jacobian (first `rows` rows of as many as `residual` is long, dof
+    /// columns), `r(q + dq) = r - J dq + ...`.
+    pub(crate) task_jacobian: DMatrix<Real>,
+    /// Rows each task gave for the last goal, in the problem's order (0: it did not apply).
+    pub(crate) task_rows: Vec<usize>,
+    /// The goal the tasks were last evaluated for.
+    pub(crate) goal: Goal,
+    /// Largest error of the position tasks: the distance from the tool to the target (m).
     pub(crate) position_error: Real,
-    /// Angle between the tool's and the target's orientation (rad; of the constrained axis when
-    /// one axis is free); 0 for a position target.
+    /// Largest error of the orientation tasks: the angle between the tool's and the target's
+    /// orientation (rad; of the constrained axis when one axis is free); 0 for a position target.
     pub(crate) orientation_error: Real,
     /// Cost `f = |r|^2 / 2` (m^2).
     pub(crate) cost: Real,
@@ -62,21 +71,24 @@ pub(crate) enum EvaluationState {
 }
 
 impl Evaluation {
-    /// A workspace for `dof` joints, `segments` link segments and `constraints` pairs.
+    /// A workspace for `dof` joints, `tasks` tasks giving at most `max_rows` rows together,
+    /// `segments` link segments and `constraints` pairs.
     pub(crate) fn new(
         kinematics: KinematicsData,
         dof: usize,
+        (tasks, max_rows): (usize, usize),
         segments: usize,
-        constraints: usize,
-        obstacle_pairs: usize,
+        (constraints, obstacle_pairs): (usize, usize),
     ) -> Self {
         Self {
             kinematics,
             position: Point3::origin(),
             rotation: Rotation3::identity(),
-            rows: 3,
-            residual: Vector6::zeros(),
-            task_jacobian: Matrix6xX::zeros(dof),
+            rows: 0,
+            residual: DVector::zeros(max_rows),
+            task_jacobian: DMatrix::zeros(max_rows, dof),
+            task_rows: vec![0; tasks],
+            goal: Goal { position: Point3::origin(), rotation: None },
             position_error: Real::INFINITY,
             orientation_error: 0.0,
             cost: 0.0,
@@ -106,22 +118,27 @@ impl Evaluation {
         &self.rotation
     }
 
-    /// Rows of the task residual: 3 (position target) or 6 (pose target).
+    /// Rows of the stacked task residual (3 for a position target, 6 for a pose, with the
+    /// default tasks).
     pub fn rows(&self) -> usize {
         self.rows
     }
 
-    /// The task residual (length [`Evaluation::rows`], m): target minus tool position, then the
-    /// weighted orientation residual.
-    pub fn residual(&self) -> nalgebra::VectorView<'_, Real, nalgebra::Dyn, nalgebra::U1, nalgebra::U6> {
+    /// The stacked task residual (length [`Evaluation::rows`], m), the problem's tasks in order:
+    /// target minus tool position, then the weighted orientation residual.
+    pub fn residual(&self) -> DVectorView<'_, Real> {
         self.residual.rows(0, self.rows)
     }
 
-    /// The task Jacobian ([`Evaluation::rows`] x dof), with `r(q + dq) = r - J dq + ...`.
-    pub fn task_jacobian(
-        &self,
-    ) -> nalgebra::MatrixView<'_, Real, nalgebra::Dyn, nalgebra::Dyn, nalgebra::U1, nalgebra::U6> {
+    /// The stacked task Jacobian ([`Evaluation::rows`] x dof), with `r(q + dq) = r - J dq + ...`.
+    pub fn task_jacobian(&self) -> DMatrixView<'_, Real> {
         self.task_jacobian.rows(0, self.rows)
+    }
+
+    /// The stacked task Jacobian as one column-major slice, and its column stride (at least
+    /// [`Evaluation::rows`]): column `i` starts at `i * stride`, its first `rows` entries used.
+    pub fn task_jacobian_columns(&self) -> (&[Real], usize) {
+        (self.task_jacobian.as_slice(), self.task_jacobian.nrows())
     }
 
     /// Cost `f = |r|^2 / 2` (m^2).
@@ -162,21 +179,47 @@ impl Evaluation {
 
     /// Smallest over largest singular value of the task Jacobian (0 when it is zero): how far the
     /// configuration is from a singular one for the task.
+    ///
+    /// Up to 6 rows without allocating (3 and 6, the position and pose targets, by their own
+    /// fixed-size paths); a taller stack allocates for its singular values, which only a stop
+    /// short of the target asks for.
     pub fn conditioning(&self) -> Real {
-        let eigenvalues: nalgebra::Vector6<Real> = match self.rows {
+        let rows = self.rows;
+        let mut eigenvalues = match rows {
+            0 => return 0.0,
             3 => self.gram::<3>().symmetric_eigenvalues().push(0.0).push(0.0).push(0.0),
-            _ => self.gram::<6>().symmetric_eigenvalues(),
+            6 => self.gram::<6>().symmetric_eigenvalues(),
+            1..=6 => self.gram::<6>().symmetric_eigenvalues(),
+            _ => {
+                // The singular values of a matrix with more rows than columns include
+                // `rows - dof` zeros that the decomposition leaves out.
+                if rows > self.task_jacobian.ncols() {
+                    return 0.0;
+                }
+                let singular = self.task_jacobian().into_owned().singular_values();
+                let (lo, hi) = singular.iter().fold((Real::INFINITY, 0.0_f64), |(lo, hi), &v| (lo.min(v), hi.max(v)));
+                return if hi > 0.0 { lo.max(0.0) / hi } else { 0.0 };
+            }
         };
-        let used = &eigenvalues.as_slice()[..self.rows];
+        if rows != 3 && rows != 6 {
+            // The gram of fewer than 6 rows, padded with zero rows: its `rows` largest
+            // eigenvalues are the stack's (the padding adds zeros, and every eigenvalue of a
+            // gram is >= 0 up to rounding).
+            eigenvalues.as_mut_slice().sort_by(|a, b| b.total_cmp(a));
+        }
+        let used = &eigenvalues.as_slice()[..rows];
         let (lo, hi) = used.iter().fold((Real::INFINITY, 0.0_f64), |(lo, hi), &v| (lo.min(v), hi.max(v)));
         if hi > 0.0 { (lo.max(0.0) / hi).sqrt() } else { 0.0 }
     }
 
-    /// `J J^T` of the task Jacobian's first `K` rows, without allocating.
+    /// `J J^T` of the task Jacobian's first `K` rows (zero rows beyond [`Evaluation::rows`]),
+    /// without allocating.
     fn gram<const K: usize>(&self) -> nalgebra::SMatrix<Real, K, K> {
         let mut gram = nalgebra::SMatrix::<Real, K, K>::zeros();
+        let rows = self.rows.min(K);
         for i in 0..self.task_jacobian.ncols() {
-            let column = self.task_jacobian.fixed_view::<K, 1>(0, i);
+            let mut column = nalgebra::SVector::<Real, K>::zeros();
+            column.as_mut_slice()[..rows].copy_from_slice(&self.task_jacobian.column(i).as_slice()[..rows]);
             gram += column * column.transpose();
         }
         gram

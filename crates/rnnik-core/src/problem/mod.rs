@@ -1,8 +1,9 @@
-//! The path-planning problem of one waypoint: its tasks, the box, the clearance pairs, and their
-//! evaluation.
+//! The path-planning problem of one waypoint: its tasks, its limits (whose intersection is the
+//! box), the clearance pairs, and their evaluation.
 
 mod bounds;
 mod evaluation;
+pub mod limits;
 mod pairs;
 mod planning;
 mod target;
@@ -10,7 +11,8 @@ pub mod tasks;
 
 pub use bounds::Bounds;
 pub use evaluation::Evaluation;
+pub use limits::{Limit, PathSoFar};
 pub use pairs::{Exclusion, Pair, SELF_COLLISION_SAMPLES, SelfCollision};
 pub use planning::{CULL_DISTANCE, Problem};
 pub use target::{Goal, Target};
-pub use tasks::OrientationWeights;
+pub use tasks::{OrientationWeights, Task};

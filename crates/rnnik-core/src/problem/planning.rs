@@ -3,17 +3,16 @@
 
 use nalgebra::DVector;
 
+use super::bounds::Bounds;
 use super::evaluation::{Evaluation, EvaluationState};
+use super::limits::{self, Limit, Limits, PathSoFar};
 use super::pairs::{Exclusion, Pair, SelfCollision, body, body_name, link_link_pairs, link_obstacle_pairs};
 use super::target::Goal;
-use super::tasks::{OrientationWeights, orientation_task, position_task};
+use super::tasks::{self, ErrorKind, OrientationWeights, Task, TaskInput, Tasks};
 use crate::Real;
 use crate::collision::{Obstacle, Shape, capsule_capsule, segment_sphere};
 use crate::error::{InputError, ModelError};
-use crate::kinematics::{
-    KinematicsData, add_point_hessian_along, add_point_jacobian_transpose, for_each_linear_column, forward_kinematics,
-    point_position,
-};
+use crate::kinematics::{KinematicsData, add_point_jacobian_transpose, forward_kinematics, point_position};
 use crate::model::{JointKind, Robot};
 
 /// Link-obstacle pairs whose clearance is provably (by the obstacle's bounding sphere) more than
@@ -30,6 +29,10 @@ pub struct Problem {
     obstacles: Vec<Obstacle>,
     safety_margin: Real,
     orientation: OrientationWeights,
+    /// The cost's tasks, stacked in this order (see [`tasks::stack`]).
+    tasks: Tasks,
+    /// The limits whose intersection is the box (see [`limits::standard`]).
+    limits: Limits,
     pairs: Vec<Pair>,
     /// How many of `pairs` are link-obstacle pairs (they come first).
     obstacle_pairs: usize,
@@ -88,6 +91,8 @@ impl Problem {
             obstacles,
             safety_margin,
             orientation: OrientationWeights::default(),
+            tasks: tasks::stack(&OrientationWeights::default()),
+            limits: limits::standard(),
             pairs,
             obstacle_pairs,
             self_collision: None,
@@ -148,7 +153,24 @@ impl Problem {
     /// This problem with pose targets weighed by `orientation`.
     pub fn with_orientation_weights(mut self, orientation: OrientationWeights) -> Self {
         self.orientation = orientation;
+        self.tasks = tasks::stack(&orientation);
         self
+    }
+
+    /// The cost's tasks, in the order their rows are stacked.
+    pub fn tasks(&self) -> &[std::sync::Arc<dyn Task>] {
+        &self.tasks.0
+    }
+
+    /// The limits, in the order they are intersected.
+    pub fn limits(&self) -> &[std::sync::Arc<dyn Limit>] {
+        &self.limits.0
+    }
+
+    /// Fills `bounds` with the box for the next configuration of `path`: the intersection of
+    /// every limit's interval. Does not allocate.
+    pub fn fill_box(&self, path: &PathSoFar<'_>, bounds: &mut Bounds) {
+        limits::intersect_all(&self.limits.0, path, bounds);
     }
 
     /// The robot.
@@ -198,9 +220,9 @@ impl Problem {
         Evaluation::new(
             KinematicsData::new(&self.robot),
             self.dof(),
+            (self.tasks.0.len(), self.tasks.max_rows()),
             segments,
-            self.constraint_count(),
-            self.obstacle_pairs,
+            (self.constraint_count(), self.obstacle_pairs),
         )
     }
 
@@ -227,45 +249,67 @@ impl Problem {
         self.evaluate_constraints(out, derivatives);
     }
 
-    /// The tasks at the kinematics in `out`: residual, task Jacobian, errors, cost and gradient.
+    /// The tasks at the kinematics in `out`, stacked: residual, task Jacobian, errors, cost and
+    /// gradient `-J^T r`, accumulated task by task.
     fn evaluate_tasks(&self, out: &mut Evaluation, goal: &Goal) {
         let n = self.dof();
-        let (residual, position_error) = position_task(&goal.position, &out.position);
-        out.residual.fixed_rows_mut::<3>(0).copy_from(&residual);
-        out.position_error = position_error;
-        match &goal.rotation {
-            None => {
-                // Only the linear columns, straight into place: every position waypoint's hot path.
-                out.rows = 3;
-                out.orientation_error = 0.0;
-                out.cost = 0.5 * residual.norm_squared();
-                let (task_jacobian, gradient) = (&mut out.task_jacobian, &mut out.gradient);
-                for_each_linear_column(&self.robot, &out.kinematics, &out.position, n, |i, linear| {
-                    task_jacobian.fixed_view_mut::<3, 1>(0, i).copy_from(&linear);
-                    gradient[i] = -linear.dot(&residual);
-                });
+        let Evaluation {
+            kinematics,
+            position,
+            rotation,
+            rows,
+            residual,
+            task_jacobian,
+            task_rows,
+            goal: evaluated_goal,
+            position_error,
+            orientation_error,
+            cost,
+            gradient,
+            evaluated_at,
+            ..
+        } = out;
+        *evaluated_goal = *goal;
+        let input = TaskInput { robot: &self.robot, q: evaluated_at.as_slice(), kinematics, position, rotation, goal };
+        let stride = task_jacobian.nrows();
+        let (mut offset, mut squares) = (0, 0.0);
+        (*position_error, *orientation_error) = (0.0, 0.0);
+        for (task, task_rows) in self.tasks.0.iter().zip(task_rows.iter_mut()) {
+            let height = task.rows(goal);
+            *task_rows = height;
+            if height == 0 {
+                continue;
             }
-            Some(target) => {
-                out.rows = 6;
-                let (r, a, error) = orientation_task(&self.orientation, &out.rotation, target);
-                out.residual.fixed_rows_mut::<3>(3).copy_from(&r);
-                out.orientation_error = error;
-                out.cost = 0.5 * (residual.norm_squared() + r.norm_squared());
-                // The geometric Jacobian's columns straight into place: linear rows as they are,
-                // angular rows (the joint axes of revolute joints, 0 for prismatic ones) through A.
-                let (task_jacobian, gradient) = (&mut out.task_jacobian, &mut out.gradient);
-                let kin = &out.kinematics;
-                for_each_linear_column(&self.robot, kin, &out.position, n, |i, linear| {
-                    let angular = match self.robot.joints()[i].kind {
-                        JointKind::Revolute => a * kin.joint_axes[i],
-                        JointKind::Prismatic => nalgebra::Vector3::zeros(),
-                    };
-                    task_jacobian.fixed_view_mut::<3, 1>(0, i).copy_from(&linear);
-                    task_jacobian.fixed_view_mut::<3, 1>(3, i).copy_from(&angular);
-                    gradient[i] = -(linear.dot(&residual) + angular.dot(&r));
-                });
+            let r = &mut residual.as_mut_slice()[offset..offset + height];
+            let error = task.evaluate(&input, r, &mut task_jacobian.rows_mut(offset, height));
+            let worst = match task.error_kind() {
+                ErrorKind::Position => &mut *position_error,
+                ErrorKind::Orientation => &mut *orientation_error,
+            };
+            // Not `max`: a NaN error must stay NaN, never pass as converged.
+            if error > *worst || error.is_nan() {
+                *worst = error;
             }
+            let r = &residual.as_slice()[offset..offset + height];
+            squares += r.iter().map(|v| v * v).sum::<Real>();
+            let jac = task_jacobian.as_slice();
+            for (i, g) in gradient.iter_mut().enumerate() {
+                let column = &jac[i * stride + offset..i * stride + offset + height];
+                // The first product starts the sum, as nalgebra's dot does (the same bits).
+                let mut dot = column[0] * r[0];
+                for (a, b) in column[1..].iter().zip(&r[1..]) {
+                    dot += a * b;
+                }
+                *g = if offset == 0 { -dot } else { *g - dot };
+            }
+            offset += height;
         }
+        if offset == 0 {
+            gradient.fill(0.0);
+        }
+        *rows = offset;
+        *cost = 0.5 * squares;
+        debug_assert_eq!(gradient.len(), n);
     }
 
     /// Constraint values, clearances and (with `derivatives`) gradients of every pair.
@@ -349,14 +393,26 @@ impl Problem {
         }
     }
 
-    /// Adds the curvature of the position task, `-sum_k r_k d^2 p_k / dq^2`, to `hessian`
-    /// (`dof x dof`): the part of the cost's exact Hessian that Gauss-Newton's `J^T J` leaves out.
-    /// The orientation task's curvature is left out (the model only has to be good enough for
-    /// the integrator's step control, which accepts steps by merit).
+    /// Adds the curvature of the tasks, `sum_k r_k d^2 r_k / dq^2` over the stacked rows of
+    /// those that give it ([`Task::add_curvature`]; the orientation tasks leave it out), to
+    /// `hessian` (`dof x dof`): the part of the cost's exact Hessian that Gauss-Newton's `J^T J`
+    /// leaves out. `eval` is the evaluation the tasks were last made in.
     pub fn add_curvature(&self, eval: &Evaluation, hessian: &mut nalgebra::DMatrix<Real>) {
-        let residual = eval.residual.fixed_rows::<3>(0).into_owned();
-        let dof = self.dof();
-        add_point_hessian_along(&self.robot, &eval.kinematics, &eval.position, dof, &residual, -1.0, hessian);
+        let input = TaskInput {
+            robot: &self.robot,
+            q: eval.evaluated_at.as_slice(),
+            kinematics: &eval.kinematics,
+            position: &eval.position,
+            rotation: &eval.rotation,
+            goal: &eval.goal,
+        };
+        let mut offset = 0;
+        for (task, &height) in self.tasks.0.iter().zip(&eval.task_rows) {
+            if height > 0 {
+                task.add_curvature(&input, &eval.residual.as_slice()[offset..offset + height], hessian);
+                offset += height;
+            }
+        }
     }
 
     /// Signed clearances of every pair at `q` (m), into `out` (length `constraint_count`), exact
@@ -380,6 +436,128 @@ impl Problem {
                     capsule_capsule(&x0, &x1, body(robot, a).radius, &y0, &y1, body(robot, b).radius).clearance
                 }
             };
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::sync::Arc;
+
+    use nalgebra::{DMatrixViewMut, DVector, Point3};
+
+    use super::Problem;
+    use crate::Real;
+    use crate::integrate::{IntegratorKind, IntegratorSettings, Statistics, StopReason, Tolerances};
+    use crate::kinematics::{KinematicsData, forward_kinematics};
+    use crate::model::Robot;
+    use crate::network::Network;
+    use crate::problem::tasks::{ErrorKind, Task, TaskInput};
+    use crate::problem::{Bounds, Goal};
+
+    /// One row, `w (value - q_joint)`: holds a joint at a value (a posture task of one joint),
+    /// its error in rad.
+    #[derive(Debug)]
+    struct HoldJoint {
+        joint: usize,
+        value: Real,
+        weight: Real,
+    }
+
+    impl Task for HoldJoint {
+        fn name(&self) -> &'static str {
+            "hold_joint"
+        }
+
+        fn max_rows(&self) -> usize {
+            1
+        }
+
+        fn rows(&self, _: &Goal) -> usize {
+            1
+        }
+
+        fn error_kind(&self) -> ErrorKind {
+            ErrorKind::Orientation
+        }
+
+        fn evaluate(
+            &self,
+            input: &TaskInput<'_>,
+            residual: &mut [Real],
+            jacobian: &mut DMatrixViewMut<'_, Real>,
+        ) -> Real {
+            residual[0] = self.weight * (self.value - input.q[self.joint]);
+            jacobian.fill(0.0);
+            jacobian[(0, self.joint)] = self.weight;
+            (self.value - input.q[self.joint]).abs()
+        }
+    }
+
+    fn degrees(values: [Real; 7]) -> Vec<Real> {
+        values.iter().map(|v| v.to_radians()).collect()
+    }
+
+    /// The PA-10 with the position and orientation tasks and a fourth row holding joint 2.
+    fn stacked(value: Real) -> Problem {
+        let mut problem = Problem::new(Robot::pa10(), Vec::new(), 0.01).unwrap_or_else(|e| panic!("{e}"));
+        problem.tasks.0.push(Arc::new(HoldJoint { joint: 2, value, weight: 0.5 }));
+        problem
+    }
+
+    #[test]
+    fn a_task_of_another_height_stacks_into_the_residual_gradient_and_conditioning() {
+        let problem = stacked(0.3);
+        assert_eq!(problem.tasks.max_rows(), 7);
+        let mut eval = problem.evaluation();
+        let q = degrees([10.0, 30.0, 5.0, 60.0, -20.0, 45.0, 10.0]);
+        let goal = Goal::from(Point3::new(0.5, 0.2, 0.6));
+        problem.evaluate(&mut eval, &q, &goal, true);
+        // Position (3 rows), no orientation for a position target, then the held joint.
+        assert_eq!((eval.rows(), eval.task_rows.as_slice()), (4, &[3, 0, 1][..]));
+        assert_eq!(eval.residual()[3], 0.5 * (0.3 - q[2]));
+        assert_eq!(eval.orientation_error(), (0.3 - q[2]).abs());
+        // The gradient of the stacked cost against central differences.
+        let (mut plus, mut minus) = (problem.evaluation(), problem.evaluation());
+        for i in 0..7 {
+            let h = 1e-6;
+            let (mut qp, mut qm) = (q.clone(), q.clone());
+            qp[i] += h;
+            qm[i] -= h;
+            problem.evaluate(&mut plus, &qp, &goal, false);
+            problem.evaluate(&mut minus, &qm, &goal, false);
+            let fd = (plus.cost() - minus.cost()) / (2.0 * h);
+            assert!((fd - eval.gradient()[i]).abs() < 1e-8, "joint {i}: {fd} vs {}", eval.gradient()[i]);
+        }
+        // Conditioning of a 4-row stack: its smallest over largest singular value.
+        let singular = eval.task_jacobian().into_owned().singular_values();
+        let expected = singular.min() / singular.max();
+        assert!((eval.conditioning() - expected).abs() < 1e-12 * expected.max(1.0), "{}", eval.conditioning());
+    }
+
+    #[test]
+    fn the_integrators_solve_a_stack_of_another_height() {
+        // A target the flange reaches with joint 2 at 0.3 rad: both rows can vanish together.
+        let mut reached = degrees([10.0, 30.0, 0.0, 60.0, -20.0, 45.0, 10.0]);
+        reached[2] = 0.3;
+        let robot = Robot::pa10();
+        let mut data = KinematicsData::new(&robot);
+        forward_kinematics(&robot, &mut data, &reached);
+        let target = Point3::from(data.tip.translation.vector);
+        let problem = stacked(0.3);
+        let bounds = Bounds::joint_limits(problem.robot());
+        let network = Network { problem: &problem, bounds: &bounds, goal: target.into(), gain: 1.0, alpha: 1.0 };
+        let settings = IntegratorSettings::default();
+        let start = degrees([12.0, 28.0, 3.0, 62.0, -18.0, 44.0, 12.0]);
+        for kind in IntegratorKind::ALL {
+            let mut integrator = kind.build(7, 0);
+            let mut eval = problem.evaluation();
+            let (mut z, mut dz) = (DVector::from_column_slice(&start), DVector::zeros(7));
+            let mut stats = Statistics::default();
+            let stop = Tolerances { settings: &settings, cancel: None };
+            let reason = integrator.integrate(&network, &mut eval, &mut z, &mut dz, &settings, &stop, &mut stats);
+            assert_eq!(reason, StopReason::Converged, "{kind:?}: {stats:?}");
+            assert!(eval.position_error() <= 1e-9 && (z[2] - 0.3).abs() <= 1e-9, "{kind:?}: joint 2 at {}", z[2]);
         }
     }
 }

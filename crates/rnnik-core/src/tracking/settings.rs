@@ -42,7 +42,7 @@ pub struct SolverSettings {
     /// Integrator choice, stop criteria and caps.
     pub integrator: IntegratorSettings,
     /// Whether a [`Trajectory`](super::Trajectory) keeps the clearance and multiplier of every
-    /// link-obstacle pair at every waypoint (`N x m` each, 16 m bytes a waypoint), or only the
+    /// pair (link-obstacle, then link-link) at every waypoint (`N x m` each, 16 m bytes a waypoint), or only the
     /// smallest clearance in each waypoint's report. Solves and their results are the same
     /// either way; off, huge scenes tracked along long paths fit in memory.
     pub pair_clearances: bool,

@@ -16,18 +16,18 @@ use crate::Real;
 use crate::cancel::CancelToken;
 use crate::collision::Obstacle;
 use crate::error::{Error, InputError, Result};
-use crate::integrate::{Statistics, StopReason};
+use crate::integrate::{Statistics, StopReason, Tolerances};
 use crate::model::Robot;
-use crate::network::Network;
-use crate::problem::{Bounds, Evaluation, Goal, Pair, Problem, SelfCollision, Target};
+use crate::network::{Equations, Network};
+use crate::problem::{Evaluation, Goal, Pair, PathSoFar, Problem, SelfCollision, Target};
 
 /// Below this ratio of the task Jacobian's smallest to largest singular value a run stopped by
 /// a cap short of the target is reported as singular: it was closing in on a singularity.
 pub const CAPPED_SINGULAR_RATIO: Real = 0.05;
 
-/// Plans joint values for tool targets (positions or poses) with the projection network: joint
-/// position limits, speed limits (when tracking with a time step) and link-obstacle clearance are
-/// kept.
+/// Plans joint values for tool targets (positions or poses) with the projection network: the
+/// problem's limits (joint position limits, and speed limits when tracking with a time step) and
+/// the clearance of every pair (link-obstacle, and link-link with self-collision on) are kept.
 ///
 /// A `Solver` is immutable and `Sync`; each thread solves with its own [`Workspace`]. Targets are
 /// anything that converts into a [`Target`]: a `Point3` (position only), an `Isometry3` or
@@ -216,7 +216,7 @@ impl Solver {
     /// One attempt from `q0`, a cold start: no step size carried over from an earlier run.
     fn attempt(&self, workspace: &mut Workspace, goal: &Goal, q0: &[Real], out: &mut Solution) -> Result<()> {
         workspace.integrator.reset();
-        workspace.bounds.set_joint_limits(self.robot());
+        self.problem.fill_box(&PathSoFar::start(self.robot()), &mut workspace.bounds);
         let n = self.problem.dof();
         workspace.z.as_mut_slice()[..n].copy_from_slice(q0);
         workspace.z.as_mut_slice()[n..].fill(0.0);
@@ -285,11 +285,13 @@ impl Solver {
                 return Err(Error::Cancelled);
             }
             let started = Instant::now();
-            // The box for this waypoint comes from the previous solution, which `z` still holds.
-            match dt {
-                Some(dt) => workspace.bounds.set_speed_box(self.robot(), &workspace.z.as_slice()[..n], dt),
-                None => workspace.bounds.set_joint_limits(self.robot()),
-            }
+            let path = PathSoFar {
+                robot: self.robot(),
+                previous: Some(&workspace.previous),
+                before_previous: (k > 0).then_some(&workspace.before_previous[..]),
+                dt,
+            };
+            self.problem.fill_box(&path, &mut workspace.bounds);
             let target: Target = (*waypoint).into();
             if let Err(e) = self.run(workspace, &Goal::from(&target), &mut solution) {
                 workspace.solution = solution;
@@ -312,8 +314,9 @@ impl Solver {
                 );
                 solution.diagnostics.swept_clearance = report.bound;
                 solution.diagnostics.swept_status = report.status;
-                workspace.previous.copy_from_slice(solution.q.as_slice());
             }
+            std::mem::swap(&mut workspace.previous, &mut workspace.before_previous);
+            workspace.previous.copy_from_slice(solution.q.as_slice());
             out.q.row_mut(k).tr_copy_from(&solution.q);
             if m > 0 {
                 out.multipliers.row_mut(k).tr_copy_from(&solution.multipliers);
@@ -431,12 +434,14 @@ impl Solver {
             goal: *goal,
             gain: self.settings.gain,
             alpha: self.settings.alpha,
-            cancel: cancel.as_ref(),
         };
         // The start may lie outside this waypoint's box only through rounding; the network needs it inside.
         network.project(z);
+        let integrated = Network { alpha: network.alpha.min(integrator.max_alpha()), ..network };
+        let tolerances = Tolerances { settings: &self.settings.integrator, cancel: cancel.as_ref() };
         let mut stats = Statistics::default();
-        let mut stop = integrator.integrate(&network, eval, z, dz, &self.settings.integrator, &mut stats);
+        let mut stop =
+            integrator.integrate(&integrated, eval, z, dz, &self.settings.integrator, &tolerances, &mut stats);
         if stop == StopReason::Cancelled {
             return Err(Error::Cancelled);
         }
@@ -466,30 +471,16 @@ impl Solver {
         d.min_self_clearance = eval.min_self_clearance();
         d.residual = network.residual(dz);
         d.max_violation = eval.max_violation();
-        self.kkt_measures(eval, bounds, z, d);
+        self.kkt_measures(&network, eval, z, d);
         d.status = Status::classify(stop, d.max_violation, self.settings.constraint_tol);
         Ok(())
     }
 
     /// Stationarity, complementarity and the active count at the final state, from the
     /// evaluation there (alpha = 1, independent of the network's scaling).
-    fn kkt_measures(&self, eval: &Evaluation, bounds: &Bounds, z: &DVector<Real>, out: &mut Diagnostics) {
-        let n = self.problem.dof();
-        let (x, y) = z.as_slice().split_at(n);
-        let grads = eval.constraint_gradients.as_slice();
-        let mut stationarity = 0.0;
-        for i in 0..n {
-            let mut w = eval.gradient[i];
-            // Only engaged multipliers contribute (most are 0 among many far pairs).
-            for (j, &yj) in y.iter().enumerate() {
-                if yj != 0.0 {
-                    w += grads[j * n + i] * yj;
-                }
-            }
-            let step = (x[i] - w).clamp(bounds.lower[i], bounds.upper[i]) - x[i];
-            stationarity += step * step;
-        }
-        out.stationarity = Real::sqrt(stationarity);
+    fn kkt_measures(&self, network: &Network<'_>, eval: &Evaluation, z: &DVector<Real>, out: &mut Diagnostics) {
+        let y = &z.as_slice()[self.problem.dof()..];
+        out.stationarity = network.stationarity(eval, z);
         out.complementarity = y.iter().zip(eval.constraints.iter()).map(|(yj, gj)| yj * gj.abs()).fold(0.0, Real::max);
         out.active_constraints = eval.constraints.iter().filter(|&&g| g >= -self.settings.active_tol).count();
     }

@@ -32,8 +32,11 @@ pub struct Workspace {
     pub(crate) cancel: Option<CancelToken>,
     /// The swept-clearance check's buffers.
     pub(crate) swept: SweptBuffers,
-    /// The previous waypoint's joint values, for the swept check.
+    /// The previous waypoint's joint values (a track's start before its first waypoint), for
+    /// the limits and the swept check.
     pub(crate) previous: Vec<Real>,
+    /// The joint values before `previous`, for the limits.
+    pub(crate) before_previous: Vec<Real>,
 }
 
 impl Workspace {
@@ -55,6 +58,7 @@ impl Workspace {
             cancel: None,
             swept: SweptBuffers::new(problem),
             previous: vec![0.0; dof],
+            before_previous: vec![0.0; dof],
         }
     }
 

@@ -5,16 +5,15 @@
 //!   `M` in the tool frame, weighted; Jacobian (in the sense of [`super`]) `W Jl^-1(log M) R^T J_w`
 //!   with `J_w` the angular rows of the geometric Jacobian and `Jl^-1` the inverse left Jacobian of
 //!   SO(3) (equivalently `W Jr^-1(log M) R_d^T J_w`). The orientation error is the angle `|log M|`.
-//! - one weight 0: that tool axis `a` is free (a drill, a nozzle, a suction cup). A zero weight on a
-//!   component of `log M` does not free the axis (the other components of `log M` still change when
-//!   the tool turns about `a`), so the residual is the chordal axis error `r = w (M a - a)`, `w` the
-//!   mean of the other two weights, zero exactly when the tool axis and the target axis align;
-//!   Jacobian `-w [M a]x R^T J_w`. The orientation error is the angle between `R a` and `R_d a`.
+//! - one weight 0: that tool axis is free, a task of its own ([`super::FreeAxis`]).
 
-use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector3};
+use nalgebra::{DMatrixViewMut, Matrix3, Rotation3, UnitQuaternion, Vector3};
 
+use super::task::{ErrorKind, Task, TaskInput};
 use crate::Real;
 use crate::error::SettingsError;
+use crate::model::JointKind;
+use crate::problem::Goal;
 
 /// How a pose target's orientation is weighed: per tool axis (x, y, z), in m/rad, so that the
 /// orientation residual adds to the position residual (m). At most one weight may be zero: that
@@ -146,7 +145,7 @@ fn coefficient_series(theta2: Real) -> Real {
 
 /// `[v]x`, the cross-product matrix.
 #[inline]
-fn skew(v: &Vector3<Real>) -> Matrix3<Real> {
+pub(super) fn skew(v: &Vector3<Real>) -> Matrix3<Real> {
     Matrix3::new(0.0, -v.z, v.y, v.z, 0.0, -v.x, -v.y, v.x, 0.0)
 }
 
@@ -166,37 +165,64 @@ fn inverse_left_jacobian_with(phi: &Vector3<Real>, c: Real) -> Matrix3<Real> {
     Matrix3::identity() - k * 0.5 + k * k * c
 }
 
-/// The orientation task at the tool rotation `rotation` for the target `goal`: returns the
-/// residual `r` (m), the matrix `A` with task Jacobian `A J_w` (`J_w` the angular rows of the
-/// geometric Jacobian, world frame) and the orientation error (rad).
+/// The full orientation task (every weight > 0): `r = W log(R^T R_d)` (3 rows, m), its error
+/// the angle `|log(R^T R_d)|` (rad); see the module docs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Orientation {
+    weights: Vector3<Real>,
+}
+
+impl Orientation {
+    /// The task for `weights`, which must have no zero weight (one zero frees an axis: that is
+    /// [`super::FreeAxis`]).
+    pub fn new(weights: &OrientationWeights) -> Self {
+        Self { weights: Vector3::from(weights.weights) }
+    }
+}
+
+impl Task for Orientation {
+    fn name(&self) -> &'static str {
+        "orientation"
+    }
+
+    fn max_rows(&self) -> usize {
+        3
+    }
+
+    fn rows(&self, goal: &Goal) -> usize {
+        if goal.rotation.is_some() { 3 } else { 0 }
+    }
+
+    fn error_kind(&self) -> ErrorKind {
+        ErrorKind::Orientation
+    }
+
+    #[inline]
+    fn evaluate(&self, input: &TaskInput<'_>, residual: &mut [Real], jacobian: &mut DMatrixViewMut<'_, Real>) -> Real {
+        let Some(goal) = &input.goal.rotation else { return 0.0 };
+        let m = input.rotation.inverse() * goal;
+        let (e, theta, c) = log_and_coefficient(&m);
+        let r = e.component_mul(&self.weights);
+        residual.copy_from_slice(r.as_slice());
+        let mut a = inverse_left_jacobian_with(&e, c) * input.rotation.matrix().transpose();
+        for (row, weight) in self.weights.iter().enumerate() {
+            a.row_mut(row).scale_mut(*weight);
+        }
+        angular_rows(input, &a, jacobian);
+        theta
+    }
+}
+
+/// Fills the 3 rows of `jacobian` with `A J_w`, `J_w` the angular rows of the tool's geometric
+/// Jacobian (the joint axes of revolute joints, 0 for prismatic ones, world frame).
 #[inline]
-pub(crate) fn orientation_task(
-    weights: &OrientationWeights,
-    rotation: &Rotation3<Real>,
-    goal: &Rotation3<Real>,
-) -> (Vector3<Real>, Matrix3<Real>, Real) {
-    let m = rotation.inverse() * goal;
-    let rt = rotation.matrix().transpose();
-    match weights.free_axis() {
-        None => {
-            let (e, theta, c) = log_and_coefficient(&m);
-            let w = Vector3::from(weights.weights);
-            let residual = e.component_mul(&w);
-            let mut a = inverse_left_jacobian_with(&e, c) * rt;
-            for (row, weight) in w.iter().enumerate() {
-                a.row_mut(row).scale_mut(*weight);
-            }
-            (residual, a, theta)
-        }
-        Some(k) => {
-            let [w0, w1, w2] = weights.weights;
-            let w = (w0 + w1 + w2) / 2.0; // the mean of the two non-zero weights
-            let axis = Vector3::ith(k, 1.0);
-            let c = m.matrix().column(k).into_owned();
-            let residual = (c - axis) * w;
-            let a = skew(&c) * rt * (-w);
-            let angle = axis.cross(&c).norm().atan2(axis.dot(&c));
-            (residual, a, angle)
-        }
+pub(super) fn angular_rows(input: &TaskInput<'_>, a: &Matrix3<Real>, jacobian: &mut DMatrixViewMut<'_, Real>) {
+    let axes = &input.kinematics.joint_axes;
+    for (i, joint) in input.robot.joints().iter().enumerate() {
+        let angular = match joint.kind {
+            JointKind::Revolute => a * axes[i],
+            JointKind::Prismatic => Vector3::zeros(),
+        };
+        jacobian.fixed_view_mut::<3, 1>(0, i).copy_from(&angular);
     }
 }

@@ -1,0 +1,131 @@
+//! The limits whose intersection is a waypoint's box Omega: each gives an interval per joint
+//! from the path so far (mink's limits).
+
+mod joint_box;
+mod limit;
+mod speed_box;
+
+use std::sync::Arc;
+
+use super::Bounds;
+
+pub use joint_box::JointBox;
+pub use limit::{Limit, PathSoFar};
+pub use speed_box::SpeedBox;
+
+/// A problem's limits, intersected in this order: the one place a limit is registered.
+pub(crate) fn standard() -> Limits {
+    Limits(vec![Arc::new(JointBox), Arc::new(SpeedBox)])
+}
+
+/// Makes `bounds` the intersection of the intervals of `limits`, in order, for the next
+/// configuration of `path`. Does not allocate.
+pub(crate) fn intersect_all(limits: &[Arc<dyn Limit>], path: &PathSoFar<'_>, bounds: &mut Bounds) {
+    bounds.unbounded();
+    for limit in limits {
+        limit.intersect(path, bounds);
+    }
+}
+
+/// A problem's limits. Two lists are equal when they name the same limits in the same order
+/// (the built-in ones carry no parameters of their own).
+#[derive(Debug, Clone)]
+pub(crate) struct Limits(pub(crate) Vec<Arc<dyn Limit>>);
+
+impl PartialEq for Limits {
+    fn eq(&self, other: &Self) -> bool {
+        self.0.len() == other.0.len() && self.0.iter().zip(&other.0).all(|(a, b)| a.name() == b.name())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::sync::Arc;
+
+    use super::{JointBox, Limit, PathSoFar, SpeedBox, intersect_all, standard};
+    use crate::Real;
+    use crate::model::Robot;
+    use crate::problem::Bounds;
+
+    /// What an acceleration box would be (DESIGN section 10): `|q - 2 p + pp| <= a dt^2` per
+    /// joint, from the previous two configurations; here with one acceleration for every joint.
+    #[derive(Debug)]
+    struct AccelerationBox {
+        acceleration: Real,
+    }
+
+    impl Limit for AccelerationBox {
+        fn name(&self) -> &'static str {
+            "acceleration_box"
+        }
+
+        fn intersect(&self, path: &PathSoFar<'_>, bounds: &mut Bounds) {
+            let (Some(p), Some(pp), Some(dt)) = (path.previous, path.before_previous, path.dt) else { return };
+            let reach = self.acceleration * dt * dt;
+            for (i, (&p, &pp)) in p.iter().zip(pp).enumerate() {
+                let coast = 2.0 * p - pp;
+                bounds.intersect(i, coast - reach, coast + reach);
+            }
+        }
+    }
+
+    #[test]
+    fn the_standard_limits_give_the_joint_box_cold_and_the_speed_box_along_a_track() {
+        let robot = Robot::pa10();
+        let mut bounds = Bounds::joint_limits(&robot);
+        intersect_all(&standard().0, &PathSoFar::start(&robot), &mut bounds);
+        assert_eq!(bounds, Bounds::joint_limits(&robot));
+        let previous: Vec<Real> = robot.joints().iter().map(|j| 0.9 * j.upper + 0.1 * j.lower).collect();
+        let dt = 0.05;
+        let path = PathSoFar { robot: &robot, previous: Some(&previous), before_previous: None, dt: Some(dt) };
+        intersect_all(&standard().0, &path, &mut bounds);
+        for (i, (joint, &p)) in robot.joints().iter().zip(&previous).enumerate() {
+            assert_eq!(bounds.lower[i], joint.lower.max(p - joint.velocity * dt));
+            assert_eq!(bounds.upper[i], joint.upper.min(p + joint.velocity * dt));
+        }
+        // Without dt the speed box has nothing to say.
+        let path = PathSoFar { dt: None, ..path };
+        intersect_all(&standard().0, &path, &mut bounds);
+        assert_eq!(bounds, Bounds::joint_limits(&robot));
+    }
+
+    #[test]
+    fn a_new_limit_is_one_type_and_one_entry_in_the_list() {
+        let robot = Robot::pa10();
+        let limits: Vec<Arc<dyn Limit>> =
+            vec![Arc::new(JointBox), Arc::new(SpeedBox), Arc::new(AccelerationBox { acceleration: 2.0 })];
+        let before = vec![0.0; 7];
+        let previous = vec![0.01; 7];
+        let dt = 0.1;
+        let path = PathSoFar { robot: &robot, previous: Some(&previous), before_previous: Some(&before), dt: Some(dt) };
+        let mut bounds = Bounds::joint_limits(&robot);
+        intersect_all(&limits, &path, &mut bounds);
+        for i in 0..7 {
+            // Coasting puts the joint at 0.02; the acceleration allows 0.02 either way, tighter
+            // than the speed box (at least 1 rad/s * 0.1 s around 0.01 for every PA-10 joint).
+            assert!((bounds.lower[i] - 0.0).abs() < 1e-15 && (bounds.upper[i] - 0.04).abs() < 1e-15, "joint {i}");
+        }
+        // Without the configuration before the previous one it leaves the box alone.
+        let path = PathSoFar { before_previous: None, ..path };
+        let mut speed_only = Bounds::joint_limits(&robot);
+        intersect_all(&limits[..2], &path, &mut speed_only);
+        intersect_all(&limits, &path, &mut bounds);
+        assert_eq!(bounds, speed_only);
+    }
+
+    #[test]
+    fn an_interval_that_misses_the_box_pins_the_joint_at_the_nearest_end() {
+        let robot = Robot::pa10();
+        let mut bounds = Bounds::joint_limits(&robot);
+        let (lower, upper) = (bounds.lower[0], bounds.upper[0]);
+        bounds.intersect(0, upper + 1.0, upper + 2.0);
+        assert_eq!((bounds.lower[0], bounds.upper[0]), (upper, upper));
+        let mut bounds = Bounds::joint_limits(&robot);
+        bounds.intersect(0, lower - 2.0, lower - 1.0);
+        assert_eq!((bounds.lower[0], bounds.upper[0]), (lower, lower));
+        // A NaN end is ignored; an overlapping interval intersects.
+        bounds = Bounds::joint_limits(&robot);
+        bounds.intersect(1, Real::NAN, 0.5);
+        assert_eq!((bounds.lower[1], bounds.upper[1]), (Bounds::joint_limits(&robot).lower[1], 0.5));
+    }
+}
