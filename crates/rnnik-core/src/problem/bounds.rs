@@ -34,12 +34,16 @@ impl Bounds {
     /// that cannot be met is then broken least); a NaN end is ignored.
     #[inline]
     pub fn intersect(&mut self, joint: usize, lower: Real, upper: Real) {
-        let (lo, hi) = (self.lower[joint].max(lower), self.upper[joint].min(upper));
-        if lo <= hi {
-            (self.lower[joint], self.upper[joint]) = (lo, hi);
-        } else {
-            let pin = if upper < self.lower[joint] { self.lower[joint] } else { self.upper[joint] };
-            (self.lower[joint], self.upper[joint]) = (pin, pin);
+        meet(&mut self.lower[joint], &mut self.upper[joint], lower, upper);
+    }
+
+    /// [`Bounds::intersect`] for every joint in order, with the intervals `[lower, upper]` of
+    /// `intervals` (extra intervals are ignored, missing ones leave their joints alone).
+    #[inline]
+    pub fn intersect_each(&mut self, intervals: impl IntoIterator<Item = (Real, Real)>) {
+        let slots = self.lower.as_mut_slice().iter_mut().zip(self.upper.as_mut_slice());
+        for ((lo, hi), (lower, upper)) in slots.zip(intervals) {
+            meet(lo, hi, lower, upper);
         }
     }
 
@@ -58,5 +62,21 @@ impl Bounds {
     /// Largest distance of `x` outside the box (0 inside).
     pub fn violation(&self, x: &[Real]) -> Real {
         x.iter().enumerate().map(|(i, &xi)| (self.lower[i] - xi).max(xi - self.upper[i]).max(0.0)).fold(0.0, Real::max)
+    }
+}
+
+/// `[lo, hi] <- [lo, hi] & [lower, upper]`, pinned at the nearest end when they are disjoint.
+#[inline(always)]
+fn meet(lo: &mut Real, hi: &mut Real, lower: Real, upper: Real) {
+    // Comparisons rather than `max` and `min`: the same values (the box's ends are never NaN)
+    // and a NaN end loses both comparisons, so it is ignored.
+    let a = if lower > *lo { lower } else { *lo };
+    let b = if upper < *hi { upper } else { *hi };
+    if a <= b {
+        (*lo, *hi) = (a, b);
+    } else if upper < *lo {
+        *hi = *lo;
+    } else {
+        *lo = *hi;
     }
 }

@@ -8,7 +8,7 @@ use super::evaluation::{Evaluation, EvaluationState};
 use super::limits::{self, Limit, Limits, PathSoFar};
 use super::pairs::{Exclusion, Pair, SelfCollision, body, body_name, link_link_pairs, link_obstacle_pairs};
 use super::target::Goal;
-use super::tasks::{self, ErrorKind, OrientationWeights, Task, TaskInput, Tasks};
+use super::tasks::{self, ErrorKind, OrientationWeights, Task, TaskInput, TaskRows, Tasks};
 use crate::Real;
 use crate::collision::{Obstacle, Shape, capsule_capsule, segment_sphere};
 use crate::error::{InputError, ModelError};
@@ -38,6 +38,45 @@ pub struct Problem {
     obstacle_pairs: usize,
     self_collision: Option<SelfCollision>,
     excluded: Vec<(Pair, Exclusion)>,
+}
+
+/// The stacked buffers of an evaluation while its tasks write into them, task after task.
+struct Stack<'a> {
+    residual: &'a mut [Real],
+    jacobian: &'a mut [Real],
+    stride: usize,
+    gradient: &'a mut [Real],
+    /// Rows written so far.
+    offset: usize,
+    /// `|r|^2` of the rows written so far.
+    squares: Real,
+    /// The largest position and orientation errors so far.
+    errors: (&'a mut Real, &'a mut Real),
+}
+
+impl Stack<'_> {
+    /// Evaluates `task` into the next rows; returns how many it gave.
+    #[inline]
+    fn push(&mut self, task: &dyn Task, input: &TaskInput<'_>) -> usize {
+        let height = task.rows(input.goal);
+        if height == 0 {
+            return 0;
+        }
+        let (offset, stride) = (self.offset, self.stride);
+        let r = &mut self.residual[offset..offset + height];
+        let error = task.evaluate(input, &mut TaskRows::new(r, self.jacobian, stride, offset, self.gradient));
+        let worst = match task.error_kind() {
+            ErrorKind::Position => &mut *self.errors.0,
+            ErrorKind::Orientation => &mut *self.errors.1,
+        };
+        // A NaN error must stay NaN, never pass as converged.
+        if error > *worst || error.is_nan() {
+            *worst = error;
+        }
+        self.squares += self.residual[offset..offset + height].iter().map(|v| v * v).sum::<Real>();
+        self.offset += height;
+        height
+    }
 }
 
 /// A sphere (centre, world frame, and radius, m) holding every link point at every
@@ -252,7 +291,6 @@ impl Problem {
     /// The tasks at the kinematics in `out`, stacked: residual, task Jacobian, errors, cost and
     /// gradient `-J^T r`, accumulated task by task.
     fn evaluate_tasks(&self, out: &mut Evaluation, goal: &Goal) {
-        let n = self.dof();
         let Evaluation {
             kinematics,
             position,
@@ -271,45 +309,24 @@ impl Problem {
         } = out;
         *evaluated_goal = *goal;
         let input = TaskInput { robot: &self.robot, q: evaluated_at.as_slice(), kinematics, position, rotation, goal };
-        let stride = task_jacobian.nrows();
-        let (mut offset, mut squares) = (0, 0.0);
         (*position_error, *orientation_error) = (0.0, 0.0);
+        // -0 - d is -d exactly, signed zeros included: the first task's share is `-J^T r`.
+        gradient.fill(-0.0);
+        let mut stack = Stack {
+            residual: residual.as_mut_slice(),
+            stride: task_jacobian.nrows(),
+            jacobian: task_jacobian.as_mut_slice(),
+            gradient: gradient.as_mut_slice(),
+            offset: 0,
+            squares: 0.0,
+            errors: (position_error, orientation_error),
+        };
         for (task, task_rows) in self.tasks.0.iter().zip(task_rows.iter_mut()) {
-            let height = task.rows(goal);
-            *task_rows = height;
-            if height == 0 {
-                continue;
-            }
-            let r = &mut residual.as_mut_slice()[offset..offset + height];
-            let error = task.evaluate(&input, r, &mut task_jacobian.rows_mut(offset, height));
-            let worst = match task.error_kind() {
-                ErrorKind::Position => &mut *position_error,
-                ErrorKind::Orientation => &mut *orientation_error,
-            };
-            // Not `max`: a NaN error must stay NaN, never pass as converged.
-            if error > *worst || error.is_nan() {
-                *worst = error;
-            }
-            let r = &residual.as_slice()[offset..offset + height];
-            squares += r.iter().map(|v| v * v).sum::<Real>();
-            let jac = task_jacobian.as_slice();
-            for (i, g) in gradient.iter_mut().enumerate() {
-                let column = &jac[i * stride + offset..i * stride + offset + height];
-                // The first product starts the sum, as nalgebra's dot does (the same bits).
-                let mut dot = column[0] * r[0];
-                for (a, b) in column[1..].iter().zip(&r[1..]) {
-                    dot += a * b;
-                }
-                *g = if offset == 0 { -dot } else { *g - dot };
-            }
-            offset += height;
+            *task_rows = stack.push(&**task, &input);
         }
-        if offset == 0 {
-            gradient.fill(0.0);
-        }
+        let (offset, squares) = (stack.offset, stack.squares);
         *rows = offset;
         *cost = 0.5 * squares;
-        debug_assert_eq!(gradient.len(), n);
     }
 
     /// Constraint values, clearances and (with `derivatives`) gradients of every pair.
@@ -444,7 +461,7 @@ impl Problem {
 mod tests {
     use std::sync::Arc;
 
-    use nalgebra::{DMatrixViewMut, DVector, Point3};
+    use nalgebra::{DVector, Point3};
 
     use super::Problem;
     use crate::Real;
@@ -452,7 +469,7 @@ mod tests {
     use crate::kinematics::{KinematicsData, forward_kinematics};
     use crate::model::Robot;
     use crate::network::Network;
-    use crate::problem::tasks::{ErrorKind, Task, TaskInput};
+    use crate::problem::tasks::{ErrorKind, Task, TaskInput, TaskRows};
     use crate::problem::{Bounds, Goal};
 
     /// One row, `w (value - q_joint)`: holds a joint at a value (a posture task of one joint),
@@ -481,15 +498,11 @@ mod tests {
             ErrorKind::Orientation
         }
 
-        fn evaluate(
-            &self,
-            input: &TaskInput<'_>,
-            residual: &mut [Real],
-            jacobian: &mut DMatrixViewMut<'_, Real>,
-        ) -> Real {
-            residual[0] = self.weight * (self.value - input.q[self.joint]);
-            jacobian.fill(0.0);
-            jacobian[(0, self.joint)] = self.weight;
+        fn evaluate(&self, input: &TaskInput<'_>, rows: &mut TaskRows<'_>) -> Real {
+            rows.set_residual(&[self.weight * (self.value - input.q[self.joint])]);
+            for i in 0..rows.columns() {
+                rows.set_column(i, &[if i == self.joint { self.weight } else { 0.0 }]);
+            }
             (self.value - input.q[self.joint]).abs()
         }
     }

@@ -13,8 +13,6 @@ impl Limit for JointBox {
     }
 
     fn intersect(&self, path: &PathSoFar<'_>, bounds: &mut Bounds) {
-        for (i, joint) in path.robot.joints().iter().enumerate() {
-            bounds.intersect(i, joint.lower, joint.upper);
-        }
+        bounds.intersect_each(path.robot.joints().iter().map(|joint| (joint.lower, joint.upper)));
     }
 }

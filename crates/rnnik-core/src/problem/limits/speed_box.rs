@@ -15,9 +15,9 @@ impl Limit for SpeedBox {
 
     fn intersect(&self, path: &PathSoFar<'_>, bounds: &mut Bounds) {
         let (Some(previous), Some(dt)) = (path.previous, path.dt) else { return };
-        for (i, (joint, &p)) in path.robot.joints().iter().zip(previous).enumerate() {
+        bounds.intersect_each(path.robot.joints().iter().zip(previous).map(|(joint, &p)| {
             let reach = joint.velocity * dt;
-            bounds.intersect(i, p - reach, p + reach);
-        }
+            (p - reach, p + reach)
+        }));
     }
 }

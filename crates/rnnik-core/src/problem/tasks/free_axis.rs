@@ -8,10 +8,10 @@
 //! [`super`]) `-w [M a]x R^T J_w`, `J_w` the angular rows of the geometric Jacobian; the error is
 //! the angle between `R a` and `R_d a`.
 
-use nalgebra::{DMatrixViewMut, Vector3};
+use nalgebra::Vector3;
 
 use super::orientation::{OrientationWeights, angular_rows, skew};
-use super::task::{ErrorKind, Task, TaskInput};
+use super::task::{ErrorKind, Task, TaskInput, TaskRows};
 use crate::Real;
 use crate::problem::Goal;
 
@@ -50,14 +50,14 @@ impl Task for FreeAxis {
     }
 
     #[inline]
-    fn evaluate(&self, input: &TaskInput<'_>, residual: &mut [Real], jacobian: &mut DMatrixViewMut<'_, Real>) -> Real {
+    fn evaluate(&self, input: &TaskInput<'_>, rows: &mut TaskRows<'_>) -> Real {
         let Some(goal) = &input.goal.rotation else { return 0.0 };
         let m = input.rotation.inverse() * goal;
         let (w, axis) = (self.weight, Vector3::ith(self.axis, 1.0));
         let c = m.matrix().column(self.axis).into_owned();
-        residual.copy_from_slice(((c - axis) * w).as_slice());
+        rows.set_residual(((c - axis) * w).as_slice());
         let a = skew(&c) * input.rotation.matrix().transpose() * (-w);
-        angular_rows(input, &a, jacobian);
+        angular_rows(input, &a, rows);
         axis.cross(&c).norm().atan2(axis.dot(&c))
     }
 }

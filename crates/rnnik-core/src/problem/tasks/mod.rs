@@ -15,7 +15,7 @@ use std::sync::Arc;
 pub use free_axis::FreeAxis;
 pub use orientation::{Orientation, OrientationWeights, inverse_left_jacobian, log_so3};
 pub use position::Position;
-pub use task::{ErrorKind, Task, TaskInput};
+pub use task::{ErrorKind, Task, TaskInput, TaskRows};
 
 /// The tasks of a problem whose pose targets are weighed by `weights`, in stacking order: the
 /// one place a task is registered.

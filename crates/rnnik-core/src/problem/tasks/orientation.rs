@@ -7,9 +7,9 @@
 //!   SO(3) (equivalently `W Jr^-1(log M) R_d^T J_w`). The orientation error is the angle `|log M|`.
 //! - one weight 0: that tool axis is free, a task of its own ([`super::FreeAxis`]).
 
-use nalgebra::{DMatrixViewMut, Matrix3, Rotation3, UnitQuaternion, Vector3};
+use nalgebra::{Matrix3, Rotation3, UnitQuaternion, Vector3};
 
-use super::task::{ErrorKind, Task, TaskInput};
+use super::task::{ErrorKind, Task, TaskInput, TaskRows};
 use crate::Real;
 use crate::error::SettingsError;
 use crate::model::JointKind;
@@ -198,31 +198,30 @@ impl Task for Orientation {
     }
 
     #[inline]
-    fn evaluate(&self, input: &TaskInput<'_>, residual: &mut [Real], jacobian: &mut DMatrixViewMut<'_, Real>) -> Real {
+    fn evaluate(&self, input: &TaskInput<'_>, rows: &mut TaskRows<'_>) -> Real {
         let Some(goal) = &input.goal.rotation else { return 0.0 };
         let m = input.rotation.inverse() * goal;
         let (e, theta, c) = log_and_coefficient(&m);
-        let r = e.component_mul(&self.weights);
-        residual.copy_from_slice(r.as_slice());
+        rows.set_residual(e.component_mul(&self.weights).as_slice());
         let mut a = inverse_left_jacobian_with(&e, c) * input.rotation.matrix().transpose();
         for (row, weight) in self.weights.iter().enumerate() {
             a.row_mut(row).scale_mut(*weight);
         }
-        angular_rows(input, &a, jacobian);
+        angular_rows(input, &a, rows);
         theta
     }
 }
 
-/// Fills the 3 rows of `jacobian` with `A J_w`, `J_w` the angular rows of the tool's geometric
+/// Writes the 3 rows' columns `A J_w`, `J_w` the angular rows of the tool's geometric
 /// Jacobian (the joint axes of revolute joints, 0 for prismatic ones, world frame).
 #[inline]
-pub(super) fn angular_rows(input: &TaskInput<'_>, a: &Matrix3<Real>, jacobian: &mut DMatrixViewMut<'_, Real>) {
+pub(super) fn angular_rows(input: &TaskInput<'_>, a: &Matrix3<Real>, rows: &mut TaskRows<'_>) {
     let axes = &input.kinematics.joint_axes;
     for (i, joint) in input.robot.joints().iter().enumerate() {
         let angular = match joint.kind {
             JointKind::Revolute => a * axes[i],
             JointKind::Prismatic => Vector3::zeros(),
         };
-        jacobian.fixed_view_mut::<3, 1>(0, i).copy_from(&angular);
+        rows.set_column3(i, &angular);
     }
 }

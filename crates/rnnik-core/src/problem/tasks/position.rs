@@ -1,8 +1,8 @@
 //! The position task: the tool point onto the target point, `r = p_d - p(q)` (m).
 
-use nalgebra::{DMatrixViewMut, Vector3};
+use nalgebra::Vector3;
 
-use super::task::{ErrorKind, Task, TaskInput};
+use super::task::{ErrorKind, Task, TaskInput, TaskRows};
 use crate::Real;
 use crate::kinematics::{add_point_hessian_along, for_each_linear_column};
 use crate::problem::Goal;
@@ -30,13 +30,13 @@ impl Task for Position {
     }
 
     #[inline]
-    fn evaluate(&self, input: &TaskInput<'_>, residual: &mut [Real], jacobian: &mut DMatrixViewMut<'_, Real>) -> Real {
+    fn evaluate(&self, input: &TaskInput<'_>, rows: &mut TaskRows<'_>) -> Real {
         let r = input.goal.position - input.position;
-        residual.copy_from_slice(r.as_slice());
+        rows.set_residual(r.as_slice());
         let n = input.robot.dof();
         // The linear columns straight into place: every position waypoint's hot path.
         for_each_linear_column(input.robot, input.kinematics, input.position, n, |i, linear| {
-            jacobian.fixed_view_mut::<3, 1>(0, i).copy_from(&linear);
+            rows.set_column3(i, &linear);
         });
         r.norm()
     }

@@ -1,6 +1,6 @@
 //! The task trait: what a term of the cost gives the problem that stacks it.
 
-use nalgebra::{DMatrix, DMatrixViewMut, Point3, Rotation3};
+use nalgebra::{DMatrix, Point3, Rotation3, Vector3};
 
 use crate::Real;
 use crate::kinematics::KinematicsData;
@@ -23,6 +23,75 @@ pub struct TaskInput<'a> {
     pub rotation: &'a Rotation3<Real>,
     /// The waypoint's target (world frame).
     pub goal: &'a Goal,
+}
+
+/// Where a task writes its rows, in the problem's buffers: its entries of the stacked residual,
+/// its rows of the stacked Jacobian (column `i` is joint `i`), and, as each column is written,
+/// its share `-J_i^T r` of the cost's gradient. A task writes its residual first, then every
+/// column once.
+#[derive(Debug)]
+pub struct TaskRows<'a> {
+    residual: &'a mut [Real],
+    /// The stacked Jacobian from the task's first row on, column-major.
+    jacobian: &'a mut [Real],
+    /// Distance between columns in `jacobian`.
+    stride: usize,
+    gradient: &'a mut [Real],
+}
+
+impl<'a> TaskRows<'a> {
+    /// `residual` (the task's rows), rows `offset..offset + residual.len()` of the column-major
+    /// `jacobian` with columns of `stride` entries, and the gradient it adds to.
+    pub(crate) fn new(
+        residual: &'a mut [Real],
+        jacobian: &'a mut [Real],
+        stride: usize,
+        offset: usize,
+        gradient: &'a mut [Real],
+    ) -> Self {
+        debug_assert!(offset + residual.len() <= stride && jacobian.len() >= stride * gradient.len());
+        Self { residual, jacobian: &mut jacobian[offset..], stride, gradient }
+    }
+
+    /// The task's rows.
+    pub fn rows(&self) -> usize {
+        self.residual.len()
+    }
+
+    /// The columns (the robot's joints).
+    pub fn columns(&self) -> usize {
+        self.gradient.len()
+    }
+
+    /// Writes the residual (`rows` values, m).
+    #[inline]
+    pub fn set_residual(&mut self, residual: &[Real]) {
+        self.residual.copy_from_slice(residual);
+    }
+
+    /// Writes column `i` of the task's Jacobian (`rows` values) and subtracts its product with
+    /// the residual from the gradient's entry `i`.
+    #[inline]
+    pub fn set_column(&mut self, i: usize, column: &[Real]) {
+        let start = i * self.stride;
+        let slot = &mut self.jacobian[start..start + self.residual.len()];
+        slot.copy_from_slice(column);
+        let r = &*self.residual;
+        // The first product starts the sum, as nalgebra's dot does (the bits of the fused loops
+        // this replaced).
+        let dot = match (column, r) {
+            ([a0, a1, a2], [b0, b1, b2]) => a0 * b0 + a1 * b1 + a2 * b2,
+            ([a0, a @ ..], [b0, b @ ..]) => a.iter().zip(b).fold(a0 * b0, |sum, (x, y)| sum + x * y),
+            _ => 0.0,
+        };
+        self.gradient[i] -= dot;
+    }
+
+    /// [`TaskRows::set_column`] for a task of 3 rows.
+    #[inline]
+    pub fn set_column3(&mut self, i: usize, column: &Vector3<Real>) {
+        self.set_column(i, column.as_slice());
+    }
 }
 
 /// Which stop tolerance a task's error is held to.
@@ -57,11 +126,11 @@ pub trait Task: std::fmt::Debug + Send + Sync {
     /// Which tolerance the error of [`Task::evaluate`] is held to.
     fn error_kind(&self) -> ErrorKind;
 
-    /// Writes the residual (`rows(goal)` values, m) and its Jacobian (`rows(goal) x dof`, rows
-    /// in the order of the residual, columns in joint order) into the caller's buffers, and
-    /// returns the error the stop test compares with the tolerance of [`Task::error_kind`].
-    /// Both buffers hold stale values on entry; every entry must be written. Must not allocate.
-    fn evaluate(&self, input: &TaskInput<'_>, residual: &mut [Real], jacobian: &mut DMatrixViewMut<'_, Real>) -> Real;
+    /// Writes the residual (`rows(goal)` values, m) and then every column of its Jacobian
+    /// (`rows(goal) x dof`, rows in the order of the residual) into `rows`, and returns the error
+    /// the stop test compares with the tolerance of [`Task::error_kind`]. The buffers hold stale
+    /// values on entry. Must not allocate.
+    fn evaluate(&self, input: &TaskInput<'_>, rows: &mut TaskRows<'_>) -> Real;
 
     /// Adds the task's curvature, `sum_k r_k d^2 r_k / dq^2`, to `hessian` (`dof x dof`), given
     /// the residual [`Task::evaluate`] wrote: the part of the cost's exact Hessian that
