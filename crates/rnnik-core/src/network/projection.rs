@@ -232,6 +232,6 @@ impl Equations for Network<'_> {
 
     /// The tasks' curvature ([`Problem::add_curvature`]).
     fn add_curvature(&self, eval: &Evaluation, hessian: &mut DMatrix<Real>) {
-        self.problem.add_curvature(eval, hessian);
+        self.problem.add_curvature(eval, &self.goal, hessian);
     }
 }

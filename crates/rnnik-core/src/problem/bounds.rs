@@ -25,8 +25,8 @@ impl Bounds {
 
     /// Makes every interval the whole line, the start of an intersection, without allocating.
     pub fn unbounded(&mut self) {
-        self.lower.fill(Real::NEG_INFINITY);
-        self.upper.fill(Real::INFINITY);
+        self.lower.as_mut_slice().fill(Real::NEG_INFINITY);
+        self.upper.as_mut_slice().fill(Real::INFINITY);
     }
 
     /// Intersects joint `joint`'s interval with `[lower, upper]`. An interval disjoint from the

@@ -2,7 +2,6 @@
 
 use nalgebra::{DMatrix, DMatrixView, DVector, DVectorView, Point3, Rotation3};
 
-use super::target::Goal;
 use crate::Real;
 use crate::kinematics::KinematicsData;
 
@@ -30,8 +29,6 @@ pub struct Evaluation {
     pub(crate) task_jacobian: DMatrix<Real>,
     /// Rows each task gave for the last goal, in the problem's order (0: it did not apply).
     pub(crate) task_rows: Vec<usize>,
-    /// The goal the tasks were last evaluated for.
-    pub(crate) goal: Goal,
     /// Largest error of the position tasks: the distance from the tool to the target (m).
     pub(crate) position_error: Real,
     /// Largest error of the orientation tasks: the angle between the tool's and the target's
@@ -88,7 +85,6 @@ impl Evaluation {
             residual: DVector::zeros(max_rows),
             task_jacobian: DMatrix::zeros(max_rows, dof),
             task_rows: vec![0; tasks],
-            goal: Goal { position: Point3::origin(), rotation: None },
             position_error: Real::INFINITY,
             orientation_error: 0.0,
             cost: 0.0,

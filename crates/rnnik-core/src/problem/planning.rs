@@ -299,7 +299,6 @@ impl Problem {
             residual,
             task_jacobian,
             task_rows,
-            goal: evaluated_goal,
             position_error,
             orientation_error,
             cost,
@@ -307,11 +306,10 @@ impl Problem {
             evaluated_at,
             ..
         } = out;
-        *evaluated_goal = *goal;
         let input = TaskInput { robot: &self.robot, q: evaluated_at.as_slice(), kinematics, position, rotation, goal };
         (*position_error, *orientation_error) = (0.0, 0.0);
         // -0 - d is -d exactly, signed zeros included: the first task's share is `-J^T r`.
-        gradient.fill(-0.0);
+        gradient.as_mut_slice().fill(-0.0);
         let mut stack = Stack {
             residual: residual.as_mut_slice(),
             stride: task_jacobian.nrows(),
@@ -413,15 +411,15 @@ impl Problem {
     /// Adds the curvature of the tasks, `sum_k r_k d^2 r_k / dq^2` over the stacked rows of
     /// those that give it ([`Task::add_curvature`]; the orientation tasks leave it out), to
     /// `hessian` (`dof x dof`): the part of the cost's exact Hessian that Gauss-Newton's `J^T J`
-    /// leaves out. `eval` is the evaluation the tasks were last made in.
-    pub fn add_curvature(&self, eval: &Evaluation, hessian: &mut nalgebra::DMatrix<Real>) {
+    /// leaves out. `eval` is the evaluation the tasks were last made in, for `goal`.
+    pub fn add_curvature(&self, eval: &Evaluation, goal: &Goal, hessian: &mut nalgebra::DMatrix<Real>) {
         let input = TaskInput {
             robot: &self.robot,
             q: eval.evaluated_at.as_slice(),
             kinematics: &eval.kinematics,
             position: &eval.position,
             rotation: &eval.rotation,
-            goal: &eval.goal,
+            goal,
         };
         let mut offset = 0;
         for (task, &height) in self.tasks.0.iter().zip(&eval.task_rows) {
