@@ -1,4 +1,4 @@
-//! The box Omega: joint position limits, with speed limits folded in when waypoints are dt apart.
+//! The box Omega: an interval per joint, the intersection of the problem's limits.
 
 use nalgebra::DVector;
 
@@ -23,22 +23,27 @@ impl Bounds {
         }
     }
 
-    /// Resets to the joint position limits, without allocating.
-    pub fn set_joint_limits(&mut self, robot: &Robot) {
-        for (i, joint) in robot.joints().iter().enumerate() {
-            self.lower[i] = joint.lower;
-            self.upper[i] = joint.upper;
-        }
+    /// Makes every interval the whole line, the start of an intersection, without allocating.
+    pub fn unbounded(&mut self) {
+        self.lower.as_mut_slice().fill(Real::NEG_INFINITY);
+        self.upper.as_mut_slice().fill(Real::INFINITY);
     }
 
-    /// The position limits intersected with what the speed limits allow in `dt` seconds from
-    /// `previous`: `l = max(lower, previous - v dt)`, `h = min(upper, previous + v dt)`.
-    /// `previous` must lie inside the position limits, so the box is never empty.
-    pub fn set_speed_box(&mut self, robot: &Robot, previous: &[Real], dt: Real) {
-        for (i, (joint, &p)) in robot.joints().iter().zip(previous).enumerate() {
-            let reach = joint.velocity * dt;
-            self.lower[i] = joint.lower.max(p - reach);
-            self.upper[i] = joint.upper.min(p + reach);
+    /// Intersects joint `joint`'s interval with `[lower, upper]`. An interval disjoint from the
+    /// box pins the joint at the box's end nearest to it, so the box is never empty (the limit
+    /// that cannot be met is then broken least); a NaN end is ignored.
+    #[inline]
+    pub fn intersect(&mut self, joint: usize, lower: Real, upper: Real) {
+        meet(&mut self.lower[joint], &mut self.upper[joint], lower, upper);
+    }
+
+    /// [`Bounds::intersect`] for every joint in order, with the intervals `[lower, upper]` of
+    /// `intervals` (extra intervals are ignored, missing ones leave their joints alone).
+    #[inline]
+    pub fn intersect_each(&mut self, intervals: impl IntoIterator<Item = (Real, Real)>) {
+        let slots = self.lower.as_mut_slice().iter_mut().zip(self.upper.as_mut_slice());
+        for ((lo, hi), (lower, upper)) in slots.zip(intervals) {
+            meet(lo, hi, lower, upper);
         }
     }
 
@@ -57,5 +62,21 @@ impl Bounds {
     /// Largest distance of `x` outside the box (0 inside).
     pub fn violation(&self, x: &[Real]) -> Real {
         x.iter().enumerate().map(|(i, &xi)| (self.lower[i] - xi).max(xi - self.upper[i]).max(0.0)).fold(0.0, Real::max)
+    }
+}
+
+/// `[lo, hi] <- [lo, hi] & [lower, upper]`, pinned at the nearest end when they are disjoint.
+#[inline(always)]
+fn meet(lo: &mut Real, hi: &mut Real, lower: Real, upper: Real) {
+    // Comparisons rather than `max` and `min`: the same values (the box's ends are never NaN)
+    // and a NaN end loses both comparisons, so it is ignored.
+    let a = if lower > *lo { lower } else { *lo };
+    let b = if upper < *hi { upper } else { *hi };
+    if a <= b {
+        (*lo, *hi) = (a, b);
+    } else if upper < *lo {
+        *hi = *lo;
+    } else {
+        *lo = *hi;
     }
 }
