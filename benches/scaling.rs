@@ -22,7 +22,7 @@ fn obstacles(count: usize) -> Vec<Obstacle> {
 fn obstacle_count(c: &mut Criterion) {
     let scenario = paper_circle();
     let mut group = c.benchmark_group("track_circle_obstacles");
-    group.throughput(Throughput::Elements(scenario.waypoints.len() as u64));
+    group.throughput(Throughput::Elements(scenario.positions.len() as u64));
     for count in [1usize, 10, 100] {
         let solver = Solver::new(scenario.robot.clone(), obstacles(count), SolverSettings::default())
             .unwrap_or_else(|e| panic!("{e}"));
@@ -31,7 +31,7 @@ fn obstacle_count(c: &mut Criterion) {
         group.bench_function(BenchmarkId::from_parameter(count), |b| {
             b.iter(|| {
                 solver
-                    .track_with(&mut workspace, &scenario.waypoints, &scenario.q0, Some(scenario.dt), &mut trajectory)
+                    .track_with(&mut workspace, &scenario.positions, &scenario.q0, Some(scenario.dt), &mut trajectory)
                     .unwrap_or_else(|e| panic!("{e}"))
             })
         });

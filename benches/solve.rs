@@ -95,7 +95,7 @@ fn cold_pose_solve(c: &mut Criterion) {
 fn track_group(c: &mut Criterion, name: &str, scenario: &Scenario, with_obstacles: bool) {
     let targets = scenario.targets();
     let mut group = c.benchmark_group(name);
-    group.throughput(Throughput::Elements(scenario.waypoints.len() as u64));
+    group.throughput(Throughput::Elements(scenario.positions.len() as u64));
     for kind in KINDS {
         let obstacles = if with_obstacles { scenario.obstacles.clone() } else { Vec::new() };
         let solver = solver(&scenario.robot, obstacles, kind);

@@ -61,15 +61,15 @@ fn solve_and_track_do_not_allocate_on_a_reused_workspace() {
             let mut workspace = solver.workspace();
             let mut solution = solver.empty_solution();
             let mut trajectory =
-                Trajectory::with_capacity(scenario.waypoints.len(), 7, solver.problem().constraint_count());
+                Trajectory::with_capacity(scenario.positions.len(), 7, solver.problem().constraint_count());
             // Size everything once.
-            solver.solve_with(&mut workspace, scenario.waypoints[0], &scenario.q0, &mut solution).unwrap();
+            solver.solve_with(&mut workspace, scenario.positions[0], &scenario.q0, &mut solution).unwrap();
             solver
-                .track_with(&mut workspace, &scenario.waypoints, &scenario.q0, Some(scenario.dt), &mut trajectory)
+                .track_with(&mut workspace, &scenario.positions, &scenario.q0, Some(scenario.dt), &mut trajectory)
                 .unwrap();
 
             let solves = allocations_during(|| {
-                for target in scenario.waypoints.iter().step_by(10) {
+                for target in scenario.positions.iter().step_by(10) {
                     solver.solve_with(&mut workspace, target, &scenario.q0, &mut solution).unwrap();
                 }
                 solver.solve_with(&mut workspace, Point3::new(3.0, 0.0, 0.0), &scenario.q0, &mut solution).unwrap();
@@ -77,7 +77,7 @@ fn solve_and_track_do_not_allocate_on_a_reused_workspace() {
             assert_eq!(solves, 0, "{kind:?}/{}: solve_with allocated {solves} times", scenario.name);
             let tracks = allocations_during(|| {
                 solver
-                    .track_with(&mut workspace, &scenario.waypoints, &scenario.q0, Some(scenario.dt), &mut trajectory)
+                    .track_with(&mut workspace, &scenario.positions, &scenario.q0, Some(scenario.dt), &mut trajectory)
                     .unwrap();
             });
             assert_eq!(tracks, 0, "{kind:?}/{}: track_with allocated {tracks} times for 100 waypoints", scenario.name);

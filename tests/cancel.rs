@@ -30,7 +30,7 @@ fn a_long_track_stops_within_milliseconds() {
     let scenario = paper_circle();
     let solver = Solver::new(scenario.robot.clone(), scenario.obstacles.clone(), SolverSettings::default()).unwrap();
     // 400,000 waypoints: about a second of work, cancelled after 50 ms.
-    let waypoints: Vec<_> = scenario.waypoints.iter().cycle().take(400_000).copied().collect();
+    let waypoints: Vec<_> = scenario.positions.iter().cycle().take(400_000).copied().collect();
     // Sized beforehand: allocating 100 MB of results is not what is timed.
     let mut out = rnnik::Trajectory::with_capacity(waypoints.len(), 7, solver.problem().constraint_count());
     out.waypoints.reserve(waypoints.len());
@@ -50,7 +50,7 @@ fn a_long_track_stops_within_milliseconds() {
 fn a_long_batch_stops_within_milliseconds() {
     let scenario = paper_circle();
     let solver = Solver::new(scenario.robot.clone(), vec![], SolverSettings::default()).unwrap();
-    let targets: Vec<Target> = scenario.waypoints.iter().cycle().take(400_000).map(|p| Target::Position(*p)).collect();
+    let targets: Vec<Target> = scenario.positions.iter().cycle().take(400_000).map(|p| Target::Position(*p)).collect();
     let (outcome, delay) = cancelled_after(Duration::from_millis(50), |token| {
         (solver.solve_many_with(&targets, &scenario.q0, Some(2), Some(token)).map(|v| v.len()), token.done())
     });
@@ -64,7 +64,7 @@ fn a_long_batch_stops_within_milliseconds() {
 fn a_batch_cancelled_before_it_starts_solves_nothing() {
     let scenario = paper_circle();
     let solver = Solver::new(scenario.robot.clone(), vec![], SolverSettings::default()).unwrap();
-    let targets: Vec<Target> = scenario.waypoints.iter().cycle().take(5_000).map(|p| Target::Position(*p)).collect();
+    let targets: Vec<Target> = scenario.positions.iter().cycle().take(5_000).map(|p| Target::Position(*p)).collect();
     for threads in [1, 2] {
         let token = CancelToken::new();
         token.cancel();
@@ -94,7 +94,7 @@ fn an_endless_dopri5_solve_stops_too() {
         let mut workspace = solver.workspace();
         workspace.set_cancel(Some(token.clone()));
         let mut solution = solver.empty_solution();
-        solver.solve_with(&mut workspace, scenario.waypoints[70], &scenario.q0, &mut solution)
+        solver.solve_with(&mut workspace, scenario.positions[70], &scenario.q0, &mut solution)
     });
     assert_eq!(outcome, Err(Error::Cancelled));
     assert!(delay < Duration::from_secs(1), "stopped {delay:?} after the cancellation");
@@ -103,8 +103,8 @@ fn an_endless_dopri5_solve_stops_too() {
     let mut workspace = plain.workspace();
     workspace.set_cancel(Some(CancelToken::new()));
     let mut with_token = plain.empty_solution();
-    plain.solve_with(&mut workspace, scenario.waypoints[70], &scenario.q0, &mut with_token).unwrap();
-    let mut without = plain.solve(scenario.waypoints[70], &scenario.q0).unwrap();
+    plain.solve_with(&mut workspace, scenario.positions[70], &scenario.q0, &mut with_token).unwrap();
+    let mut without = plain.solve(scenario.positions[70], &scenario.q0).unwrap();
     without.diagnostics.solve_time = with_token.solve_time;
     // NaN (the swept bound without the check) is not equal to itself: compare the printed forms.
     assert_eq!(format!("{with_token:?}"), format!("{without:?}"));

@@ -242,7 +242,7 @@ fn pose_circle_tracks_to_nanometres_and_nanoradians_within_the_speed_limits() {
             let q: Vec<f64> = row.iter().copied().collect();
             let pose = tool_pose(&scenario.robot, &q);
             let wanted = scenario.orientation.unwrap();
-            let position_error = (pose.translation.vector - scenario.waypoints[k].coords).norm();
+            let position_error = (pose.translation.vector - scenario.positions[k].coords).norm();
             let angle = log_so3(&(pose.rotation.inverse() * wanted)).norm();
             assert!(position_error <= 1e-9 && angle <= 1e-9, "waypoint {k}: {position_error:e} m, {angle:e} rad");
             for (i, joint) in scenario.robot.joints().iter().enumerate() {

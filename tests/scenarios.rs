@@ -14,7 +14,7 @@ fn settings(kind: IntegratorKind) -> SolverSettings {
 fn track(scenario: &Scenario, kind: IntegratorKind, with_obstacles: bool) -> Trajectory {
     let obstacles = if with_obstacles { scenario.obstacles.clone() } else { Vec::new() };
     let solver = Solver::new(scenario.robot.clone(), obstacles, settings(kind)).unwrap();
-    solver.track(&scenario.waypoints, &scenario.q0, Some(scenario.dt)).unwrap()
+    solver.track(&scenario.positions, &scenario.q0, Some(scenario.dt)).unwrap()
 }
 
 /// Every bound the paper's scenes must meet, and the KKT conditions at every waypoint.
@@ -54,7 +54,7 @@ fn check_scenario(scenario: &Scenario, kind: IntegratorKind) {
             robot,
             &scenario.obstacles,
             scenario.safety_margin,
-            &scenario.waypoints[k],
+            &scenario.positions[k],
             &q,
             &y,
             &lower,
@@ -127,7 +127,7 @@ fn start_angles_miss_the_first_waypoint_slightly() {
     for scenario in [paper_circle(), paper_rectangle()] {
         let mut data = rnnik::kinematics::KinematicsData::new(&scenario.robot);
         rnnik::kinematics::forward_kinematics(&scenario.robot, &mut data, &scenario.q0);
-        let miss = (scenario.waypoints[0].coords - data.tip.translation.vector).norm();
+        let miss = (scenario.positions[0].coords - data.tip.translation.vector).norm();
         assert!(miss > 1e-6 && miss < 2e-4, "{}: FK(q0) misses waypoint 0 by {miss}", scenario.name);
     }
 }

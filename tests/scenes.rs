@@ -73,12 +73,12 @@ fn boxes_cylinders_and_meshes_hold_the_margin_where_the_free_path_breaks_it() {
         ("trimesh", Obstacle::new(cube_mesh(center, 0.08))),
     ];
     let free = Solver::new(scenario.robot.clone(), vec![], SolverSettings::default()).unwrap();
-    let unconstrained = free.track(&scenario.waypoints, &scenario.q0, Some(scenario.dt)).unwrap();
+    let unconstrained = free.track(&scenario.positions, &scenario.q0, Some(scenario.dt)).unwrap();
     for (kind, obstacle) in shapes {
         let solver = Solver::new(scenario.robot.clone(), vec![obstacle], SolverSettings::default()).unwrap();
         let broken = min_clearances(&solver, &unconstrained.q);
         assert!(broken < scenario.safety_margin - 1e-3, "{kind}: the free path keeps {broken} m");
-        let traj = solver.track(&scenario.waypoints, &scenario.q0, Some(scenario.dt)).unwrap();
+        let traj = solver.track(&scenario.positions, &scenario.q0, Some(scenario.dt)).unwrap();
         assert!(traj.all_converged(), "{kind}: {} of 100", traj.converged_count());
         assert!(traj.max_position_error() <= 1e-9, "{kind}");
         let held = min_clearances(&solver, &traj.q);

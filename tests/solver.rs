@@ -45,7 +45,7 @@ fn the_circle_in_one_second_is_held_to_the_speed_limits() {
     let dt = 0.01;
     for kind in [IntegratorKind::Rosenbrock, IntegratorKind::Dopri5] {
         let solver = Solver::new(scenario.robot.clone(), scenario.obstacles.clone(), settings(kind)).unwrap();
-        let held = solver.track(&scenario.waypoints, &scenario.q0, Some(dt)).unwrap();
+        let held = solver.track(&scenario.positions, &scenario.q0, Some(dt)).unwrap();
         let ratio = speed_ratio(&scenario.robot, &scenario.q0, &held.q, dt);
         assert!(ratio <= 1.0 + 1e-12, "{kind:?}: speed ratio {ratio} with the speed box");
         assert!(ratio > 0.999, "{kind:?}: the speed box never bound ({ratio})");
@@ -59,7 +59,7 @@ fn the_circle_in_one_second_is_held_to_the_speed_limits() {
             assert!(report.min_clearance >= scenario.safety_margin - 1e-9);
         }
         // Without the speed box (no dt) the same path breaks the limits.
-        let free = solver.track(&scenario.waypoints, &scenario.q0, None).unwrap();
+        let free = solver.track(&scenario.positions, &scenario.q0, None).unwrap();
         assert!(free.all_converged());
         let ratio = speed_ratio(&scenario.robot, &scenario.q0, &free.q, dt);
         assert!(ratio > 2.0, "{kind:?}: without the box the speed ratio is only {ratio}");
@@ -161,7 +161,7 @@ fn a_step_cap_is_reported_as_such() {
     let mut capped = settings(IntegratorKind::Dopri5);
     capped.integrator.max_steps = 5;
     let solver = Solver::new(scenario.robot.clone(), scenario.obstacles.clone(), capped).unwrap();
-    let solution = solver.solve(scenario.waypoints[0], &scenario.q0).unwrap();
+    let solution = solver.solve(scenario.positions[0], &scenario.q0).unwrap();
     assert_eq!(solution.status, Status::StepCap);
     assert_eq!(solution.stats.steps + solution.stats.rejected, 5);
 }
@@ -172,7 +172,7 @@ fn integrator_statistics_are_pinned() {
     let scenario = paper_circle();
     let solve = |kind| {
         let solver = Solver::new(scenario.robot.clone(), scenario.obstacles.clone(), settings(kind)).unwrap();
-        solver.solve(scenario.waypoints[0], &scenario.q0).unwrap().stats
+        solver.solve(scenario.positions[0], &scenario.q0).unwrap().stats
     };
     let rosenbrock = solve(IntegratorKind::Rosenbrock);
     let dopri5 = solve(IntegratorKind::Dopri5);
@@ -276,12 +276,12 @@ fn solve_many_matches_one_by_one_whatever_the_thread_count() {
 fn the_same_inputs_give_bit_identical_tracks() {
     let scenario = paper_circle();
     let solver = Solver::new(scenario.robot.clone(), scenario.obstacles.clone(), SolverSettings::default()).unwrap();
-    let a = solver.track(&scenario.waypoints, &scenario.q0, Some(scenario.dt)).unwrap();
+    let a = solver.track(&scenario.positions, &scenario.q0, Some(scenario.dt)).unwrap();
     let mut workspace = solver.workspace();
     let mut b = rnnik::Trajectory::with_capacity(0, 7, 3);
     // A workspace that has already solved something else must not change the result.
     solver.solve_with(&mut workspace, Point3::new(0.3, 0.3, 0.3), &[0.0; 7], &mut solver.empty_solution()).unwrap();
-    solver.track_with(&mut workspace, &scenario.waypoints, &scenario.q0, Some(scenario.dt), &mut b).unwrap();
+    solver.track_with(&mut workspace, &scenario.positions, &scenario.q0, Some(scenario.dt), &mut b).unwrap();
     assert_eq!(a.q, b.q);
     assert_eq!(a.multipliers, b.multipliers);
 }

@@ -44,6 +44,7 @@ __all__ = [
     "UrdfError",
     "__version__",
     "_paper_scenario",
+    "_scenario_metrics",
     "pose",
     "load_scene",
 ]
@@ -875,11 +876,16 @@ class Solver:
     @property
     def pairs(self) -> list[tuple[str, str]]:
         """The clearance constraints as ``(link, other)`` names, in the order of every per-pair
-        array: each link segment against each obstacle (``obstacle<i>``), link by link."""
+        array: first each link segment against each obstacle within the arm's reach (named, or
+        ``obstacle<i>``), link by link; then, with self-collision, the pairs of links (``base``
+        the base column) that can come apart. ``pair_kinds`` tells the two apart."""
+    @property
+    def pair_kinds(self) -> list[str]:
+        """The kind of each pair, in ``pairs`` order: ``"link_obstacle"`` or ``"link_link"``."""
     @property
     def excluded_pairs(self) -> list[tuple[str, str, str]]:
-        """Link pairs left out of self-collision: ``(link, link, reason)``, reason ``"adjacent"``,
-        ``"never_apart"`` or ``"ignored"``."""
+        """The pairs left out: ``(body, body, reason)``, reason ``"out_of_reach"`` (an obstacle
+        no configuration brings near), ``"adjacent"``, ``"never_apart"`` or ``"ignored"``."""
     @property
     def self_collision(self) -> bool:
         """Whether the arm's own links are kept apart."""
@@ -926,7 +932,20 @@ class Solver:
         """
 
 def _paper_scenario(name: str) -> dict[str, Any]:
-    """The data of a scenario (``"circle"``, ``"rectangle"`` or ``"circle_pose"``) as a dict."""
+    """The data of a scenario (``"circle"``, ``"rectangle"``, ``"circle_pose"`` or
+    ``"workcell"``) as a dict."""
+
+def _scenario_metrics(
+    scenario: str,
+    solver: Solver,
+    q0: npt.ArrayLike,
+    dt: float,
+    trajectory: Trajectory,
+    unconstrained: Trajectory,
+) -> dict[str, Any]:
+    """The metrics of a scenario as the core measures them (``rnnik.metrics.METRIC_KEYS``, in
+    that order; non-finite numbers None): ``trajectory`` planned by ``solver`` from ``q0``,
+    waypoints ``dt`` s apart, ``unconstrained`` the same targets planned without obstacles."""
 
 def pose(
     position: npt.ArrayLike,

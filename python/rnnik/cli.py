@@ -51,7 +51,7 @@ them, and write into OUT:
                             obstacle, with per-waypoint status and clearances (needs plotly;
                             one self-contained file, about 5 MB, opens without a network)
   metrics.json              a JSON array, one object per scenario, with the keys of
-                            `cargo run --release --example paper_scenarios -- --json`
+                            `cargo run --release --example scenarios -- --json`
 """
 
 

@@ -1,5 +1,5 @@
-"""Scenario metrics: the same keys and definitions as the Rust example
-(``cargo run --release --example paper_scenarios -- --json``).
+"""Scenario metrics: the record the Rust core measures (``rnnik_core::scenarios::ScenarioMetrics``),
+which the Rust example prints too (``cargo run --release --example scenarios -- --json``).
 
 ``run_scenario`` tracks a scenario twice, with the obstacles and without them (the unconstrained
 path, measured against the scene's obstacles afterwards), and ``ScenarioRun.metrics`` gives the
@@ -10,20 +10,17 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any, Optional
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
 
-from rnnik._rnnik import Robot, Solver, Trajectory
+from rnnik._rnnik import Solver, Trajectory, _scenario_metrics
 from rnnik.scenarios import Scenario
 
 __all__ = [
     "ScenarioRun",
     "run_scenario",
-    "max_limit_violation",
-    "max_speed_ratio",
-    "finite_or_none",
     "METRIC_KEYS",
 ]
 
@@ -48,56 +45,7 @@ METRIC_KEYS: tuple[str, ...] = (
     "rhs_evals_max",
     "median_solve_us",
 )
-"""The keys of a metrics record, in the order the Rust example prints them."""
-
-
-def finite_or_none(value: float) -> Optional[float]:
-    """``value`` as a float, or None when it is NaN or infinite (JSON has no such numbers)."""
-    value = float(value)
-    return value if math.isfinite(value) else None
-
-
-def max_limit_violation(robot: Robot, q: npt.ArrayLike) -> float:
-    """Largest distance outside the joint position limits over a path.
-
-    Args:
-        robot: the robot.
-        q: joint values, shape (N, dof), rad or m.
-
-    Returns:
-        max(0, lower - q, q - upper) over every joint and row, rad or m.
-    """
-    q = np.asarray(q, dtype=np.float64)
-    if q.size == 0:
-        return 0.0
-    below = float(np.max(robot.lower - q))
-    above = float(np.max(q - robot.upper))
-    return max(0.0, below, above)
-
-
-def max_speed_ratio(robot: Robot, q: npt.ArrayLike, q0: npt.ArrayLike, dt: float) -> float:
-    """Largest |q_k - q_(k-1)| / (v_max dt) over a path, the step from q0 to the first row included.
-
-    Args:
-        robot: the robot.
-        q: joint values, shape (N, dof), rad or m.
-        q0: the start, shape (dof,).
-        dt: time between waypoints, s.
-
-    Returns:
-        The ratio; <= 1 means the speed limits held.
-    """
-    q = np.asarray(q, dtype=np.float64)
-    if q.size == 0:
-        return 0.0
-    path = np.vstack([np.asarray(q0, dtype=np.float64)[None, :], q])
-    steps = np.abs(np.diff(path, axis=0))
-    return float(np.max(steps / (robot.velocity_limits * dt)))
-
-
-def _median(values: npt.ArrayLike) -> float:
-    values = np.asarray(values, dtype=np.float64)
-    return float(np.median(values)) if values.size else math.nan
+"""The keys of a metrics record, in the order the core lists them."""
 
 
 @dataclass(frozen=True)
@@ -111,8 +59,7 @@ class ScenarioRun:
         unconstrained: the same path planned without them.
         unconstrained_clearance: smallest clearance of the unconstrained path to the scene's
             obstacles at each waypoint, shape (N,), m.
-        clearance_by_kind: smallest clearance of the planned path to each kind of obstacle
-            shape (``"sphere"``, ``"box"``, ...), m.
+        measured: the metrics record the core measured (``metrics`` returns a copy).
     """
 
     scenario: Scenario
@@ -120,48 +67,24 @@ class ScenarioRun:
     trajectory: Trajectory
     unconstrained: Trajectory
     unconstrained_clearance: npt.NDArray[np.float64]
-    clearance_by_kind: dict[str, float]
+    measured: dict[str, Any]
 
     def metrics(self) -> dict[str, Any]:
-        """The metrics record (keys ``METRIC_KEYS``); non-finite numbers become None.
+        """The metrics record (keys ``METRIC_KEYS``), as the core measured it; non-finite
+        numbers are None.
 
         Returns:
             scenario (str), waypoints and converged (counts), max_position_error (m),
-            max_orientation_error (rad; 0 for position targets),
-            min_clearance (m), safety_margin (m), max_limit_violation (rad),
-            max_speed_ratio (step from q0 to the first waypoint included),
-            unconstrained_min_clearance (m), unconstrained_max_position_error (m),
+            max_orientation_error (rad; 0 for position targets), min_clearance (m),
+            min_clearance_by_kind (m, by obstacle shape), min_self_clearance (m),
+            swept_unclear (count), min_swept_clearance (m), safety_margin (m),
+            max_limit_violation (rad), max_speed_ratio (step from q0 to the first waypoint
+            included), unconstrained_min_clearance (m), unconstrained_max_position_error (m),
             integrator (str), rhs_evals_median, rhs_evals_max, median_solve_us (µs).
         """
-        sc, traj, free = self.scenario, self.trajectory, self.unconstrained
-        rhs = traj.rhs_evals.astype(np.float64)
-        return {
-            "scenario": sc.name,
-            "waypoints": len(traj),
-            "converged": int(np.count_nonzero(traj.converged)),
-            "max_position_error": finite_or_none(np.max(traj.position_error, initial=0.0)),
-            "max_orientation_error": finite_or_none(np.max(traj.orientation_error, initial=0.0)),
-            "min_clearance": finite_or_none(np.min(traj.min_clearance, initial=math.inf)),
-            "min_clearance_by_kind": dict(sorted(self.clearance_by_kind.items())),
-            "min_self_clearance": finite_or_none(np.min(traj.min_self_clearance, initial=math.inf)),
-            "swept_unclear": int(traj.swept_unclear),
-            "min_swept_clearance": finite_or_none(np.nanmin(traj.swept_clearance))
-            if np.any(~np.isnan(traj.swept_clearance))
-            else None,
-            "safety_margin": sc.safety_margin,
-            "max_limit_violation": finite_or_none(max_limit_violation(sc.robot, traj.q)),
-            "max_speed_ratio": finite_or_none(max_speed_ratio(sc.robot, traj.q, sc.q0, sc.dt)),
-            "unconstrained_min_clearance": finite_or_none(
-                np.min(self.unconstrained_clearance, initial=math.inf)
-            ),
-            "unconstrained_max_position_error": finite_or_none(
-                np.max(free.position_error, initial=0.0)
-            ),
-            "integrator": self.integrator,
-            "rhs_evals_median": finite_or_none(_median(rhs)),
-            "rhs_evals_max": float(np.max(rhs, initial=0.0)),
-            "median_solve_us": finite_or_none(_median(traj.solve_time * 1e6)),
-        }
+        record = dict(self.measured)
+        record["min_clearance_by_kind"] = dict(record["min_clearance_by_kind"])
+        return record
 
 
 def run_scenario(scenario: Scenario, integrator: str = "rosenbrock") -> ScenarioRun:
@@ -202,21 +125,14 @@ def run_scenario(scenario: Scenario, integrator: str = "rosenbrock") -> Scenario
         if clearances.ndim == 2 and clearances.shape[1] > 0
         else np.full(len(unconstrained), math.inf)
     )
-    # Each pair names its obstacle: its name, or obstacle<i> for the i-th.
-    planned = np.asarray(solver.clearances(trajectory.q))
-    kinds = {}
-    for i, obstacle in enumerate(scenario.obstacles):
-        kinds[obstacle.name if obstacle.name is not None else f"obstacle{i}"] = str(obstacle.kind)
-    by_kind: dict[str, float] = {}
-    for j, (_, other) in enumerate(solver.pairs):
-        if other in kinds:
-            kind = kinds[other]
-            by_kind[kind] = min(by_kind.get(kind, math.inf), float(planned[:, j].min()))
+    measured = _scenario_metrics(
+        scenario.name, solver, scenario.q0, scenario.dt, trajectory, unconstrained
+    )
     return ScenarioRun(
         scenario=scenario,
         integrator=solver.integrator,
         trajectory=trajectory,
         unconstrained=unconstrained,
         unconstrained_clearance=per_waypoint,
-        clearance_by_kind=by_kind,
+        measured=measured,
     )

@@ -22,13 +22,13 @@ __all__ = [
     "paper_rectangle",
     "paper_circle_pose",
     "workcell",
-    "paper_scenarios",
+    "all_scenarios",
     "by_name",
     "NAMES",
 ]
 
 NAMES: tuple[str, ...] = ("circle", "rectangle", "circle_pose", "workcell")
-"""The scenario names, in the order ``paper_scenarios`` returns them."""
+"""The scenario names, in the order ``all_scenarios`` returns them."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -146,7 +146,7 @@ def workcell() -> Scenario:
     return by_name("workcell")
 
 
-def paper_scenarios() -> list[Scenario]:
+def all_scenarios() -> list[Scenario]:
     """Every scenario: the paper's circle and rectangle, the pose circle, the workcell.
 
     Returns:

@@ -17,7 +17,7 @@ from conftest import REPO_ROOT
 
 
 def test_scenario_records(circle, rectangle) -> None:
-    assert [s.name for s in scenarios.paper_scenarios()] == ["circle", "rectangle", "circle_pose", "workcell"]
+    assert [s.name for s in scenarios.all_scenarios()] == ["circle", "rectangle", "circle_pose", "workcell"]
     for sc in (circle, rectangle):
         assert sc.robot == rnnik.Robot.pa10()
         assert sc.waypoints.shape == (100, 3) and sc.waypoints.dtype == np.float64
@@ -122,7 +122,7 @@ def rust_rows(request) -> tuple[str, list[dict]]:
     """The JSON lines of the Rust example, run on the same scenarios."""
     cargo = _cargo()
     result = subprocess.run(
-        [cargo, "run", "--quiet", "--release", "-p", "rnnik-core", "--example", "paper_scenarios", "--",
+        [cargo, "run", "--quiet", "--release", "-p", "rnnik-core", "--example", "scenarios", "--",
          "--json", "--integrator", request.param]
         + [arg for name in scenario_names(request.param) for arg in ("--scenario", name)],
         cwd=REPO_ROOT,
@@ -149,7 +149,30 @@ def test_python_equals_rust_core(rust_rows) -> None:
             assert python[key] == value, (rust["scenario"], key, python[key], value)
 
 
-def test_finite_or_none() -> None:
-    assert metrics.finite_or_none(math.inf) is None
-    assert metrics.finite_or_none(math.nan) is None
-    assert metrics.finite_or_none(np.float64(1.5)) == 1.5
+def test_metrics_come_from_the_core_and_check_their_input(circle) -> None:
+    # Measured by the core: a run's record is what the binding returns for its trajectories.
+    run = metrics.run_scenario(circle)
+    solver = rnnik.Solver(circle.robot, obstacles=circle.obstacles, safety_margin=circle.safety_margin)
+    row = rnnik._rnnik._scenario_metrics("circle", solver, circle.q0, circle.dt, run.trajectory,
+                                        run.unconstrained)
+    assert tuple(row) == metrics.METRIC_KEYS
+    for key in ("max_limit_violation", "max_speed_ratio", "unconstrained_min_clearance", "min_clearance_by_kind"):
+        assert row[key] == run.metrics()[key], key
+    assert row["min_self_clearance"] is None  # inf (no self-collision pairs) is not JSON
+    with pytest.raises(rnnik.InputError, match="q0"):
+        rnnik._rnnik._scenario_metrics("circle", solver, circle.q0[:3], circle.dt, run.trajectory, run.unconstrained)
+    with pytest.raises(rnnik.InputError, match="dt"):
+        rnnik._rnnik._scenario_metrics("circle", solver, circle.q0, 0.0, run.trajectory, run.unconstrained)
+
+
+def test_pair_kinds() -> None:
+    workcell = scenarios.workcell()
+    solver = rnnik.Solver(workcell.robot, obstacles=workcell.obstacles, self_collision=True)
+    kinds = solver.pair_kinds
+    assert len(kinds) == len(solver.pairs) == solver.constraint_count
+    obstacle_names = {o.name for o in workcell.obstacles}
+    bodies = set(workcell.robot.link_names) | {"base"}
+    for kind, (a, b) in zip(kinds, solver.pairs):
+        assert kind in ("link_obstacle", "link_link")
+        assert (b in obstacle_names) == (kind == "link_obstacle") and a in bodies
+    assert "link_link" in kinds and kinds.index("link_link") == kinds.count("link_obstacle")

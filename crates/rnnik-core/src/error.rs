@@ -226,14 +226,6 @@ pub enum InputError {
         /// What it must satisfy.
         requirement: &'static str,
     },
-    /// An obstacle is invalid.
-    #[error("obstacle {index}: {reason}")]
-    InvalidObstacle {
-        /// Its position in the obstacle list.
-        index: usize,
-        /// Why.
-        reason: String,
-    },
     /// A rotation or rigid transform (a target pose, an obstacle's pose) is not one.
     #[error("`{name}`{}: {problem}", .index.map(|i| format!("[{i}]")).unwrap_or_default())]
     InvalidRotation {

@@ -132,6 +132,18 @@ pub(crate) fn radical_inverse(mut index: u64, base: u64) -> Real {
     value
 }
 
+/// The Halton bases: the first primes, one per dimension.
+pub(crate) const HALTON_PRIMES: [u64; 16] = [2, 3, 5, 7, 11, 13, 17, 19, 23, 29, 31, 37, 41, 43, 47, 53];
+
+/// Coordinate `dimension` of point `index` of a Halton sequence rotated by `shift` (in [0, 1), a
+/// Cranley-Patterson rotation), in [0, 1). The bases are the first `bases` of [`HALTON_PRIMES`]
+/// (1 to 16), reused in turn by dimensions past them; each dimension's own shift keeps those
+/// apart. Sequences that fixed their base count keep it, so their points stay the same.
+pub(crate) fn shifted_halton(index: u64, dimension: usize, bases: usize, shift: Real) -> Real {
+    let bases = bases.clamp(1, HALTON_PRIMES.len());
+    (radical_inverse(index, HALTON_PRIMES[dimension % bases]) + shift).fract()
+}
+
 /// SplitMix64: a well-mixed 64-bit value from `state` (Steele, Lea & Flood 2014).
 pub(crate) fn splitmix64(state: u64) -> u64 {
     let mut z = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
@@ -148,6 +160,22 @@ pub(crate) fn unit(state: u64) -> Real {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn shifted_halton_keeps_both_base_tables() {
+        // The self-collision samples cycled through 8 primes, the restarts through 16: past the
+        // eighth dimension the two differ, and each must keep its own points.
+        const EIGHT: [u64; 8] = [2, 3, 5, 7, 11, 13, 17, 19];
+        for dimension in 0..40 {
+            for index in [1_u64, 2, 7, 255, 256, 1 << 20] {
+                let shift = unit(dimension as u64);
+                let eight = (radical_inverse(index, EIGHT[dimension % 8]) + shift).fract();
+                let sixteen = (radical_inverse(index, HALTON_PRIMES[dimension % 16]) + shift).fract();
+                assert_eq!(shifted_halton(index, dimension, 8, shift).to_bits(), eight.to_bits());
+                assert_eq!(shifted_halton(index, dimension, 16, shift).to_bits(), sixteen.to_bits());
+            }
+        }
+    }
 
     #[test]
     fn rotations_in_are_checked_and_made_exact() {

@@ -37,6 +37,7 @@ fn _rnnik(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<results::PySolution>()?;
     m.add_class::<results::PyTrajectory>()?;
     m.add_function(wrap_pyfunction!(scenarios::_paper_scenario, m)?)?;
+    m.add_function(wrap_pyfunction!(scenarios::_scenario_metrics, m)?)?;
     m.add_function(wrap_pyfunction!(targets::pose, m)?)?;
     m.add("PA10_URDF", rnnik_core::model::PA10_URDF)?;
     let statuses: Vec<&str> = rnnik_core::Status::ALL.iter().map(|s| s.as_str()).collect();

@@ -1,15 +1,56 @@
-//! The paper's scenarios, handed to `rnnik.scenarios` as plain data.
+//! The scenarios, handed to `rnnik.scenarios` as plain data, and their metrics for
+//! `rnnik.metrics`, measured by the core.
 
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use rnnik_core::scenarios::workcell;
+use rnnik_core::scenarios::{MetricValue, ScenarioMetrics, workcell};
 use rnnik_core::{Scenario, Target, paper_circle, paper_circle_pose, paper_rectangle};
 
 use crate::convert;
-use crate::errors::ArgumentError;
+use crate::errors::{ArgumentError, BindingError};
 use crate::obstacles;
+use crate::results::PyTrajectory;
 use crate::robot::PyRobot;
+use crate::solver::PySolver;
+
+/// The metrics of a scenario (`rnnik_core::scenarios::ScenarioMetrics`) as a dict in the core's
+/// key order, NaN and infinite numbers as None: `trajectory` planned by `solver` from `q0` with
+/// waypoints `dt` s apart, `unconstrained` the same targets planned without obstacles.
+#[pyfunction]
+#[pyo3(signature = (scenario, solver, q0, dt, trajectory, unconstrained))]
+pub(crate) fn _scenario_metrics<'py>(
+    py: Python<'py>,
+    scenario: String,
+    solver: &Bound<'py, PySolver>,
+    q0: &Bound<'py, PyAny>,
+    dt: f64,
+    trajectory: &Bound<'py, PyTrajectory>,
+    unconstrained: &Bound<'py, PyTrajectory>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let solver = &solver.get().solver;
+    let q0 = convert::vector(q0, "q0", solver.robot().dof())?;
+    let (trajectory, unconstrained) = (&trajectory.get().inner, &unconstrained.get().inner);
+    let metrics = ScenarioMetrics::measure(scenario, solver, &q0, dt, trajectory, unconstrained)
+        .map_err(|e| PyErr::from(BindingError::from(e)))?;
+    let finite = |value: f64| value.is_finite().then_some(value);
+    let dict = PyDict::new(py);
+    for (key, value) in metrics.entries() {
+        match value {
+            MetricValue::Text(text) => dict.set_item(key, text)?,
+            MetricValue::Count(count) => dict.set_item(key, count)?,
+            MetricValue::Number(number) => dict.set_item(key, finite(number))?,
+            MetricValue::ByKind(by_kind) => {
+                let inner = PyDict::new(py);
+                for (kind, number) in by_kind {
+                    inner.set_item(kind, finite(number))?;
+                }
+                dict.set_item(key, inner)?;
+            }
+        }
+    }
+    Ok(dict)
+}
 
 /// The data of a scenario (`"circle"`, `"rectangle"`, `"circle_pose"` or `"workcell"`) as a
 /// dict: `name`,
@@ -29,8 +70,8 @@ pub(crate) fn _paper_scenario<'py>(py: Python<'py>, name: &str) -> PyResult<Boun
         }
     };
     let obstacles = scenario.obstacles.iter().map(|o| obstacles::to_python(py, o)).collect::<PyResult<Vec<_>>>()?;
-    let positions: Vec<f64> = scenario.waypoints.iter().flat_map(|p| p.coords.iter().copied()).collect();
-    let count = scenario.waypoints.len();
+    let positions: Vec<f64> = scenario.positions.iter().flat_map(|p| p.coords.iter().copied()).collect();
+    let count = scenario.positions.len();
     let waypoints = match scenario.orientation {
         None => convert::array(py, &[count, 3], positions.clone())?,
         Some(_) => {

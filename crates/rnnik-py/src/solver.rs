@@ -63,7 +63,7 @@ use crate::targets;
 ///     ModelError: the link radius is negative or not finite.
 #[pyclass(frozen, module = "rnnik", name = "Solver")]
 pub(crate) struct PySolver {
-    solver: Solver,
+    pub(crate) solver: Solver,
     robot: Py<PyRobot>,
     obstacles: Vec<Obstacle>,
     link_radius: f64,
@@ -606,11 +606,19 @@ impl PySolver {
     }
 
     /// The clearance constraints: one `(link, other)` pair of names per constraint, in the order
-    /// of every per-pair array (`clearances`, `multipliers`): each link segment against each
-    /// obstacle (`obstacle<i>`), link by link.
+    /// of every per-pair array (`clearances`, `multipliers`): first each link segment against
+    /// each obstacle within the arm's reach (named, or `obstacle<i>`), link by link; then, with
+    /// self-collision, the pairs of links (`base` the base column) that can come apart.
+    /// `pair_kinds` tells the two apart.
     #[getter]
     fn pairs(&self) -> Vec<(String, String)> {
         self.solver.problem().pair_names()
+    }
+
+    /// The kind of each pair, in `pairs` order: `"link_obstacle"` or `"link_link"`.
+    #[getter]
+    fn pair_kinds(&self) -> Vec<&'static str> {
+        self.solver.problem().pairs().iter().map(|pair| pair.kind()).collect()
     }
 
     /// The pairs left out: `(body, body, reason)` with reason `"out_of_reach"` (an obstacle no

@@ -2,7 +2,7 @@
 
 use nalgebra::IsometryMatrix3;
 
-use super::joint::Joint;
+use super::joint::{Joint, JointKind};
 use super::links::{LinkSegment, derive_segments};
 use crate::Real;
 use crate::error::{InputError, ModelError};
@@ -213,6 +213,23 @@ impl Robot {
     /// Transform from the last joint's moving frame to the tip (flange) frame.
     pub fn tip(&self) -> &IsometryMatrix3<Real> {
         &self.tip
+    }
+
+    /// The chain's length from joint `first` on: the norms of the joint origins' offsets from
+    /// joint `first` to the last and of the flange's, plus each prismatic joint's largest travel
+    /// among them. It bounds the distance from the frame joint `first` is mounted in (the base
+    /// frame's origin for 0, joint `first - 1`'s moving frame's origin otherwise) to every link
+    /// point and the flange, at every configuration; link radii and the tool are not included.
+    /// `first >= dof()` gives the flange offset alone.
+    pub fn chain_length_from(&self, first: usize) -> Real {
+        let mut length = self.tip.translation.vector.norm();
+        for joint in self.joints.get(first..).unwrap_or_default() {
+            length += joint.origin.translation.vector.norm();
+            if joint.kind == JointKind::Prismatic {
+                length += joint.lower.abs().max(joint.upper.abs());
+            }
+        }
+        length
     }
 
     /// The tool (TCP) transform after the flange (identity unless set with [`Robot::with_tool`]).

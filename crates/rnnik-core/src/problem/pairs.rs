@@ -1,11 +1,12 @@
-//! The clearance constraints as an explicit list of named pairs: each link segment against each
-//! obstacle, then the self-collision pairs of links (and the base column) that can come apart.
+//! The clearance constraints as an explicit list of pairs: each link segment against each obstacle
+//! within the arm's reach, then, with self-collision, the pairs of links (and the base column)
+//! that can come apart.
 
 use crate::Real;
 use crate::collision::capsule_capsule;
 use crate::error::ModelError;
 use crate::kinematics::{KinematicsData, forward_kinematics, point_position};
-use crate::math::{radical_inverse, splitmix64, unit};
+use crate::math::{shifted_halton, splitmix64, unit};
 use crate::model::{BASE_COLUMN, LinkSegment, Robot};
 
 /// One clearance constraint `clearance(q) >= margin`: which two bodies it keeps apart.
@@ -29,9 +30,23 @@ pub enum Pair {
     },
 }
 
+impl Pair {
+    /// The names of the kinds, in the order [`Pair::kind`] gives them.
+    pub const KINDS: [&'static str; 2] = ["link_obstacle", "link_link"];
+
+    /// `link_obstacle` or `link_link`.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Pair::LinkObstacle { .. } => Self::KINDS[0],
+            Pair::LinkLink { .. } => Self::KINDS[1],
+        }
+    }
+}
+
 /// Self-collision: keep the arm's links at least `margin` (m) apart, pair by pair, except pairs
 /// that share a joint, pairs that can never separate, and the pairs in `ignore` (unordered
-/// pairs of link names; `base` is the base column). Which pairs can come apart is decided by the geometry alone, never by `margin`
+/// pairs of link names; `base` is the base column). Which pairs can come apart is decided by the
+/// geometry alone, never by `margin`
 /// ([`Exclusion::NeverApart`]): a larger margin never removes a pair, and a pair that no
 /// configuration holds `margin` apart stays a constraint, which the solver reports violated.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -136,7 +151,8 @@ pub(crate) fn link_link_pairs(robot: &Robot, rule: &SelfCollision) -> Result<Lin
 
 /// The sampled configurations: a Halton set over the limits (continuous joints over [-pi, pi]).
 fn sample_configurations(robot: &Robot) -> Vec<Vec<Real>> {
-    const BASES: [u64; 8] = [2, 3, 5, 7, 11, 13, 17, 19];
+    // Eight bases (2 to 19), reused past the eighth joint: the set this rule has always used.
+    const BASES: usize = 8;
     (1..=SELF_COLLISION_SAMPLES)
         .map(|k| {
             robot
@@ -145,7 +161,7 @@ fn sample_configurations(robot: &Robot) -> Vec<Vec<Real>> {
                 .enumerate()
                 .map(|(j, joint)| {
                     let shift = unit(splitmix64(0x5e1f ^ j as u64));
-                    let u = (radical_inverse(k as u64, BASES[j % BASES.len()]) + shift).fract();
+                    let u = shifted_halton(k as u64, j, BASES, shift);
                     let pi = std::f64::consts::PI;
                     let (lo, hi) = (joint.lower.max(-pi), joint.upper.min(pi));
                     let (lo, hi) = if lo <= hi { (lo, hi) } else { (joint.lower, joint.lower) };

@@ -3,21 +3,17 @@
 //! same for every target and thread, and never depend on the clock.
 
 use crate::Real;
-use crate::math::{radical_inverse, splitmix64, unit};
+use crate::math::{HALTON_PRIMES, shifted_halton, splitmix64, unit};
 use crate::model::Robot;
-
-/// The first primes: the Halton bases of the first joints (later joints reuse them, shifted).
-const PRIMES: [u64; 16] = [2, 3, 5, 7, 11, 13, 17, 19, 23, 29, 31, 37, 41, 43, 47, 53];
 
 /// Writes restart start `k` (k >= 1) for `robot` and `seed` into `out` (length `dof`): point `k`
 /// of the shifted Halton sequence mapped into each joint's limits (a continuous joint's into
 /// [-pi, pi]; a side without a limit is taken 2 pi from the other).
 pub(crate) fn restart_start(robot: &Robot, seed: u64, k: usize, out: &mut [Real]) {
     for (j, (joint, slot)) in robot.joints().iter().zip(out.iter_mut()).enumerate() {
-        let base = PRIMES[j % PRIMES.len()];
-        // Joints past the primes reuse a base; their own shift keeps them apart.
+        // Every prime is a base; joints past them reuse one, their own shift keeps them apart.
         let shift = unit(seed ^ splitmix64(j as u64 + 1));
-        let u = (radical_inverse(k as u64, base) + shift).fract();
+        let u = shifted_halton(k as u64, j, HALTON_PRIMES.len(), shift);
         let pi = std::f64::consts::PI;
         let (lo, hi) = match (joint.lower.is_finite(), joint.upper.is_finite()) {
             (true, true) => (joint.lower, joint.upper),

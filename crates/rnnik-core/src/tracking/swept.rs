@@ -85,14 +85,8 @@ pub(crate) fn joint_reach(robot: &Robot) -> Vec<Real> {
             if joints[j].kind == JointKind::Prismatic {
                 return 1.0;
             }
-            let mut length = robot.tip().translation.vector.norm();
-            for joint in &joints[j + 1..] {
-                length += joint.origin.translation.vector.norm();
-                if joint.kind == JointKind::Prismatic {
-                    length += joint.lower.abs().max(joint.upper.abs());
-                }
-            }
-            length + radius
+            // Joint j turns everything past it about its axis through its frame's origin.
+            robot.chain_length_from(j + 1) + radius
         })
         .collect()
 }
