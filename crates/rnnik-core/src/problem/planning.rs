@@ -13,7 +13,7 @@ use crate::Real;
 use crate::collision::{Obstacle, Shape, capsule_capsule, segment_sphere};
 use crate::error::{InputError, ModelError};
 use crate::kinematics::{KinematicsData, add_point_jacobian_transpose, forward_kinematics, point_position};
-use crate::model::{JointKind, Robot};
+use crate::model::Robot;
 
 /// Link-obstacle pairs whose clearance is provably (by the obstacle's bounding sphere) more than
 /// this beyond the safety margin are not queried exactly (m): their constraint is inactive with a
@@ -83,13 +83,7 @@ impl Stack<'_> {
 /// configuration: about the base's origin, the chain's lengths (prismatic joints at their largest
 /// travel) plus the largest link radius.
 fn reach_sphere(robot: &Robot) -> (nalgebra::Point3<Real>, Real) {
-    let mut radius = robot.tip().translation.vector.norm();
-    for joint in robot.joints() {
-        radius += joint.origin.translation.vector.norm();
-        if joint.kind == JointKind::Prismatic {
-            radius += joint.lower.abs().max(joint.upper.abs());
-        }
-    }
+    let radius = robot.chain_length_from(0);
     let thickest = robot.segments().iter().map(|s| s.radius).fold(0.0, Real::max);
     (nalgebra::Point3::from(robot.base().translation.vector), radius + thickest)
 }
