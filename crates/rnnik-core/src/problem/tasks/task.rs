@@ -110,7 +110,7 @@ pub enum ErrorKind {
 /// cost is `1/2 |r|^2`, its gradient `-J^T r`, and a Gauss-Newton Hessian `J^T J`.
 ///
 /// A new task is a type implementing this trait in a file of its own and one line in
-/// [`super::stack`]; nothing else changes (the evaluation sizes its buffers from
+/// `problem::tasks::stack`; nothing else changes (the evaluation sizes its buffers from
 /// [`Task::max_rows`]).
 pub trait Task: std::fmt::Debug + Send + Sync {
     /// A short name (`"position"`), unique among a problem's tasks.
