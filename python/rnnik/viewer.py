@@ -59,7 +59,7 @@ import numpy as np
 import numpy.typing as npt
 
 from rnnik import _geometry
-from rnnik._rnnik import InputError, Robot
+from rnnik._rnnik import DIAGNOSTIC_FIELDS, InputError, Robot
 
 __all__ = ["write_html", "render_html", "estimate_bytes", "MARGIN_SLACK", "MAX_PAGE_BYTES", "OPTIONAL_FIELDS"]
 
@@ -77,7 +77,10 @@ OPTIONAL_FIELDS: tuple[str, ...] = (
     "steps",
     "rhs_evals",
 )
-"""Per-waypoint trajectory fields shown when the trajectory has them."""
+"""Per-waypoint trajectory fields shown when the trajectory has them: diagnostics (names in
+``rnnik.DIAGNOSTIC_FIELDS``), read as names or numbers by their kind there."""
+
+_TEXT_FIELDS = frozenset(name for name, kind, _unit, _doc in DIAGNOSTIC_FIELDS if kind == "str")
 
 MAX_PAGE_BYTES = 100_000_000
 """The largest page written by default, bytes (``max_bytes`` raises it): a browser takes tens of
@@ -209,7 +212,7 @@ def _read_track(robot: Robot, trajectory: object) -> _Track:
     for name in OPTIONAL_FIELDS:
         if getattr(trajectory, name, None) is None:
             continue
-        if name in ("swept_status", "stop_reason"):
+        if name in _TEXT_FIELDS:
             track.optional[name] = _text_field(trajectory, name, count)
             continue
         values = _float_field(trajectory, name, count)

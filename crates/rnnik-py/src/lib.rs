@@ -43,6 +43,7 @@ fn _rnnik(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("STATUSES", pyo3::types::PyTuple::new(m.py(), statuses)?)?;
     let integrators: Vec<&str> = rnnik_core::IntegratorKind::ALL.iter().map(|k| k.as_str()).collect();
     m.add("INTEGRATORS", pyo3::types::PyTuple::new(m.py(), integrators)?)?;
+    m.add("DIAGNOSTIC_FIELDS", results::diagnostic_fields(m.py())?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

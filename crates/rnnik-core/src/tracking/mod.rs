@@ -11,7 +11,7 @@ mod swept;
 mod trajectory;
 mod workspace;
 
-pub use diagnostics::Diagnostics;
+pub use diagnostics::{DIAGNOSTIC_FIELDS, DiagnosticField, DiagnosticKind, DiagnosticValue, Diagnostics};
 pub use parallel::{MAX_THREADS, thread_count};
 pub use settings::{MAX_RESTARTS, SolverSettings};
 pub use solution::Solution;
