@@ -835,6 +835,10 @@ class Solver:
         ModelError: the link radius is negative or not finite.
     """
 
+    _DEFAULTS: ClassVar[dict[str, Any]]
+    """The core's default of every number, name and flag the constructor takes, by argument
+    name: the constructor's defaults equal these."""
+
     def __new__(
         cls,
         robot: Robot,

@@ -76,3 +76,16 @@ def test_viewer_fields_are_diagnostics() -> None:
     for name in viewer.OPTIONAL_FIELDS:
         assert name in kinds, f"viewer.OPTIONAL_FIELDS names {name!r}, not a diagnostic"
     assert {n for n in viewer.OPTIONAL_FIELDS if kinds[n] == "str"} == {"swept_status", "stop_reason"}
+
+
+def test_constructor_defaults_are_the_cores() -> None:
+    # The signature's literals (and so the stubs, which stubtest holds to them) against the
+    # core's SolverSettings::default().
+    import inspect
+
+    parameters = inspect.signature(rnnik.Solver).parameters
+    defaults = rnnik.Solver._DEFAULTS
+    assert len(defaults) == 15
+    for name, value in defaults.items():
+        shown = parameters[name].default
+        assert type(shown) is type(value) and shown == value, (name, shown, value)

@@ -326,8 +326,10 @@ impl PySolver {
             None => Vec::new(),
         };
         let kind = IntegratorKind::from_name(integrator).map_err(BindingError::from)?;
-        let orientation_weights =
-            OrientationWeights::new(orientation_weights.unwrap_or([1.0; 3])).map_err(BindingError::from)?;
+        let orientation_weights = match orientation_weights {
+            Some(weights) => OrientationWeights::new(weights).map_err(BindingError::from)?,
+            None => OrientationWeights::default(),
+        };
         let settings = SolverSettings {
             gain,
             alpha,
@@ -365,6 +367,33 @@ impl PySolver {
                 .map_err(BindingError::from)
         })?;
         Self::wrap(py, solver, link_radius)
+    }
+
+    /// The core's default of every setting the constructor takes a number, a name or a flag
+    /// for: its signature's literal defaults must equal these (the tests check it), so
+    /// `help(Solver)` shows the values the core would pick.
+    #[classattr]
+    #[pyo3(name = "_DEFAULTS")]
+    fn defaults(py: Python<'_>) -> PyResult<Py<pyo3::types::PyDict>> {
+        let settings = SolverSettings::default();
+        let integrator = &settings.integrator;
+        let dict = pyo3::types::PyDict::new(py);
+        dict.set_item("safety_margin", settings.safety_margin)?;
+        dict.set_item("integrator", integrator.kind.as_str())?;
+        dict.set_item("gain", settings.gain)?;
+        dict.set_item("alpha", settings.alpha)?;
+        dict.set_item("tol", integrator.tol)?;
+        dict.set_item("position_tol", integrator.position_tol)?;
+        dict.set_item("max_steps", integrator.max_steps)?;
+        dict.set_item("max_rhs_evals", integrator.max_rhs_evals)?;
+        dict.set_item("pair_clearances", settings.pair_clearances)?;
+        dict.set_item("orientation_tol", integrator.orientation_tol)?;
+        dict.set_item("restarts", settings.restarts)?;
+        dict.set_item("seed", settings.seed)?;
+        dict.set_item("self_collision", settings.self_collision)?;
+        dict.set_item("self_margin", settings.self_margin)?;
+        dict.set_item("swept_check", settings.swept_check)?;
+        Ok(dict.unbind())
     }
 
     /// Solves for one tool target from `q0`, with the joint limits as the box (and restarts, when
