@@ -39,6 +39,7 @@ python -m pip check --disable-pip-version-check
 elapsed "$t"
 
 t=$SECONDS; echo "==> mypy.stubtest rnnik._rnnik"
+python -m rnnik._stubgen --check --stubs python/rnnik/_rnnik.pyi
 python -m mypy.stubtest rnnik._rnnik --allowlist python/stubtest-allowlist.txt
 elapsed "$t"
 

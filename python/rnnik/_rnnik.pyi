@@ -67,7 +67,8 @@ class RnnikError(Exception):
     """Root of every error rnnik raises."""
 
 class InputError(RnnikError, ValueError):
-    """Bad input data: a wrong shape, a NaN or infinite value, a value outside its range or limits."""
+    """Bad input data: a wrong shape, a NaN or infinite value, a value outside its range or limits.
+    """
 
 class SettingsError(RnnikError, ValueError):
     """Invalid solver settings (a non-positive gain or tolerance, an unknown integrator...)."""
@@ -76,15 +77,17 @@ class ModelError(RnnikError, ValueError):
     """An invalid robot description or change to one (limits, geometry, link radius)."""
 
 class UrdfError(ModelError):
-    """A URDF that cannot be loaded: malformed text, an unreadable file, an unknown link, an unsupported joint."""
+    """A URDF that cannot be loaded: malformed text, an unreadable file, an unknown link, an
+    unsupported joint."""
 
 @final
 class Robot:
     """A serial robot arm: movable joints from the base to the tip (flange), and the link segments
-    kept clear of obstacles. Immutable; positions in m in the base frame, angles in rad.
+    kept clear of obstacles. Immutable; all positions in metres in the world frame, angles in
+    radians.
 
-    Build one with ``Robot.pa10()``, ``Robot.from_urdf(path, tip_link=...)`` or
-    ``Robot.from_urdf_string(xml, tip_link=...)``. Picklable.
+    Build one with `Robot.pa10()`, `Robot.from_urdf(path, tip_link=...)` or
+    `Robot.from_urdf_string(xml, tip_link=...)`.
     """
 
     __hash__: ClassVar[None]  # type: ignore[assignment]
@@ -92,21 +95,28 @@ class Robot:
     def pa10() -> Robot:
         """The built-in Mitsubishi PA-10-7C (7 revolute joints, standard DH).
 
-        The base frame is on the mounting plate with z up; the flange is at (0, 0, 1.317) m when
-        every joint is 0. Link segments: ``upper_arm`` (shoulder -> elbow), ``forearm`` (elbow ->
-        wrist), ``hand`` (wrist -> flange).
+        The world frame is on the mounting plate with z up; the flange is at (0, 0, 1.317) m when
+        every joint is 0. Link segments: `upper_arm` (shoulder -> elbow), `forearm` (elbow ->
+        wrist), `hand` (wrist -> flange).
+
+        Returns:
+            Robot: the PA-10.
         """
     @staticmethod
     def from_urdf(path: Union[str, os.PathLike[str]], tip_link: str, base_link: Optional[str] = None) -> Robot:
-        """Loads the serial chain from ``base_link`` to ``tip_link`` of a URDF file.
+        """Loads the serial chain from `base_link` to `tip_link` of a URDF file.
 
         Only the joints on the path from the base link to the tip link count; branches off it
         (gripper fingers, mimic joints) are ignored and fixed joints are folded in.
 
         Args:
-            path: the URDF file.
-            tip_link: the link whose frame is the tip (flange) frame.
-            base_link: the link whose frame is the base frame; None takes the root of the tree.
+            path (str | os.PathLike): the URDF file.
+            tip_link (str): the link whose frame is the tip (flange) frame.
+            base_link (str | None): the link whose frame is the world frame; None takes the
+                root of the tree.
+
+        Returns:
+            Robot: the chain.
 
         Raises:
             UrdfError: the file cannot be read or parsed, a link is unknown, a joint on the chain
@@ -114,28 +124,32 @@ class Robot:
         """
     @staticmethod
     def from_urdf_string(xml: str, tip_link: str, base_link: Optional[str] = None) -> Robot:
-        """Loads the serial chain from ``base_link`` to ``tip_link`` of a URDF document.
+        """Loads the serial chain from `base_link` to `tip_link` of a URDF document.
 
         Args:
-            xml: the URDF text.
-            tip_link: the link whose frame is the tip (flange) frame.
-            base_link: the link whose frame is the base frame; None takes the root of the tree.
+            xml (str): the URDF text.
+            tip_link (str): the link whose frame is the tip (flange) frame.
+            base_link (str | None): the link whose frame is the world frame; None takes the
+                root of the tree.
+
+        Returns:
+            Robot: the chain.
 
         Raises:
             UrdfError: malformed text, an unknown link, an unsupported joint, missing limits.
         """
     @property
     def name(self) -> str:
-        """The robot's name."""
+        """The robot's name (str)."""
     @property
     def dof(self) -> int:
-        """Number of movable joints."""
+        """Number of movable joints (int)."""
     @property
     def joint_names(self) -> list[str]:
-        """Joint names, base to tip."""
+        """Joint names, base to tip (list of str)."""
     @property
     def joint_kinds(self) -> list[Literal["revolute", "prismatic"]]:
-        """Joint kinds, base to tip: ``"revolute"`` (values in rad) or ``"prismatic"`` (m)."""
+        """Joint kinds, base to tip: `"revolute"` (values in rad) or `"prismatic"` (m)."""
     @property
     def lower(self) -> _FloatArray:
         """Lower position limits, shape (dof,), rad or m."""
@@ -144,95 +158,111 @@ class Robot:
         """Upper position limits, shape (dof,), rad or m."""
     @property
     def velocity_limits(self) -> _FloatArray:
-        """Speed limits, shape (dof,), rad/s or m/s (``inf`` where a joint has none)."""
+        """Speed limits, shape (dof,), rad/s or m/s (`inf` where a joint has none)."""
     @property
     def link_names(self) -> list[str]:
-        """Names of the link segments checked against obstacles, base to tip."""
+        """Names of the link segments checked against obstacles, base to tip (list of str)."""
     @property
     def link_radii(self) -> _FloatArray:
         """Capsule radius of each link segment, shape (k,), m (0 for a bare segment)."""
     def fk(self, q: npt.ArrayLike) -> _FloatArray:
-        """Flange position in the base frame.
+        """Flange position in the world frame.
 
         Args:
-            q: joint values, shape (dof,) or a stack (N, dof), rad or m.
+            q (array_like): joint values, shape (dof,) or a stack (N, dof), rad or m.
 
         Returns:
-            Shape (3,) (or (N, 3) for a stack), m, base frame.
-
-        Raises:
-            InputError: a wrong shape or a non-finite value.
+            numpy.ndarray: shape (3,) (or (N, 3) for a stack), m, world frame.
         """
     def fk_pose(self, q: npt.ArrayLike) -> _FloatArray:
-        """Flange pose in the base frame as a homogeneous transform.
+        """Flange pose in the world frame as a homogeneous transform.
 
         Args:
-            q: joint values, shape (dof,) or a stack (N, dof), rad or m.
+            q (array_like): joint values, shape (dof,) or a stack (N, dof), rad or m.
 
         Returns:
-            Shape (4, 4) (or (N, 4, 4)): rotation block and translation (m).
+            numpy.ndarray: shape (4, 4) (or (N, 4, 4)); rotation block and translation in m.
         """
     def jacobian(self, q: npt.ArrayLike) -> _FloatArray:
-        """Geometric Jacobian of the flange in the base frame.
+        """Geometric Jacobian of the flange in the world frame.
 
         Args:
-            q: joint values, shape (dof,) or a stack (N, dof), rad or m.
+            q (array_like): joint values, shape (dof,) or a stack (N, dof), rad or m.
 
         Returns:
-            Shape (6, dof) (or (N, 6, dof)): rows 0-2 linear velocity (m per unit joint speed),
-            rows 3-5 angular velocity (rad per unit joint speed).
+            numpy.ndarray: shape (6, dof) (or (N, 6, dof)); rows 0-2 linear velocity (m per unit
+            joint speed), rows 3-5 angular velocity (rad per unit joint speed).
         """
     def link_segments(self, q: npt.ArrayLike) -> _FloatArray:
         """End points of the link segments checked against obstacles.
 
         Args:
-            q: joint values, shape (dof,) or a stack (N, dof), rad or m.
+            q (array_like): joint values, shape (dof,) or a stack (N, dof), rad or m.
 
         Returns:
-            Shape (k, 2, 3) (or (N, k, 2, 3)): each segment's start and end point, m, base frame.
+            numpy.ndarray: shape (k, 2, 3) (or (N, k, 2, 3)): for each of the k segments its
+            start and end point, m, world frame.
         """
     def with_link_radius(self, radius: float, link: Optional[str] = None) -> Robot:
-        """A copy of this robot whose link segments (all, or the one named ``link``) are capsules.
+        """A copy of this robot whose link segments (all, or the one named `link`) are capsules of
+        radius `radius`.
 
         Args:
-            radius: capsule radius, m, finite and >= 0.
-            link: the segment to change, one of ``link_names``; None changes every one.
+            radius (float): capsule radius, m, finite and >= 0.
+            link (str | None): the segment to change (one of `link_names`); None changes every one.
+
+        Returns:
+            Robot: the copy.
 
         Raises:
             ModelError: the radius is negative or not finite, or the robot has no such link.
         """
     def with_tool(self, transform: npt.ArrayLike) -> Robot:
-        """A copy of this robot with a tool (TCP) frame after the flange; ``fk``, ``fk_pose``,
-        ``jacobian`` and every target then refer to the tool frame.
+        """A copy of this robot with a tool (TCP) frame after the flange: `fk`, `fk_pose`,
+        `jacobian` and every target then refer to the tool frame. Replaces any earlier tool.
 
         Args:
-            transform: shape (4, 4), the tool frame in the flange frame (a rigid transform, m).
+            transform (array_like): shape (4, 4), the tool frame in the flange frame (a rigid
+                transform, m).
+
+        Returns:
+            Robot: the copy.
 
         Raises:
             InputError: not a (4, 4) rigid transform.
         """
     def with_base(self, transform: npt.ArrayLike) -> Robot:
-        """A copy of this robot with its base placed in the world; positions, poses, targets and
-        obstacles are then in the world frame.
+        """A copy of this robot with its base placed in the world: every position and pose it
+        reports, and every target and obstacle a solver is given, are then in the world frame.
+        Replaces any earlier placement.
 
         Args:
-            transform: shape (4, 4), the base frame in the world frame (a rigid transform, m).
+            transform (array_like): shape (4, 4), the world frame in the world frame (a rigid
+                transform, m).
+
+        Returns:
+            Robot: the copy.
 
         Raises:
             InputError: not a (4, 4) rigid transform.
         """
     @property
     def base_column(self) -> Optional[_FloatArray]:
-        """The fixed base column's end points, shape (2, 3), m, world frame (None without one)."""
+        """The fixed base column (named `base`): its end points, shape (2, 3), m, world frame, or
+        None
+        when the chain has none. It never moves, so it takes part in self-collision only; its
+        radius is set with `with_link_radius(r, link="base")`."""
     @property
     def base_radius(self) -> Optional[float]:
-        """The base column's capsule radius, m (None without one)."""
+        """Radius of the base column's capsule (float), m; None without a base column."""
     @property
     def tool(self) -> _FloatArray:
-        """The tool frame in the flange frame, shape (4, 4)."""
+        """The tool frame in the flange frame, shape (4, 4) (identity unless set with `with_tool`).
+        """
     @property
     def base(self) -> _FloatArray:
-        """The base frame in the world frame, shape (4, 4)."""
+        """The world frame in the world frame, shape (4, 4) (identity unless set with `with_base`).
+        """
     def __eq__(self, other: object, /) -> bool: ...
     def __reduce__(self) -> tuple[Any, ...]: ...
     @classmethod
@@ -245,26 +275,28 @@ _Path = Union[str, "os.PathLike[str]"]
 class Obstacle:
     """The base class of every obstacle shape (it cannot be made directly).
 
-    Every shape has a ``name`` (None unless given), compares equal to a shape with the same
-    fields, hashes, pickles, and prints as its constructor call. World (base) frame, m.
+    Every shape has a `name` (None unless given), compares equal to a shape with the same
+    fields, pickles, and prints as its constructor call. Positions in the world (base) frame, m.
     """
 
     @property
     def name(self) -> Optional[str]:
-        """The name given, or None."""
+        """The name given (str), or None."""
     @property
     def kind(self) -> str:
-        """The shape's kind as scenes spell it (``"sphere"``, ``"box"``, ``"trimesh"``...)."""
+        """The shape's kind as scenes spell it: `"sphere"`, `"capsule"`, `"half_space"`, `"box"`,
+        `"cylinder"`, `"convex_hull"` or `"trimesh"`."""
     def clearance(self, a: npt.ArrayLike, b: npt.ArrayLike, link_radius: float = 0.0) -> float:
-        """Signed clearance (m) of the capsule of ``link_radius`` around segment ``a -> b``.
+        """Signed clearance (m) of the capsule of `link_radius` around segment `a -> b` to this
+        obstacle (negative inside where the shape has an inside).
 
         Args:
-            a: segment start, shape (3,), m, every coordinate within +-1e6.
-            b: segment end, shape (3,), m, every coordinate within +-1e6.
-            link_radius: capsule radius, m, >= 0 and <= 1e6.
+            a (array_like): segment start, shape (3,), m, every coordinate within +-1e6.
+            b (array_like): segment end, shape (3,), m, every coordinate within +-1e6.
+            link_radius (float): capsule radius, m, >= 0 and <= 1e6.
 
         Returns:
-            The clearance, m (negative inside where the shape has an inside).
+            float: the clearance, m.
 
         Raises:
             InputError: a point is not 3 finite values within +-1e6 m, or the radius is negative,
@@ -279,9 +311,9 @@ class Sphere(Obstacle):
     """A sphere obstacle: centre (m, world frame) and radius (m).
 
     Args:
-        center: centre, shape (3,), m.
-        radius: radius, m, finite and >= 0 (-0.0 is read as 0: a point).
-        name: a name for messages and scenes.
+        center (array_like): centre, shape (3,), m.
+        radius (float): radius, m, finite and >= 0 (-0.0 is read as 0: a point).
+        name (str | None): a name for messages and scenes.
 
     Raises:
         InputError: the centre is not 3 finite values or the radius is negative or not finite.
@@ -293,17 +325,17 @@ class Sphere(Obstacle):
         """Centre, shape (3,), m."""
     @property
     def radius(self) -> float:
-        """Radius, m."""
+        """Radius (float), m."""
 
 @final
 class Capsule(Obstacle):
-    """A capsule obstacle: the points within ``radius`` of segment ``a -> b`` (m, world frame).
+    """A capsule obstacle: the points within `radius` of segment `a -> b` (m, world frame).
 
     Args:
-        a: first end of the axis, shape (3,), m.
-        b: second end of the axis, shape (3,), m.
-        radius: radius, m, >= 0 (-0.0 is read as 0: a segment).
-        name: a name for messages and scenes.
+        a (array_like): first end of the axis, shape (3,), m.
+        b (array_like): second end of the axis, shape (3,), m.
+        radius (float): radius, m, >= 0 (-0.0 is read as 0: a segment).
+        name (str | None): a name for messages and scenes.
 
     Raises:
         InputError: a point is not 3 finite values or the radius is negative or not finite.
@@ -318,17 +350,17 @@ class Capsule(Obstacle):
         """Second end of the axis, shape (3,), m."""
     @property
     def radius(self) -> float:
-        """Radius, m."""
+        """Radius (float), m."""
 
 @final
 class HalfSpace(Obstacle):
-    """A half-space obstacle: the solid lies on the side of the plane through ``point``
-    opposite ``normal`` (normalised).
+    """A half-space obstacle (a floor, a wall): the solid lies on the side of the plane through
+    `point` opposite `normal`. The normal is normalised.
 
     Args:
-        point: a point on the boundary plane, shape (3,), m.
-        normal: outward normal, shape (3,), non-zero.
-        name: a name for messages and scenes.
+        point (array_like): a point on the boundary plane, shape (3,), m.
+        normal (array_like): outward normal, shape (3,), non-zero.
+        name (str | None): a name for messages and scenes.
 
     Raises:
         InputError: a value is not finite or the normal is zero.
@@ -344,12 +376,12 @@ class HalfSpace(Obstacle):
 
 @final
 class Box(Obstacle):
-    """A box obstacle: ``|x_i| <= half_extents[i]`` in its own frame, placed by ``pose``.
+    """A box obstacle: `|x_i| <= half_extents[i]` in its own frame, placed by `pose`.
 
     Args:
-        half_extents: half side lengths, shape (3,), m, > 0.
-        pose: world from box frame, a (4, 4) rigid transform; None = identity.
-        name: a name for messages and scenes.
+        half_extents (array_like): half side lengths along the box's x, y, z, shape (3,), m, > 0.
+        pose (array_like | None): world from box frame, a (4, 4) rigid transform; None = identity.
+        name (str | None): a name for messages and scenes.
 
     Raises:
         InputError: a size is not finite and > 0, or the pose is not a rigid transform.
@@ -368,10 +400,10 @@ class Cylinder(Obstacle):
     """A solid cylinder obstacle whose axis is the z axis of its pose.
 
     Args:
-        radius: radius, m, > 0.
-        half_height: half the length along the axis, m, > 0.
-        pose: world from cylinder frame, (4, 4); None = identity.
-        name: a name for messages and scenes.
+        radius (float): radius, m, > 0.
+        half_height (float): half the length along the axis, m, > 0.
+        pose (array_like | None): world from cylinder frame, (4, 4); None = identity.
+        name (str | None): a name for messages and scenes.
 
     Raises:
         InputError: a size is not finite and > 0, or the pose is not a rigid transform.
@@ -382,22 +414,22 @@ class Cylinder(Obstacle):
     ) -> Cylinder: ...
     @property
     def radius(self) -> float:
-        """Radius, m."""
+        """Radius (float), m."""
     @property
     def half_height(self) -> float:
-        """Half the length along the axis, m."""
+        """Half the length along the axis (float), m."""
     @property
     def pose(self) -> Optional[_FloatArray]:
         """World from cylinder frame, shape (4, 4) (the axis is its third column)."""
 
 @final
 class ConvexHull(Obstacle):
-    """A convex-hull obstacle: the hull of at least four non-coplanar points, placed by ``pose``.
+    """A convex-hull obstacle: the hull of at least four non-coplanar points, placed by `pose`.
 
     Args:
-        points: shape (N, 3), m, hull frame; N >= 4, not all coplanar.
-        pose: world from hull frame, (4, 4); None = identity.
-        name: a name for messages and scenes.
+        points (array_like): shape (N, 3), m, in the hull's frame; N >= 4, not all coplanar.
+        pose (array_like | None): world from hull frame, (4, 4); None = identity.
+        name (str | None): a name for messages and scenes.
 
     Raises:
         InputError: fewer than four non-coplanar points, a non-finite value, or a bad pose.
@@ -413,22 +445,22 @@ class ConvexHull(Obstacle):
 
 @final
 class TriMesh(Obstacle):
-    """A triangle-mesh obstacle, placed by ``pose``.
+    """A triangle-mesh obstacle, placed by `pose`.
 
-    With ``solid=True`` the mesh must be closed and consistently oriented with outward normals;
-    clearances are then signed. With ``solid=False`` the clearance is to its surface only (a link
-    wholly inside is not detected).
+    With `solid=True` (the default) the mesh must be closed and consistently oriented with
+    outward normals; clearances are then signed (negative inside). With `solid=False` any mesh is
+    accepted and the clearance is to its surface only: a link wholly inside is not detected.
 
     Args:
-        vertices: shape (V, 3), m, mesh frame.
-        faces: vertex indices, shape (M, 3), counter-clockwise seen from outside.
-        pose: world from mesh frame, (4, 4); None = identity.
-        solid: whether the mesh bounds a solid.
-        name: a name for messages and scenes.
+        vertices (array_like): shape (V, 3), m, mesh frame.
+        faces (array_like): vertex indices, shape (M, 3), counter-clockwise seen from outside.
+        pose (array_like | None): world from mesh frame, (4, 4); None = identity.
+        solid (bool): whether the mesh bounds a solid.
+        name (str | None): a name for messages and scenes.
 
     Raises:
-        InputError: a face past the vertices, a non-finite value, a bad pose, or an open or
-            inconsistently oriented mesh with ``solid=True``.
+        InputError: a face indexing past the vertices, a non-finite value, a bad pose, or an
+            open or inconsistently oriented mesh with `solid=True`.
     """
 
     def __new__(
@@ -443,10 +475,20 @@ class TriMesh(Obstacle):
     def from_file(
         path: _Path, pose: _Pose = None, solid: bool = True, name: Optional[str] = None, scale: float = 1.0
     ) -> TriMesh:
-        """Reads a mesh from an STL or OBJ file (``scale`` multiplies its coordinates).
+        """Reads a mesh from an STL or OBJ file.
 
         Only a regular file (or a link to one) of at most 256 MiB is read; an OBJ file's
-        ``mtllib`` lines are ignored.
+        `mtllib` lines are ignored.
+
+        Args:
+            path (str | os.PathLike): the `.stl` or `.obj` file.
+            pose (array_like | None): world from mesh frame, (4, 4); None = identity.
+            solid (bool): whether the mesh bounds a solid (see the class).
+            name (str | None): a name for messages and scenes.
+            scale (float): factor applied to the file's coordinates (0.001 for millimetres), > 0.
+
+        Returns:
+            TriMesh: the mesh.
 
         Raises:
             InputError: the file cannot be read or parsed, is not a regular file, is larger than
@@ -463,14 +505,14 @@ class TriMesh(Obstacle):
         """World from mesh frame, shape (4, 4)."""
     @property
     def solid(self) -> bool:
-        """Whether the mesh bounds a solid."""
+        """Whether the mesh bounds a solid (bool)."""
 
 @final
 class Scene:
-    """A list of obstacles, with the JSON scene format.
+    """A list of obstacles, with the JSON scene format (`to_json`, `from_json`, `load_scene`).
 
     Args:
-        obstacles: the obstacles, in order.
+        obstacles (Iterable[Obstacle]): the obstacles, in order.
 
     Raises:
         InputError: an item is not an Obstacle.
@@ -479,28 +521,48 @@ class Scene:
     def __new__(cls, obstacles: Optional[Iterable[Obstacle]] = None) -> Scene: ...
     @property
     def obstacles(self) -> list[Obstacle]:
-        """The obstacles, in order."""
+        """The obstacles (list of Obstacle), in order."""
     def to_json(self) -> str:
-        """The scene as JSON text (meshes inline)."""
+        """The scene as JSON text (meshes inline).
+
+        Returns:
+            str: the document (`{"format": "rnnik-scene", "version": 1, "obstacles": [...]}`).
+        """
     @staticmethod
     def from_json(text: str, base_dir: Optional[_Path] = None, allow_outside: bool = False) -> Scene:
-        """Reads a scene from JSON text (a leading byte order mark is skipped); mesh ``file``
-        entries are relative to ``base_dir`` (None: the current directory) and must lie inside
-        it unless ``allow_outside`` (a path leaving it through ``..``, as an absolute path or
-        through a symbolic link is refused).
+        """Reads a scene from JSON text.
+
+        Args:
+            text (str): the document (a leading byte order mark is skipped).
+            base_dir (str | os.PathLike | None): folder that mesh `file` entries are relative to
+                (None: the current directory).
+            allow_outside (bool): whether a mesh `file` may lie outside `base_dir`; by default a
+                path that leaves it (through `..`, as an absolute path or through a symbolic link)
+                is refused, so a scene from elsewhere reads no other file.
+
+        Returns:
+            Scene: the scene.
 
         Raises:
-            InputError: not a scene, or an obstacle with an unknown type or field, a bad value,
-                a mesh file that cannot be read or lies outside ``base_dir``.
+            InputError: not a scene, or an obstacle with an unknown type or field, a bad value, a
+                mesh file that cannot be read or lies outside `base_dir` (naming the obstacle and
+                the field).
         """
     def __len__(self) -> int: ...
     def __eq__(self, other: object, /) -> bool: ...
     def __reduce__(self) -> tuple[Any, ...]: ...
 
 def load_scene(path: _Path, allow_outside: bool = False) -> Scene:
-    """Reads a scene file, a regular file of at most 256 MiB; mesh files named in it are found
-    next to it and must lie in its folder unless ``allow_outside`` (a path leaving it through
-    ``..``, as an absolute path or through a symbolic link is refused).
+    """Reads a scene file (mesh files named in it are found next to it).
+
+    Args:
+        path (str | os.PathLike): the JSON scene file, a regular file of at most 256 MiB.
+        allow_outside (bool): whether a mesh `file` may lie outside the scene file's folder; by
+            default a path that leaves it (through `..`, as an absolute path or through a
+            symbolic link) is refused.
+
+    Returns:
+        Scene: the scene.
 
     Raises:
         InputError: the file cannot be read or is not a valid scene, or a mesh file lies outside
@@ -511,8 +573,9 @@ def load_scene(path: _Path, allow_outside: bool = False) -> Scene:
 class Solution:
     """The outcome of one waypoint solve: joint values and the evidence for them.
 
-    Only ``status == "converged"`` is success: residual <= tol, position error <= position_tol
-    and every constraint held. Distances in m, angles in rad, times in s. Picklable.
+    Only `status == "converged"` is success: residual <= tol, position error <= position_tol (and
+    orientation error <= orientation_tol for a pose target) and every constraint held. Distances
+    in m, angles in rad, times in s, world frame.
     """
 
     # Diagnostics: generated by `python -m rnnik._stubgen` from rnnik.DIAGNOSTIC_FIELDS.
@@ -604,13 +667,13 @@ class Solution:
         """Tool position reached, shape (3,), m, world frame."""
     @property
     def pose(self) -> _FloatArray:
-        """Tool pose reached, shape (4, 4), world frame."""
+        """Tool pose reached, shape (4, 4), a homogeneous transform in the world frame."""
     @property
     def multipliers(self) -> _FloatArray:
-        """Constraint multipliers y >= 0, shape (m,), in ``Solver.pairs`` order."""
+        """Constraint multipliers y >= 0, shape (m,), one per pair (`Solver.pairs` order)."""
     @property
     def clearances(self) -> _FloatArray:
-        """Signed clearance of each pair, shape (m,), m, in ``Solver.pairs`` order."""
+        """Signed clearance of each pair, shape (m,), m (`Solver.pairs` order)."""
     def __reduce__(self) -> tuple[Any, ...]: ...
     @classmethod
     def _from_bytes(cls, data: bytes) -> Solution: ...
@@ -619,7 +682,7 @@ class Solution:
 class Trajectory:
     """A tracked path: row k holds the solution at waypoint k, reached at time (k + 1) dt.
 
-    Distances in m, angles in rad, times in s. Picklable.
+    Distances in m, angles in rad, times in s, world frame.
     """
 
     # Diagnostics: generated by `python -m rnnik._stubgen` from rnnik.DIAGNOSTIC_FIELDS.
@@ -627,67 +690,79 @@ class Trajectory:
     def converged(self) -> _BoolArray:
         """Whether the status is `"converged"`.
 
-        One value per waypoint: shape (N,) (a list of N for names)."""
+        One value per waypoint: shape (N,) (a list of N for names).
+        """
     @property
     def status(self) -> list[_Status]:
         """The outcome: `"converged"`, `"target_not_reached"`, `"step_cap"`, `"stalled"` or
         `"infeasible"`; only `"converged"` is success.
 
-        One value per waypoint: shape (N,) (a list of N for names)."""
+        One value per waypoint: shape (N,) (a list of N for names).
+        """
     @property
     def stop_reason(self) -> list[_StopReason]:
         """Why the integrator stopped (the last attempt's reason): `"converged"`, `"equilibrium"`,
         `"singular"`, `"step_cap"`, `"evaluation_cap"`, `"stalled"` or `"cancelled"`.
 
-        One value per waypoint: shape (N,) (a list of N for names)."""
+        One value per waypoint: shape (N,) (a list of N for names).
+        """
     @property
     def position_error(self) -> _FloatArray:
         """Distance from the tool to the target position, m.
 
-        One value per waypoint: shape (N,) (a list of N for names)."""
+        One value per waypoint: shape (N,) (a list of N for names).
+        """
     @property
     def orientation_error(self) -> _FloatArray:
         """Angle between the tool's and the target's orientation, rad (of the constrained axis when
         one tool axis is free); 0 for a position target.
 
-        One value per waypoint: shape (N,) (a list of N for names)."""
+        One value per waypoint: shape (N,) (a list of N for names).
+        """
     @property
     def min_clearance(self) -> _FloatArray:
         """Smallest signed clearance of any link to any obstacle, m; `inf` without obstacles. The
         constraints hold when it is >= the safety margin.
 
-        One value per waypoint: shape (N,) (a list of N for names)."""
+        One value per waypoint: shape (N,) (a list of N for names).
+        """
     @property
     def min_self_clearance(self) -> _FloatArray:
         """Smallest signed clearance between two of the arm's links, m; `inf` without
         self-collision.
 
-        One value per waypoint: shape (N,) (a list of N for names)."""
+        One value per waypoint: shape (N,) (a list of N for names).
+        """
     @property
     def residual(self) -> _FloatArray:
         """The network residual at the end (m^2 scale).
 
-        One value per waypoint: shape (N,) (a list of N for names)."""
+        One value per waypoint: shape (N,) (a list of N for names).
+        """
     @property
     def stationarity(self) -> _FloatArray:
         """KKT stationarity `|| x - P(x - grad L) ||` at the end (m^2 scale).
 
-        One value per waypoint: shape (N,) (a list of N for names)."""
+        One value per waypoint: shape (N,) (a list of N for names).
+        """
     @property
     def max_violation(self) -> _FloatArray:
         """Largest constraint violation `max(0, max_j g_j)`, m.
 
-        One value per waypoint: shape (N,) (a list of N for names)."""
+        One value per waypoint: shape (N,) (a list of N for names).
+        """
     @property
     def complementarity(self) -> _FloatArray:
         """Complementarity `max_j y_j |g_j|`.
 
-        One value per waypoint: shape (N,) (a list of N for names)."""
+        One value per waypoint: shape (N,) (a list of N for names).
+        """
     @property
     def active_constraints(self) -> _IntArray:
         """Number of active constraints (clearance within 1e-6 m of the margin or below it).
 
-        One value per waypoint: shape (N,) (a list of N for names)."""
+        One value per waypoint: shape (N,) (a list of N for names).
+        """
     @property
     def swept_clearance(self) -> _FloatArray:
         """Certified lower bound of every clearance (obstacles and self), m, along the straight
@@ -695,91 +770,112 @@ class Trajectory:
         without `swept_check` and for a single solve. A lower bound in every status: negative for
         `"contact"` and `"undecided"`.
 
-        One value per waypoint: shape (N,) (a list of N for names)."""
+        One value per waypoint: shape (N,) (a list of N for names).
+        """
     @property
     def swept_status(self) -> list[_SweptStatus]:
         """What the swept check found for that motion: `"clear"`, `"contact"`, `"undecided"` or
         `"off"` (without `swept_check`).
 
-        One value per waypoint: shape (N,) (a list of N for names)."""
+        One value per waypoint: shape (N,) (a list of N for names).
+        """
     @property
     def swept_witness_clearance(self) -> _FloatArray:
         """The smallest clearance the swept check sampled along that motion, m: the motion comes
         this close, so its true minimum lies between `swept_clearance` and this. NaN without the
         check.
 
-        One value per waypoint: shape (N,) (a list of N for names)."""
+        One value per waypoint: shape (N,) (a list of N for names).
+        """
     @property
     def swept_witness(self) -> _FloatArray:
         """Where that sample lies along the motion, a fraction in [0, 1] (0 the previous waypoint, 1
         this one); NaN without the check, or without pairs.
 
-        One value per waypoint: shape (N,) (a list of N for names)."""
+        One value per waypoint: shape (N,) (a list of N for names).
+        """
     @property
     def steps(self) -> _IntArray:
         """Accepted integrator steps, summed over every attempt.
 
-        One value per waypoint: shape (N,) (a list of N for names)."""
+        One value per waypoint: shape (N,) (a list of N for names).
+        """
     @property
     def rejected_steps(self) -> _IntArray:
         """Rejected integrator steps, summed over every attempt.
 
-        One value per waypoint: shape (N,) (a list of N for names)."""
+        One value per waypoint: shape (N,) (a list of N for names).
+        """
     @property
     def rhs_evals(self) -> _IntArray:
         """Right-hand-side evaluations, summed over every attempt.
 
-        One value per waypoint: shape (N,) (a list of N for names)."""
+        One value per waypoint: shape (N,) (a list of N for names).
+        """
     @property
     def jacobian_evals(self) -> _IntArray:
         """Jacobian evaluations and factorisations, summed over every attempt (0 for dopri5).
 
-        One value per waypoint: shape (N,) (a list of N for names)."""
+        One value per waypoint: shape (N,) (a list of N for names).
+        """
     @property
     def attempts(self) -> _IntArray:
         """Attempts made: 1, plus the restarts used.
 
-        One value per waypoint: shape (N,) (a list of N for names)."""
+        One value per waypoint: shape (N,) (a list of N for names).
+        """
     @property
     def solve_time(self) -> _FloatArray:
         """Wall time of the solve, s (the swept check's time is not in it): the only field that
         varies between identical runs.
 
-        One value per waypoint: shape (N,) (a list of N for names)."""
+        One value per waypoint: shape (N,) (a list of N for names).
+        """
     # End of the generated diagnostics.
     @property
     def q(self) -> _FloatArray:
         """Joint values, shape (N, dof), rad or m."""
     @property
     def swept_unclear(self) -> int:
-        """How many motions were not certified clear."""
+        """How many motions the swept check did not certify clear (int)."""
     @property
     def multipliers(self) -> _FloatArray:
         """Constraint multipliers, shape (N, m)."""
     @property
     def clearances(self) -> _FloatArray:
-        """Signed clearance of every link-obstacle pair, shape (N, m), m."""
+        """Signed clearance of every pair, shape (N, m), m (`Solver.pairs` order)."""
     @property
     def dt(self) -> Optional[float]:
-        """Time between waypoints given to ``track``, s, or None."""
+        """Time between waypoints given to `track` (float, s), or None without one."""
     @property
     def times(self) -> Optional[_FloatArray]:
-        """Time at which each waypoint is reached, (k + 1) dt, shape (N,), s; None without dt."""
+        """Time at which each waypoint is reached, (k + 1) dt, shape (N,), s; None when tracked
+        without dt."""
     @property
     def converged_count(self) -> int:
-        """How many waypoints converged."""
+        """How many waypoints converged (int)."""
     @property
     def all_converged(self) -> bool:
-        """Whether every waypoint converged."""
+        """Whether every waypoint converged (bool)."""
     def save(self, path: Union[str, os.PathLike[str]]) -> None:
-        """Writes the trajectory to a file in rnnik's own binary format (exact).
+        """Writes the trajectory to a file in rnnik's own binary format (exact: every float bit for
+        bit), to be read back with `Trajectory.load`.
+
+        Args:
+            path (str | os.PathLike): the file to write.
 
         Raises:
             InputError: the file cannot be written.
         """
     @classmethod
     def load(cls, path: Union[str, os.PathLike[str]]) -> Trajectory:
-        """Reads a trajectory written by ``Trajectory.save``.
+        """Reads a trajectory written by `Trajectory.save`.
+
+        Args:
+            path (str | os.PathLike): the file.
+
+        Returns:
+            Trajectory: the trajectory saved.
 
         Raises:
             InputError: the file cannot be read or does not hold a trajectory.
@@ -791,47 +887,46 @@ class Trajectory:
 
 @final
 class Solver:
-    """Plans joint values for flange targets with the projection recurrent network, keeping the
-    joint position limits, the speed limits (when tracking with a time step) and a clearance of
-    ``safety_margin`` between every link and every obstacle.
+    """Plans joint values for tool targets (positions or full poses) with the projection recurrent
+    network, keeping the joint position limits, the speed limits (when tracking with a time step)
+    and a clearance of `safety_margin` between every link and every obstacle.
 
-    Immutable and thread-safe: ``solve``, ``track`` and ``solve_many`` release the GIL. Picklable.
+    A solver is immutable and thread-safe: `solve`, `track` and `solve_many` release the GIL, so
+    several Python threads can solve with one solver at once.
 
     Args:
-        robot: the arm.
-        obstacles: the obstacles (none by default).
-        safety_margin: clearance kept between links and obstacles, m, >= 0.
-        link_radius: if > 0, every link becomes a capsule of this radius (m); 0 keeps the
-            robot's own link radii.
-        integrator: ``"rosenbrock"`` (linearly implicit, the fast default) or ``"dopri5"``
+        robot (Robot): the arm.
+        obstacles (Iterable[Obstacle]): the obstacles, any shapes (none by default); no name may
+            be that of a link or `base` (pair names would be ambiguous).
+        safety_margin (float): clearance kept between links and obstacles, m, >= 0.
+        link_radius (float): if > 0, every link becomes a capsule of this radius (m); 0 keeps
+            the robot's own link radii.
+        integrator (str): `"rosenbrock"` (linearly implicit, the fast default) or `"dopri5"`
             (explicit Dormand-Prince 5(4), the paper's baseline).
-        gain: network gain lambda, 1/s of network time, > 0.
-        alpha: network scaling alpha, > 0 (the equilibria do not depend on it).
-        tol: stop when the network residual is <= tol (m^2 scale), > 0.
-        position_tol: ... and the tool is within position_tol of the target position, m, > 0.
-        max_steps: cap on integrator steps per waypoint, >= 1.
-        max_rhs_evals: cap on right-hand-side evaluations per waypoint, >= 1.
-        pair_clearances: whether a trajectory keeps the clearance and multiplier of every
+        gain (float): network gain lambda, 1/s of network time, > 0.
+        alpha (float): network scaling alpha, > 0 (the equilibria do not depend on it).
+        tol (float): stop when the network residual is <= tol (m^2 scale), > 0.
+        position_tol (float): ... and the tool is within position_tol of the target position, m, >
+        0.
+        orientation_weights (tuple of 3 floats | None): for pose targets, the weight of the
+            orientation error about the tool's x, y and z axes, m/rad, >= 0 (None: 1, 1, 1); one
+            weight 0 frees that axis (a drill, a nozzle: the tool may turn about it freely).
+        orientation_tol (float): a pose waypoint converges only with the orientation error <=
+            orientation_tol, rad, > 0.
+        restarts (int): for cold solves (`solve`, `solve_many`; never `track`), restarts from a
+            seeded low-discrepancy sequence over the joint limits when an attempt ends
+            unconverged; the first converged attempt wins, else the best. >= 0.
+        seed (int): scrambles the restart sequence (>= 0); the same seed gives the same results.
+        max_steps (int): cap on integrator steps per waypoint, >= 1.
+        max_rhs_evals (int): cap on right-hand-side evaluations per waypoint, >= 1.
+        pair_clearances (bool): whether a trajectory keeps the clearance and multiplier of every
             link-obstacle pair at every waypoint (two (N, m) arrays, 16 m bytes a waypoint);
             False keeps only each waypoint's smallest clearance (the arrays have 0 columns), so
             huge scenes tracked along long paths fit in memory. Solves are the same either way.
-        orientation_weights: for pose targets, the weights of the orientation error about the
-            tool's x, y, z axes, m/rad, >= 0 (None: 1, 1, 1); one weight 0 frees that axis.
-        orientation_tol: a pose converges only with an orientation error <= this, rad, > 0.
-        restarts: restarts of a cold solve (``solve``, ``solve_many``; never ``track``) that
-            ends unconverged, from a seeded low-discrepancy sequence over the joint limits.
-        seed: scrambles the restart sequence (>= 0).
-        self_collision: keep the arm's own links (and the base column) at least ``self_margin``
-            apart; the pairs are listed by ``pairs`` and ``excluded_pairs``.
-        self_margin: clearance kept between links, m, >= 0.
-        ignore_pairs: unordered pairs of link names (``Robot.link_names`` or ``"base"``) left
-            out of self-collision.
-        swept_check: certify, for each waypoint of a track, the clearance along the straight
-            joint-space motion from the previous one (``Trajectory.swept_clearance``).
 
     Raises:
         SettingsError: a setting is out of range or the integrator is unknown.
-        InputError: an obstacle is invalid, or named like a body of the robot (a link or ``base``).
+        InputError: an obstacle is invalid, or named like a body of the robot (a link or `base`).
         ModelError: the link radius is negative or not finite.
     """
 
@@ -863,14 +958,17 @@ class Solver:
         swept_check: bool = False,
     ) -> Solver: ...
     def solve(self, target: npt.ArrayLike, q0: npt.ArrayLike) -> Solution:
-        """Solves for one flange target from ``q0``, with the joint limits as the box.
+        """Solves for one tool target from `q0`, with the joint limits as the box (and restarts,
+        when
+        the solver has them).
 
         Args:
-            target: shape (3,), a position (m, world frame), or (4, 4), a pose.
-            q0: start configuration, shape (dof,), rad or m, inside the joint limits.
+            target (array_like): shape (3,), a position (m, world frame), or (4, 4), a pose (a
+                homogeneous transform; see `rnnik.pose`).
+            q0 (array_like): start configuration, shape (dof,), rad or m, inside the limits.
 
         Returns:
-            The result; check ``status`` (an unreachable target is a status, not an error).
+            Solution: the result; check `status` (an unreachable target is a status, not an error).
 
         Raises:
             InputError: a wrong shape, a non-finite value, a pose whose rotation is not one, or q0
@@ -882,19 +980,22 @@ class Solver:
         """Tracks a path: every waypoint is solved, warm-started from the previous solution (q0 for
         the first).
 
-        With ``dt`` the box also holds the speed limits, |q_k - q_(k-1)| <= v_max dt, and waypoint
-        k is reached at time (k + 1) dt.
+        With `dt` the box also holds the speed limits, |q_k - q_(k-1)| <= v_max dt, and waypoint k
+        is reached at time (k + 1) dt.
 
         Args:
-            waypoints: shape (N, 3), positions (m, world frame), or (N, 4, 4), poses.
-            q0: start configuration, shape (dof,), rad or m, inside the joint limits.
-            dt: time between waypoints, s, > 0; None: no speed limits.
-            progress: draw a progress bar on stderr while it runs (only on a terminal).
+            waypoints (array_like): shape (N, 3), positions (m, world frame), or (N, 4, 4), poses.
+            q0 (array_like): start configuration, shape (dof,), rad or m, inside the limits.
+            dt (float | None): time between waypoints, s, > 0; None: no speed limits.
+            progress (bool): draw a progress bar on stderr while it runs (only when stderr is a
+                terminal).
+
+        Returns:
+            Trajectory: joint values and diagnostics per waypoint.
 
         Raises:
-            InputError: a wrong shape, a non-finite value, q0 outside the limits, or dt <= 0.
-            MemoryError: the trajectory's arrays do not fit in memory (the message names their
-                size in bytes; ``pair_clearances=False`` drops the two (N, m) ones).
+            InputError: a wrong shape, a non-finite value, a pose whose rotation is not one, q0
+                outside the limits, or dt <= 0.
             KeyboardInterrupt: Ctrl-C during the call (it stops within a waypoint).
         """
     def solve_many(
@@ -904,15 +1005,21 @@ class Solver:
         threads: Optional[int] = None,
         progress: bool = False,
     ) -> list[Solution]:
-        """Solves every target independently, in parallel; results come in input order and equal
-        those of solving one by one, whatever the thread count.
+        """Solves every target independently (cold, with the solver's restarts), in parallel.
+
+        Results come in input order and equal those of solving one by one, whatever the thread
+        count or batch split.
 
         Args:
-            targets: shape (N, 3), positions (m, world frame), or (N, 4, 4), poses.
-            q0s: one start for all, shape (dof,), or one per target, shape (N, dof).
-            threads: worker threads, 1 to 1024 (never more are started than there are
-                targets); None: one per core.
-            progress: draw a progress bar on stderr while it runs (only on a terminal).
+            targets (array_like): shape (N, 3), positions (m, world frame), or (N, 4, 4), poses.
+            q0s (array_like): one start for all, shape (dof,), or one per target, shape (N, dof).
+            threads (int | None): worker threads, 1 to 1024 (never more are started than there
+                are targets); None: one per core.
+            progress (bool): draw a progress bar on stderr while it runs (only when stderr is a
+                terminal).
+
+        Returns:
+            list of Solution: one per target.
 
         Raises:
             InputError: a wrong shape, a non-finite value, a start outside the limits.
@@ -920,14 +1027,16 @@ class Solver:
             KeyboardInterrupt: Ctrl-C during the call (every worker stops within a solve).
         """
     def clearances(self, q: npt.ArrayLike) -> _FloatArray:
-        """Signed clearance of every link-obstacle pair at a configuration, e.g. to measure a path
-        planned without the obstacles.
+        """Signed clearance of every pair at a configuration.
+
+        Measures any path against this solver's obstacles, e.g. one planned without them; the
+        joint values need not lie inside the limits.
 
         Args:
-            q: joint values, shape (dof,) or a stack (N, dof), rad or m (not held to the limits).
+            q (array_like): joint values, shape (dof,) or a stack (N, dof), rad or m.
 
         Returns:
-            Shape (m,) (or (N, m)), m, in ``Solver.pairs`` order.
+            numpy.ndarray: shape (m,) (or (N, m)), m, in `Solver.pairs` order.
 
         Raises:
             InputError: a wrong shape, a non-finite value, or a configuration that puts a link
@@ -935,98 +1044,113 @@ class Solver:
         """
     @property
     def robot(self) -> Robot:
-        """The robot solved for, with ``link_radius`` applied."""
+        """The robot solved for, with `link_radius` applied (Robot)."""
     @property
     def obstacles(self) -> list[Obstacle]:
-        """The obstacles."""
+        """The obstacles (list of Obstacle)."""
     @property
     def safety_margin(self) -> float:
-        """Clearance kept between every link and every obstacle, m."""
+        """Clearance kept between every link and every obstacle (float), m."""
     @property
     def link_radius(self) -> float:
-        """The link radius given to the constructor, m (0: the robot's own radii)."""
+        """The link radius given to the constructor (float), m (0: the robot's own radii)."""
     @property
     def integrator(self) -> _IntegratorName:
-        """The integrator's name."""
+        """The integrator's name: `"rosenbrock"` or `"dopri5"`."""
     @property
     def gain(self) -> float:
-        """Network gain lambda, 1/s of network time."""
+        """Network gain lambda (float), 1/s of network time."""
     @property
     def alpha(self) -> float:
-        """Network scaling alpha."""
+        """Network scaling alpha (float)."""
     @property
     def tol(self) -> float:
-        """Residual tolerance (m^2 scale)."""
+        """Residual tolerance (float, m^2 scale)."""
     @property
     def position_tol(self) -> float:
-        """Position tolerance, m."""
+        """Position tolerance (float), m."""
     @property
     def max_steps(self) -> int:
-        """Cap on integrator steps per waypoint."""
+        """Cap on integrator steps per waypoint (int)."""
     @property
     def max_rhs_evals(self) -> int:
-        """Cap on right-hand-side evaluations per waypoint."""
+        """Cap on right-hand-side evaluations per waypoint (int)."""
     @property
     def pair_clearances(self) -> bool:
-        """Whether trajectories keep the clearance and multiplier of every link-obstacle pair."""
+        """Whether trajectories keep the clearance and multiplier of every pair (bool)."""
     @property
     def constraint_count(self) -> int:
-        """Number of constraints, one per pair."""
+        """Number of constraints, one per pair (int)."""
     @property
     def pairs(self) -> list[tuple[str, str]]:
-        """The clearance constraints as ``(link, other)`` names, in the order of every per-pair
-        array: each link segment against each obstacle (``obstacle<i>``), link by link."""
+        """The clearance constraints: one `(link, other)` pair of names per constraint, in the order
+        of every per-pair array (`clearances`, `multipliers`): each link segment against each
+        obstacle (`obstacle<i>`), link by link."""
     @property
     def excluded_pairs(self) -> list[tuple[str, str, str]]:
-        """Link pairs left out of self-collision: ``(link, link, reason)``, reason ``"adjacent"``,
-        ``"never_apart"`` or ``"ignored"``."""
+        """The pairs left out: `(body, body, reason)` with reason `"out_of_reach"` (an obstacle no
+        configuration brings near: beyond the chain's length from the base), `"adjacent"` (two
+        links that share a joint), `"never_apart"` (two links closer than `self_margin` at every one
+        of a fixed set of sampled configurations) or `"ignored"` (in `ignore_pairs`)."""
     @property
     def self_collision(self) -> bool:
-        """Whether the arm's own links are kept apart."""
+        """Whether the arm's own links are kept apart (bool)."""
     @property
     def self_margin(self) -> float:
-        """Clearance kept between the arm's links, m."""
+        """Clearance kept between the arm's links (float), m."""
     @property
     def swept_check(self) -> bool:
-        """Whether tracks certify the clearance between waypoints."""
+        """Whether tracks certify the clearance between waypoints (bool)."""
     def certify_path(self, qs: npt.ArrayLike) -> tuple[_FloatArray, list[str]]:
-        """Certifies the clearance along each straight joint-space motion of a path, shape
-        (N, dof) (a stack, even of one row): the certified lower bound (m) and the status
-        (``"clear"``, ``"contact"``, ``"undecided"``) of each of the N - 1 motions.
+        """Certifies the clearance (obstacles and self) along each straight joint-space motion of a
+        path, as `track` does with `swept_check=True`.
+
+        Args:
+            qs (array_like): joint values, shape (N, dof) (a stack, even of one row), rad or m,
+                inside the limits.
+
+        Returns:
+            tuple[numpy.ndarray, list of str]: for each of the N - 1 motions, the certified lower
+            bound of every clearance along it (m; for `"contact"`, the smallest sampled
+            clearance), and its status `"clear"`, `"contact"` or `"undecided"`.
 
         Raises:
-            InputError: a shape other than (N, dof), a non-finite value or a configuration
-                outside the limits (naming its row).
+            InputError: a shape other than (N, dof), a non-finite value or a configuration outside
+                the limits (naming its row).
         """
     @property
     def orientation_weights(self) -> tuple[float, float, float]:
-        """Orientation weights about the tool's x, y, z axes, m/rad."""
+        """Orientation weights about the tool's x, y and z axes (tuple of 3 floats), m/rad."""
     @property
     def orientation_tol(self) -> float:
-        """Orientation tolerance, rad."""
+        """Orientation tolerance (float), rad."""
     @property
     def restarts(self) -> int:
-        """Restarts of a cold solve."""
+        """Restarts of a cold solve (int)."""
     @property
     def seed(self) -> int:
-        """Seed of the restart sequence."""
+        """Seed of the restart sequence (int)."""
     def __reduce__(self) -> tuple[Any, ...]: ...
     @classmethod
     def _from_bytes(cls, data: bytes, link_radius: float) -> Solver: ...
     def check_batch(self, targets: npt.ArrayLike, q0s: npt.ArrayLike) -> None:
-        """Checks a batch as ``solve_many`` does, without solving: the same conversion, the same
-        checks, the same errors, so a caller that splits the batch rejects bad input first.
+        """Checks a batch as `solve_many` does, without solving: the same conversion, the same
+        checks, the same errors. Lets a caller that splits the batch (`rnnik.distributed`) reject
+        bad input before any part of it runs.
 
         Args:
-            targets: shape (N, 3), positions (m, world frame), or (N, 4, 4), poses.
-            q0s: one start for all, shape (dof,), or one per target, shape (N, dof).
+            targets (array_like): shape (N, 3), positions (m, world frame), or (N, 4, 4), poses.
+            q0s (array_like): one start for all, shape (dof,), or one per target, shape (N, dof).
 
         Raises:
             InputError: a wrong shape, a non-finite value, or a start outside the limits.
         """
 
 def _paper_scenario(name: str) -> dict[str, Any]:
-    """The data of a scenario (``"circle"``, ``"rectangle"`` or ``"circle_pose"``) as a dict."""
+    """The data of a scenario (`"circle"`, `"rectangle"`, `"circle_pose"` or `"workcell"`) as a
+    dict: `name`,
+    `robot`, `obstacles`, `waypoints` (the targets: (N, 3) positions, or (N, 4, 4) poses),
+    `positions` (N, 3), `q0` (dof,), `dt` and `safety_margin`."""
 
 def pose(
     position: npt.ArrayLike,
@@ -1034,14 +1158,24 @@ def pose(
     quat_xyzw: Optional[npt.ArrayLike] = None,
     rotation: Optional[npt.ArrayLike] = None,
 ) -> _FloatArray:
-    """A pose target as a (4, 4) homogeneous transform, from a position (m) and at most one
-    rotation: ``quat_wxyz=(w, x, y, z)``, ``quat_xyzw=(x, y, z, w)`` or ``rotation`` (3, 3).
+    """A pose target as a (4, 4) homogeneous transform, from a position and exactly one rotation.
 
-    A quaternion whose norm is within 1e-6 of 1 is normalised; a matrix orthonormal to 1e-6 with
-    determinant +1 is projected onto the nearest rotation.
+    The quaternion's order is named by its keyword, never guessed: `quat_wxyz=(w, x, y, z)` or
+    `quat_xyzw=(x, y, z, w)` (SciPy's order). A quaternion whose norm is within 1e-6 of 1 is
+    normalised; a 3 x 3 `rotation` orthonormal to 1e-6 with determinant +1 is projected onto the
+    nearest rotation. Without a rotation the pose has the identity orientation.
+
+    Args:
+        position (array_like): shape (3,), m.
+        quat_wxyz (array_like | None): shape (4,), scalar first.
+        quat_xyzw (array_like | None): shape (4,), scalar last.
+        rotation (array_like | None): shape (3, 3), a rotation matrix.
+
+    Returns:
+        numpy.ndarray: shape (4, 4), float64; rotation block exactly orthonormal.
 
     Raises:
-        InputError: more than one rotation, a wrong shape, a non-finite value, a boolean array, a
-            quaternion off unit norm, or a matrix that is not a proper rotation (a reflection
-            included).
+        InputError: more than one rotation given, a wrong shape, a non-finite value, a boolean
+            array, a quaternion off unit norm, or a matrix that is not a proper rotation (a
+            reflection included).
     """

@@ -1,6 +1,7 @@
-"""Writes the diagnostic properties of ``Solution`` and ``Trajectory`` in ``_rnnik.pyi`` from the
-built module: their names, types and order from ``DIAGNOSTIC_FIELDS``, their docstrings from
-the getters themselves, so the stubs cannot drift from the binding.
+"""Writes the parts of ``_rnnik.pyi`` the built module knows, so the stubs cannot drift from the
+binding: the diagnostic properties of ``Solution`` and ``Trajectory`` (names, types and order
+from ``DIAGNOSTIC_FIELDS``), and every docstring, copied from the object it documents.
+Signatures and types stay hand-written; ``mypy.stubtest`` checks those.
 
 ``python -m rnnik._stubgen`` rewrites the stub file; ``--check`` only compares, prints a diff and
 exits 1 when the committed stubs differ (the test command runs it).
@@ -9,11 +10,13 @@ exits 1 when the committed stubs differ (the test command runs it).
 from __future__ import annotations
 
 import argparse
+import ast
 import difflib
+import inspect
 import sys
 import textwrap
 from pathlib import Path
-from typing import Optional, Sequence
+from typing import Any, Optional, Sequence, Union
 
 from rnnik import _rnnik
 
@@ -29,25 +32,60 @@ _COLUMN_TYPES = {"bool": "_BoolArray", "int": "_IntArray", "float": "_FloatArray
 _WIDTH = 100
 
 
-def _docstring(doc: Optional[str], name: str) -> list[str]:
-    """A property's docstring lines as the stubs write them: the binding's text, each paragraph
-    wrapped to the line width, inside triple quotes."""
-    if not doc:
-        raise SystemExit(f"the binding's getter {name} has no docstring")
-    indent = " " * 8
+def _docstring(doc: Optional[str], name: str, indent: str = " " * 8) -> list[str]:
+    """The binding's docstring ``doc`` as the stubs write it: its lines at ``indent``, a line too
+    long for the width wrapped under its own indentation, inside triple quotes (the closing
+    quotes on a line of their own after more than one paragraph)."""
+    if not doc or not doc.strip():
+        raise SystemExit(f"the binding's {name} has no docstring")
     lines: list[str] = []
-    for k, paragraph in enumerate(doc.strip().split("\n\n")):
-        text = " ".join(paragraph.split())
-        if k:
+    for k, line in enumerate(inspect.cleandoc(doc).split("\n")):
+        if not line.strip():
             lines.append("")
-        first = indent + ('"""' if k == 0 else "")
-        lines.extend(textwrap.wrap(text, width=_WIDTH, initial_indent=first, subsequent_indent=indent,
+            continue
+        inner = line[: len(line) - len(line.lstrip())]
+        first = indent + ('"""' if k == 0 else "") + inner
+        lines.extend(textwrap.wrap(line.strip(), width=_WIDTH, initial_indent=first,
+                                   subsequent_indent=indent + inner,
                                    break_long_words=False, break_on_hyphens=False))
-    if len(lines[-1]) + 3 <= _WIDTH:
+    if "" not in lines and len(lines[-1]) + 3 <= _WIDTH:
         lines[-1] += '"""'
     else:
         lines.append(indent + '"""')
     return lines
+
+
+_Documented = list[tuple[Union[ast.ClassDef, ast.FunctionDef], Any, str]]
+
+
+def _documented(body: list[ast.stmt], owner: Any, prefix: str) -> _Documented:
+    """Every class and function of ``body`` that has a docstring, with the object of the module
+    it describes (None when the module has none) and its dotted name."""
+    found: _Documented = []
+    for node in body:
+        if not isinstance(node, (ast.ClassDef, ast.FunctionDef)):
+            continue
+        target = getattr(owner, node.name, None)
+        name = prefix + node.name
+        if isinstance(node, ast.ClassDef):
+            found += _documented(node.body, target, name + ".")
+        if ast.get_docstring(node) is not None and not node.name.startswith("__"):
+            found.append((node, target, name))
+    return found
+
+
+def _copy_docstrings(text: str) -> str:
+    """``text`` with the docstring of every documented class, function, method and property
+    replaced by the module's own."""
+    lines = text.split("\n")
+    documented = _documented(ast.parse(text).body, _rnnik, "")
+    for node, target, name in sorted(documented, key=lambda item: -item[0].lineno):
+        if target is None:
+            raise SystemExit(f"{STUB_PATH.name} documents {name}, which the module does not have")
+        docstring = node.body[0]
+        indent = " " * docstring.col_offset
+        lines[docstring.lineno - 1 : docstring.end_lineno] = _docstring(target.__doc__, name, indent)
+    return "\n".join(lines)
 
 
 def _block(cls: type, column: bool) -> list[str]:
@@ -81,9 +119,10 @@ def _replace(text: str, cls: type, column: bool) -> str:
 
 
 def generate(text: str) -> str:
-    """The stub file ``text`` with every generated block rewritten from the built module."""
+    """The stub file ``text`` with every generated part rewritten from the built module."""
     text = _replace(text, _rnnik.Solution, column=False)
-    return _replace(text, _rnnik.Trajectory, column=True)
+    text = _replace(text, _rnnik.Trajectory, column=True)
+    return _copy_docstrings(text)
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:

@@ -19,15 +19,32 @@ def test_committed_stubs_match_the_binding() -> None:
     assert _stubgen.main(["--check", "--stubs", str(STUBS)]) == 0, "run `python -m rnnik._stubgen`"
 
 
-def test_check_reports_a_drifted_docstring(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    drifted = tmp_path / "_rnnik.pyi"
+@pytest.mark.parametrize("committed, drifted", [
+    # A generated diagnostic, and a hand-written method whose docstring the generator copies.
+    ('"""Distance from the tool to the target position, m."""', '"""Distance to the target, mm."""'),
+    ('"""Flange position in the world frame.', '"""Flange position in the base frame.'),
+])
+def test_check_reports_a_drifted_docstring(tmp_path: Path, capsys: pytest.CaptureFixture[str],
+                                           committed: str, drifted: str) -> None:
+    stubs = tmp_path / "_rnnik.pyi"
     text = STUBS.read_text(encoding="utf-8")
-    assert '"""Distance from the tool to the target position, m."""' in text
-    drifted.write_text(text.replace("to the target position, m.", "to the target, in mm."), encoding="utf-8")
-    assert _stubgen.main(["--check", "--stubs", str(drifted)]) == 1
-    assert "in mm" in capsys.readouterr().out
-    assert _stubgen.main(["--stubs", str(drifted)]) == 0
-    assert drifted.read_text(encoding="utf-8") == text
+    assert text.count(committed) == 1
+    stubs.write_text(text.replace(committed, drifted), encoding="utf-8")
+    assert _stubgen.main(["--check", "--stubs", str(stubs)]) == 1
+    assert drifted in capsys.readouterr().out
+    assert _stubgen.main(["--stubs", str(stubs)]) == 0
+    assert stubs.read_text(encoding="utf-8") == text
+
+
+def test_a_missing_diagnostic_is_written_back(tmp_path: Path) -> None:
+    stubs = tmp_path / "_rnnik.pyi"
+    text = STUBS.read_text(encoding="utf-8")
+    start = text.index("    @property\n    def complementarity(self) -> float:")
+    end = text.index("    @property", start + 1)
+    stubs.write_text(text[:start] + text[end:], encoding="utf-8")
+    assert _stubgen.main(["--check", "--stubs", str(stubs)]) == 1
+    assert _stubgen.main(["--stubs", str(stubs)]) == 0
+    assert stubs.read_text(encoding="utf-8") == text
 
 
 def test_every_diagnostic_is_a_getter_and_a_column() -> None:
