@@ -92,7 +92,7 @@ pub(crate) fn diagnostic_fields(py: Python<'_>) -> PyResult<Bound<'_, PyTuple>> 
 ///
 /// Only `status == "converged"` is success: residual <= tol, position error <= position_tol (and
 /// orientation error <= orientation_tol for a pose target) and every constraint held. Distances
-/// in m, angles in rad, times in s, world frame.
+/// in m, angles in rad, times in s, world frame. Picklable.
 #[pyclass(frozen, module = "rnnik", name = "Solution")]
 pub(crate) struct PySolution {
     pub(crate) inner: Solution,
@@ -162,7 +162,7 @@ rnnik_core::with_diagnostic_fields!(solution_methods {
 
 /// A tracked path: row k holds the solution at waypoint k, reached at time (k + 1) dt.
 ///
-/// Distances in m, angles in rad, times in s, world frame.
+/// Distances in m, angles in rad, times in s, world frame. Picklable.
 #[pyclass(frozen, module = "rnnik", name = "Trajectory")]
 pub(crate) struct PyTrajectory {
     pub(crate) inner: Trajectory,
