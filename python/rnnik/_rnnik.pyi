@@ -1084,17 +1084,21 @@ class Solver:
         """Number of constraints, one per pair (int)."""
     @property
     def pairs(self) -> list[tuple[str, str]]:
-        """The clearance constraints as ``(link, other)`` names, in the order of every per-pair
-        array: first each link segment against each obstacle within the arm's reach (named, or
-        ``obstacle<i>``), link by link; then, with self-collision, the pairs of links (``base``
-        the base column) that can come apart. ``pair_kinds`` tells the two apart."""
+        """The clearance constraints: one `(link, other)` pair of names per constraint, in the order
+        of every per-pair array (`clearances`, `multipliers`): first each link segment against
+        each obstacle within the arm's reach (named, or `obstacle<i>`), link by link; then, with
+        self-collision, the pairs of links (`base` the base column) that can come apart.
+        `pair_kinds` tells the two apart."""
     @property
     def pair_kinds(self) -> list[str]:
-        """The kind of each pair, in ``pairs`` order: ``"link_obstacle"`` or ``"link_link"``."""
+        """The kind of each pair, in `pairs` order: `"link_obstacle"` or `"link_link"`."""
     @property
     def excluded_pairs(self) -> list[tuple[str, str, str]]:
-        """The pairs left out: ``(body, body, reason)``, reason ``"out_of_reach"`` (an obstacle
-        no configuration brings near), ``"adjacent"``, ``"never_apart"`` or ``"ignored"``."""
+        """The pairs left out: `(body, body, reason)` with reason `"out_of_reach"` (an obstacle no
+        configuration brings near: beyond the chain's length from the base), `"adjacent"` (two
+        links that share a joint), `"never_apart"` (two links that overlap at every one of a fixed
+        set of sampled configurations, decided without the margin, so `self_margin` never removes
+        a pair) or `"ignored"` (in `ignore_pairs`)."""
     @property
     def self_collision(self) -> bool:
         """Whether the arm's own links are kept apart (bool)."""
@@ -1114,8 +1118,8 @@ class Solver:
 
         Returns:
             tuple[numpy.ndarray, list of str]: for each of the N - 1 motions, the certified lower
-            bound of every clearance along it (m; for `"contact"`, the smallest sampled
-            clearance), and its status `"clear"`, `"contact"` or `"undecided"`.
+            bound of every clearance along it (m, in every status; negative for `"contact"`),
+            and its status `"clear"`, `"contact"` or `"undecided"`.
 
         Raises:
             InputError: a shape other than (N, dof), a non-finite value or a configuration outside
@@ -1150,8 +1154,10 @@ class Solver:
         """
 
 def _paper_scenario(name: str) -> dict[str, Any]:
-    """The data of a scenario (``"circle"``, ``"rectangle"``, ``"circle_pose"`` or
-    ``"workcell"``) as a dict."""
+    """The data of a scenario (`"circle"`, `"rectangle"`, `"circle_pose"` or `"workcell"`) as a
+    dict: `name`,
+    `robot`, `obstacles`, `waypoints` (the targets: (N, 3) positions, or (N, 4, 4) poses),
+    `positions` (N, 3), `q0` (dof,), `dt` and `safety_margin`."""
 
 def _scenario_metrics(
     scenario: str,
@@ -1161,9 +1167,9 @@ def _scenario_metrics(
     trajectory: Trajectory,
     unconstrained: Trajectory,
 ) -> dict[str, Any]:
-    """The metrics of a scenario as the core measures them (``rnnik.metrics.METRIC_KEYS``, in
-    that order; non-finite numbers None): ``trajectory`` planned by ``solver`` from ``q0``,
-    waypoints ``dt`` s apart, ``unconstrained`` the same targets planned without obstacles."""
+    """The metrics of a scenario (`rnnik_core::scenarios::ScenarioMetrics`) as a dict in the core's
+    key order, NaN and infinite numbers as None: `trajectory` planned by `solver` from `q0` with
+    waypoints `dt` s apart, `unconstrained` the same targets planned without obstacles."""
 
 def pose(
     position: npt.ArrayLike,

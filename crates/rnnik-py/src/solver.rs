@@ -652,8 +652,9 @@ impl PySolver {
 
     /// The pairs left out: `(body, body, reason)` with reason `"out_of_reach"` (an obstacle no
     /// configuration brings near: beyond the chain's length from the base), `"adjacent"` (two
-    /// links that share a joint), `"never_apart"` (two links closer than `self_margin` at every one
-    /// of a fixed set of sampled configurations) or `"ignored"` (in `ignore_pairs`).
+    /// links that share a joint), `"never_apart"` (two links that overlap at every one of a fixed
+    /// set of sampled configurations, decided without the margin, so `self_margin` never removes
+    /// a pair) or `"ignored"` (in `ignore_pairs`).
     #[getter]
     fn excluded_pairs(&self) -> Vec<(String, String, &'static str)> {
         let problem = self.solver.problem();
