@@ -6,6 +6,9 @@ use std::hint::black_box;
 use criterion::{Criterion, criterion_group, criterion_main};
 use rnnik::collision::segment_sphere;
 use rnnik::kinematics::{KinematicsData, forward_kinematics, jacobian, point_position};
+mod common;
+
+use common::meshes::{Mesh, box_shell, uv_sphere};
 use rnnik::nalgebra::Isometry3;
 use rnnik::nalgebra::Point3;
 use rnnik::problem::{Goal, Problem};
@@ -62,66 +65,10 @@ fn distance(c: &mut Criterion) {
     group.finish();
 }
 
-/// The 8 corners and 12 outward triangles of the box `lo..hi`, indices from `first`.
-fn box_shell(lo: [f64; 3], hi: [f64; 3], first: u32) -> (Vec<Point3<f64>>, Vec<[u32; 3]>) {
-    let corner = |i: u32| {
-        Point3::new(
-            if i & 1 == 0 { lo[0] } else { hi[0] },
-            if i & 2 == 0 { lo[1] } else { hi[1] },
-            if i & 4 == 0 { lo[2] } else { hi[2] },
-        )
-    };
-    let faces = [
-        [0, 2, 1],
-        [1, 2, 3],
-        [4, 5, 6],
-        [5, 7, 6],
-        [0, 1, 4],
-        [1, 5, 4],
-        [2, 6, 3],
-        [3, 6, 7],
-        [0, 4, 2],
-        [2, 4, 6],
-        [1, 3, 5],
-        [3, 7, 5],
-    ];
-    ((0..8).map(corner).collect(), faces.iter().map(|f| f.map(|v| v + first)).collect())
-}
-
-/// A closed UV sphere of `rings` x `2 rings` quads (as triangles), radius `r` about `c`.
-fn uv_sphere(c: [f64; 3], r: f64, rings: u32) -> (Vec<Point3<f64>>, Vec<[u32; 3]>) {
-    let sectors = 2 * rings;
-    let mut vertices = vec![Point3::new(c[0], c[1], c[2] + r), Point3::new(c[0], c[1], c[2] - r)];
-    for i in 1..rings {
-        let theta = std::f64::consts::PI * f64::from(i) / f64::from(rings);
-        for j in 0..sectors {
-            let phi = std::f64::consts::TAU * f64::from(j) / f64::from(sectors);
-            vertices.push(Point3::new(
-                c[0] + r * theta.sin() * phi.cos(),
-                c[1] + r * theta.sin() * phi.sin(),
-                c[2] + r * theta.cos(),
-            ));
-        }
-    }
-    let ring = |i: u32, j: u32| 2 + (i - 1) * sectors + j % sectors;
-    let mut faces = Vec::new();
-    for j in 0..sectors {
-        faces.push([0, ring(1, j), ring(1, j + 1)]);
-        faces.push([1, ring(rings - 1, j + 1), ring(rings - 1, j)]);
-        for i in 1..rings - 1 {
-            faces.push([ring(i, j), ring(i + 1, j), ring(i + 1, j + 1)]);
-            faces.push([ring(i, j), ring(i + 1, j + 1), ring(i, j + 1)]);
-        }
-    }
-    (vertices, faces)
-}
-
 fn shapes(c: &mut Criterion) {
-    let solid = |(v, f): (Vec<Point3<f64>>, Vec<[u32; 3]>)| -> Obstacle {
-        Shape::TriMesh(TriMesh::new(v, f, Isometry3::identity(), true)).into()
-    };
+    let solid = |(v, f): Mesh| -> Obstacle { Shape::TriMesh(TriMesh::new(v, f, Isometry3::identity(), true)).into() };
     let cube: Obstacle = Shape::Box(Cuboid::new([0.6, 0.6, 0.6], Isometry3::identity())).into();
-    let ball = solid(uv_sphere([0.0; 3], 0.5, 12));
+    let ball = solid(uv_sphere(0.5, 12));
     // A block with a post through it, one file of two overlapping closed shells.
     let (mut v, mut f) = box_shell([-0.5, -0.5, -0.1], [0.5, 0.5, 0.1], 0);
     let (pv, pf) = box_shell([-0.05, -0.05, -0.6], [0.05, 0.05, 0.6], 8);

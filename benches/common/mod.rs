@@ -1,0 +1,2 @@
+//! Test meshes for the benches.
+pub mod meshes;
