@@ -28,7 +28,7 @@ Modules:
 
 from __future__ import annotations
 
-from rnnik import scenarios
+from rnnik import progress, scenarios
 from rnnik._rnnik import (
     INTEGRATORS,
     PA10_URDF,
@@ -52,10 +52,15 @@ from rnnik._rnnik import (
     TriMesh,
     UrdfError,
     __version__,
+    _set_progress_factory,
     load_scene,
     pose,
 )
 from rnnik.reach import reach
+
+# The binding draws the bars of `progress=True` with whatever factory is registered here: it
+# never imports this package itself.
+_set_progress_factory(progress.ProgressBar)
 
 __all__ = [
     "INTEGRATORS",

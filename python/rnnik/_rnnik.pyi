@@ -7,7 +7,7 @@ unless said otherwise.
 """
 
 import os
-from typing import Any, ClassVar, Iterable, Literal, Optional, Union, final
+from typing import Any, Callable, ClassVar, Iterable, Literal, Optional, Union, final
 
 import numpy as np
 import numpy.typing as npt
@@ -47,6 +47,7 @@ __all__ = [
     "__version__",
     "_paper_scenario",
     "_scenario_metrics",
+    "_set_progress_factory",
     "pose",
     "load_scene",
 ]
@@ -1170,6 +1171,12 @@ def _scenario_metrics(
     """The metrics of a scenario (`rnnik_core::scenarios::ScenarioMetrics`) as a dict in the core's
     key order, NaN and infinite numbers as None: `trajectory` planned by `solver` from `q0` with
     waypoints `dt` s apart, `unconstrained` the same targets planned without obstacles."""
+
+def _set_progress_factory(factory: Optional[Callable[[int, str, bool], Any]]) -> None:
+    """Registers the factory of the progress bars that calls with ``progress=True`` draw: called as
+    ``factory(total, label, True)``, it returns an object with ``update(done)`` and ``close()``
+    (``rnnik.progress.ProgressBar``, which ``import rnnik`` registers). None removes it, and
+    then no bar is drawn."""
 
 def pose(
     position: npt.ArrayLike,

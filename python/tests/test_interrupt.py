@@ -3,7 +3,8 @@ soon after SIGINT with KeyboardInterrupt, and the process is usable afterwards.
 
 Each case runs in a subprocess that starts the call, reports when it is under way, and gets
 SIGINT from the test; the test measures the delay from the signal to the KeyboardInterrupt (the
-bound is loose, as the machine is shared; the measured delays are printed).
+bound is loose, as the machine is shared; the measured delays are printed). The bars of
+``progress=True`` come from the factory the package registers with the binding.
 """
 
 from __future__ import annotations
@@ -11,9 +12,12 @@ from __future__ import annotations
 import subprocess
 import sys
 import textwrap
+from collections.abc import Iterator
+from typing import Any
 
 import pytest
 
+import rnnik
 from conftest import interrupt_python
 
 CHILD = textwrap.dedent(
@@ -136,3 +140,56 @@ def test_ctrl_c_stops_a_long_call_whoever_installed_the_handler(case: str, handl
     assert lines[at + 2] == ("KeyboardInterrupt" if handler == "default" else "Stop")
     assert delay < 2.0, f"{case}: {delay:.3f} s from SIGINT to the handler's exception"
     assert returncode == 0, err
+
+
+class _RecordingBar:
+    """A progress bar that records what the binding asks of it."""
+
+    made: list[tuple[int, str, bool]] = []
+    last: _RecordingBar
+
+    def __init__(self, total: int, label: str, enabled: bool) -> None:
+        _RecordingBar.made.append((total, label, enabled))
+        self.updates: list[int] = []
+        self.closed = False
+        _RecordingBar.last = self
+
+    def update(self, done: int) -> None:
+        self.updates.append(done)
+
+    def close(self) -> None:
+        self.closed = True
+
+
+@pytest.fixture
+def recording_factory() -> Iterator[type[_RecordingBar]]:
+    _RecordingBar.made = []
+    rnnik._rnnik._set_progress_factory(_RecordingBar)
+    try:
+        yield _RecordingBar
+    finally:
+        rnnik._rnnik._set_progress_factory(rnnik.progress.ProgressBar)
+
+
+def test_progress_bars_come_from_the_registered_factory(circle: Any, recording_factory: Any) -> None:
+    solver = rnnik.Solver(circle.robot)
+    solver.solve_many(circle.waypoints[:20], circle.q0, progress=True)
+    assert recording_factory.made == [(20, "solve_many", True)]
+    assert recording_factory.last.updates[-1] == 20 and recording_factory.last.closed
+    solver.track(circle.waypoints[:12], circle.q0, progress=True)
+    assert recording_factory.made[-1] == (12, "track", True)
+    assert recording_factory.last.updates[-1] == 12 and recording_factory.last.closed
+    # No bar without progress=True.
+    solver.solve_many(circle.waypoints[:5], circle.q0)
+    assert len(recording_factory.made) == 2
+
+
+def test_no_factory_draws_no_bar(circle: Any, recording_factory: Any) -> None:
+    rnnik._rnnik._set_progress_factory(None)
+    solver = rnnik.Solver(circle.robot)
+    assert len(solver.solve_many(circle.waypoints[:5], circle.q0, progress=True)) == 5
+    assert len(solver.track(circle.waypoints[:5], circle.q0, progress=True).q) == 5
+    assert recording_factory.made == []
+    with pytest.raises(TypeError, match="callable or None, got int"):
+        rnnik._rnnik._set_progress_factory(3)
+

@@ -18,6 +18,10 @@
 //! run Python's handlers, so the calling thread waits in a loop that checks the signals (and
 //! draws the bar with `progress=True`). A cancelled call ends with `Error::Cancelled`, and here
 //! Python's pending signal is raised as Python would.
+//!
+//! The bar is drawn by whatever factory the Python package registered with
+//! `_set_progress_factory` at import: the binding never imports the package above it, and
+//! without a factory `progress=True` draws nothing.
 
 use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex, OnceLock};
@@ -33,6 +37,9 @@ use crate::errors::{BindingError, guarded};
 static INTERRUPTED: OnceLock<Arc<AtomicBool>> = OnceLock::new();
 /// Calls under way: the flag is cleared only when none is, so one Ctrl-C stops all of them.
 static IN_FLIGHT: AtomicUsize = AtomicUsize::new(0);
+/// What `_set_progress_factory` registered: called as `factory(total, label, True)`, it returns
+/// an object with `update(done)` and `close()`.
+static PROGRESS_FACTORY: Mutex<Option<Py<PyAny>>> = Mutex::new(None);
 /// How often the bar is redrawn.
 const PROGRESS_PERIOD: Duration = Duration::from_millis(100);
 /// How often a running call checks Python's pending signals: well under the delay a person
@@ -62,7 +69,7 @@ impl Drop for InFlight {
     }
 }
 
-/// A progress bar for a call over `total` items, drawn by `rnnik.progress.ProgressBar`.
+/// A progress bar for a call over `total` items, drawn by the registered factory.
 pub(crate) struct Progress {
     pub(crate) total: usize,
     pub(crate) label: &'static str,
@@ -156,13 +163,38 @@ pub(crate) fn run<T: Send>(
     }
 }
 
-/// `rnnik.progress.ProgressBar(total, label, enabled=True)`, or None when the module is missing.
+/// Registers the factory of the progress bars that calls with ``progress=True`` draw: called as
+/// ``factory(total, label, True)``, it returns an object with ``update(done)`` and ``close()``
+/// (``rnnik.progress.ProgressBar``, which ``import rnnik`` registers). None removes it, and
+/// then no bar is drawn.
+#[pyfunction]
+#[pyo3(signature = (factory))]
+pub(crate) fn _set_progress_factory(factory: Option<Bound<'_, PyAny>>) -> PyResult<()> {
+    if let Some(f) = factory.as_ref().filter(|f| !f.is_callable()) {
+        let kind = f.get_type().name()?;
+        return Err(pyo3::exceptions::PyTypeError::new_err(format!(
+            "the progress factory must be callable or None, got {kind}"
+        )));
+    }
+    let old = std::mem::replace(&mut *lock_factory(), factory.map(Bound::unbind));
+    // Released after the lock: the old factory's `__del__` may register another one.
+    drop(old);
+    Ok(())
+}
+
+/// The registered factory. A poisoned lock still holds a whole value (one pointer), so it is
+/// used as is.
+fn lock_factory() -> std::sync::MutexGuard<'static, Option<Py<PyAny>>> {
+    PROGRESS_FACTORY.lock().unwrap_or_else(std::sync::PoisonError::into_inner)
+}
+
+/// The registered factory's bar for `p`, or None when no factory is registered.
 fn progress_bar(py: Python<'_>, p: &Progress) -> PyResult<Option<Py<PyAny>>> {
-    let Ok(module) = py.import("rnnik.progress") else {
+    let factory = lock_factory().as_ref().map(|f| f.clone_ref(py));
+    let Some(factory) = factory else {
         return Ok(None);
     };
-    let bar = module.getattr("ProgressBar")?.call1((p.total, p.label, true))?;
-    Ok(Some(bar.unbind()))
+    Ok(Some(factory.call1(py, (p.total, p.label, true))?))
 }
 
 /// Runs `work` on a worker thread while this one checks Python's signals every

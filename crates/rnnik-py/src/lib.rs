@@ -22,6 +22,7 @@ use pyo3::prelude::*;
 fn _rnnik(m: &Bound<'_, PyModule>) -> PyResult<()> {
     errors::register(m)?;
     interrupt::install();
+    m.add_function(wrap_pyfunction!(interrupt::_set_progress_factory, m)?)?;
     m.add_class::<robot::PyRobot>()?;
     m.add_class::<obstacles::PyObstacle>()?;
     m.add_class::<obstacles::PySphere>()?;
