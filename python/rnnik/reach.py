@@ -2,7 +2,7 @@
 
 ``reach`` lays a grid of positions over the arm's reach (a box around a sphere of the chain's
 length about the shoulder, or given bounds) and solves every cell cold from one start, with
-``restarts`` when the solver has them: the position alone, or ``orientations`` tool poses per
+the solver's ``restarts``: the position alone, or ``orientations`` tool poses per
 cell (a fixed set of approach directions x rolls about them). Each cell gets the fraction of its
 targets that converged, the best clearance among those solutions and the best manipulability
 index ``sqrt(det(Jp Jp^T))`` (``Jp`` the position rows of the geometric Jacobian, m) there.
@@ -612,13 +612,7 @@ def _plan(
     block = _BLOCK_TARGETS // per_cell if block_cells is None else block_cells
     block = _check_count("block_cells", max(1, block) if block_cells is None else block, 1)
     start = default_start(robot) if q0 is None else np.asarray(q0, dtype=np.float64)
-    options: dict[str, Any] = {"restarts": restarts, "seed": seed} if restarts > 0 else {}
-    try:
-        solver = Solver(robot, obstacles=list(obstacles), safety_margin=safety_margin, **options)
-    except TypeError as error:
-        if not options:
-            raise
-        raise SettingsError(f"restarts = {restarts}: this build's Solver takes no restarts ({error}); use 0") from error
+    solver = Solver(robot, obstacles=list(obstacles), safety_margin=safety_margin, restarts=restarts, seed=seed)
     if start.shape != (robot.dof,):
         raise InputError(f"q0 must have shape ({robot.dof},), got {start.shape}")
     axes = (x, y, z)
@@ -751,7 +745,7 @@ def reach(
         resolution: grid spacing, m, >= 1e-6.
         orientations: tool orientations per cell, >= 0 (0: position only).
         restarts: restarts of an unconverged solve from other starts (the solver's
-            ``restarts``), >= 0; passed to the solver only when > 0.
+            ``restarts``), >= 0.
         seed: scrambles the restart starts (the solver's ``seed``).
         bounds: the grid's corners ``[[x0, y0, z0], [x1, y1, z1]]``, m, world frame; None: the
             box around the sphere of the chain length about the shoulder.

@@ -59,7 +59,7 @@ import numpy as np
 import numpy.typing as npt
 
 from rnnik import _geometry
-from rnnik._rnnik import DIAGNOSTIC_FIELDS, InputError, Robot
+from rnnik._rnnik import DIAGNOSTIC_FIELDS, InputError, Robot, Trajectory
 
 __all__ = ["write_html", "render_html", "estimate_bytes", "MARGIN_SLACK", "MAX_PAGE_BYTES", "OPTIONAL_FIELDS"]
 
@@ -77,8 +77,9 @@ OPTIONAL_FIELDS: tuple[str, ...] = (
     "steps",
     "rhs_evals",
 )
-"""Per-waypoint trajectory fields shown when the trajectory has them: diagnostics (names in
-``rnnik.DIAGNOSTIC_FIELDS``), read as names or numbers by their kind there."""
+"""Per-waypoint diagnostics shown beside the status, the position error and the clearance
+(names in ``rnnik.DIAGNOSTIC_FIELDS``), read as names or numbers by their kind there; the
+orientation error is left out when every value is 0."""
 
 _TEXT_FIELDS = frozenset(name for name, kind, _unit, _doc in DIAGNOSTIC_FIELDS if kind == "str")
 
@@ -93,7 +94,6 @@ _PLOTLY_BYTES = 4_900_000
 # panel's data (measured on the scenarios' pages, rounded up).
 _WAYPOINT_OVERHEAD_BYTES = 700
 
-_REQUIRED_FIELDS = ("status", "position_error", "min_clearance")
 _SWEPT_FAILURES = ("contact", "undecided")
 _SPEEDS = (0.1, 0.25, 0.5, 1.0, 2.0, 4.0)
 # Frames play at 10 per second when the trajectory has no dt.
@@ -155,7 +155,7 @@ class _Flags:
         return sorted(set(self.not_converged) | set(self.margin) | set(self.self_margin) | set(self.swept))
 
 
-def _float_field(trajectory: object, name: str, count: int) -> FloatArray:
+def _float_field(trajectory: Trajectory, name: str, count: int) -> FloatArray:
     value = getattr(trajectory, name)
     try:
         array = np.asarray(value, dtype=np.float64)
@@ -167,7 +167,7 @@ def _float_field(trajectory: object, name: str, count: int) -> FloatArray:
     return array
 
 
-def _text_field(trajectory: object, name: str, count: int) -> list[str]:
+def _text_field(trajectory: Trajectory, name: str, count: int) -> list[str]:
     values = [str(v) for v in getattr(trajectory, name)]
     if len(values) != count:
         raise InputError(f"trajectory.{name} has {len(values)} entries, expected {count} "
@@ -175,11 +175,9 @@ def _text_field(trajectory: object, name: str, count: int) -> list[str]:
     return values
 
 
-def _read_track(robot: Robot, trajectory: object) -> _Track:
+def _read_track(robot: Robot, trajectory: Trajectory) -> _Track:
     try:
-        q = np.asarray(getattr(trajectory, "q"), dtype=np.float64)
-    except AttributeError:
-        raise InputError("trajectory has no joint values (attribute q)") from None
+        q = np.asarray(trajectory.q, dtype=np.float64)
     except (TypeError, ValueError) as error:
         raise InputError(f"trajectory.q: not numbers ({error})") from None
     if q.ndim != 2:
@@ -193,10 +191,7 @@ def _read_track(robot: Robot, trajectory: object) -> _Track:
     if len(bad):
         raise InputError(f"trajectory.q[{bad[0][0]}, {bad[0][1]}] is not finite")
     count = len(q)
-    for name in _REQUIRED_FIELDS:
-        if not hasattr(trajectory, name):
-            raise InputError(f"trajectory has no attribute {name!r}")
-    dt_value = getattr(trajectory, "dt", None)
+    dt_value = trajectory.dt
     dt: Optional[float] = None
     if dt_value is not None:
         dt = _real(dt_value, "trajectory.dt", "s")
@@ -210,8 +205,6 @@ def _read_track(robot: Robot, trajectory: object) -> _Track:
         dt=dt,
     )
     for name in OPTIONAL_FIELDS:
-        if getattr(trajectory, name, None) is None:
-            continue
         if name in _TEXT_FIELDS:
             track.optional[name] = _text_field(trajectory, name, count)
             continue
@@ -271,19 +264,9 @@ def _flags(track: _Track, safety_margin: Optional[float], self_margin: Optional[
     )
 
 
-def _base_column(robot: Robot, segments: FloatArray) -> FloatArray:
+def _base_column(robot: Robot) -> FloatArray:
     """The fixed base column's segments, shape (m, 2, 3) (m may be 0)."""
-    missing = object()
-    column = getattr(robot, "base_column", missing)
-    if column is missing:
-        # A core without ``base_column``: the base frame's origin up to the first link point
-        # (the PA-10's column from the mounting plate to the shoulder).
-        first = segments[0, 0, 0]
-        if float(np.linalg.norm(first)) <= 1e-9:
-            return np.zeros((0, 2, 3))
-        return np.array([[np.zeros(3), first]])
-    if callable(column):
-        column = column()
+    column = robot.base_column
     if column is None:
         return np.zeros((0, 2, 3))
     try:
@@ -371,7 +354,7 @@ class _Scene:
     half: float
 
 
-def _build_scene(robot: Robot, trajectory: object, obstacles: Iterable[object], title: Optional[str],
+def _build_scene(robot: Robot, trajectory: Trajectory, obstacles: Iterable[object], title: Optional[str],
                  safety_margin: Optional[float], self_margin: Optional[float],
                  waypoints: Optional[npt.ArrayLike]) -> _Scene:
     if title is not None and not isinstance(title, str):
@@ -384,7 +367,7 @@ def _build_scene(robot: Robot, trajectory: object, obstacles: Iterable[object], 
     if segments.shape[1] == 0:
         raise InputError(f"robot {robot.name!r} has no link segments to draw")
     flange = np.asarray(robot.fk(track.q), dtype=np.float64).reshape(track.count, 3)
-    base = _base_column(robot, segments)
+    base = _base_column(robot)
     shapes = list(obstacles)
     # Frame the arm, the paths and the bounded shapes; a half-space is drawn across that view.
     solid = _geometry.obstacle_meshes([s for s in shapes if type(s).__name__ != "HalfSpace"])
@@ -919,7 +902,7 @@ def _checked_size(scene: _Scene, max_bytes: Optional[int]) -> None:
         )
 
 
-def estimate_bytes(robot: Robot, trajectory: object, obstacles: Iterable[object] = (), *,
+def estimate_bytes(robot: Robot, trajectory: Trajectory, obstacles: Iterable[object] = (), *,
                    waypoints: Optional[npt.ArrayLike] = None) -> int:
     """About how many bytes the page of this path would take (within some 20 %), reckoned from
     the first waypoint's frame and the obstacle meshes without building the page.
@@ -930,7 +913,7 @@ def estimate_bytes(robot: Robot, trajectory: object, obstacles: Iterable[object]
     return _page_bytes(_build_scene(robot, trajectory, obstacles, None, None, None, waypoints))
 
 
-def render_html(robot: Robot, trajectory: object, obstacles: Iterable[object] = (), title: Optional[str] = None,
+def render_html(robot: Robot, trajectory: Trajectory, obstacles: Iterable[object] = (), title: Optional[str] = None,
                 safety_margin: Optional[float] = None, self_margin: Optional[float] = None, *,
                 waypoints: Optional[npt.ArrayLike] = None, max_bytes: Optional[int] = MAX_PAGE_BYTES) -> str:
     """The viewer page as a string (``write_html`` without the file); see ``write_html``.
@@ -1008,7 +991,7 @@ def render_html(robot: Robot, trajectory: object, obstacles: Iterable[object] = 
 """
 
 
-def write_html(path: PathLike, robot: Robot, trajectory: object, obstacles: Iterable[object] = (),
+def write_html(path: PathLike, robot: Robot, trajectory: Trajectory, obstacles: Iterable[object] = (),
                title: Optional[str] = None, safety_margin: Optional[float] = None,
                self_margin: Optional[float] = None, *, waypoints: Optional[npt.ArrayLike] = None,
                max_bytes: Optional[int] = MAX_PAGE_BYTES) -> Path:
@@ -1020,9 +1003,9 @@ def write_html(path: PathLike, robot: Robot, trajectory: object, obstacles: Iter
     Args:
         path: the file to write (its folder must exist).
         robot: the robot that planned the path.
-        trajectory: the planned path (``Solver.track``, ``rnnik.Trajectory.load``, or any object
-            with ``q`` (N, dof), ``status``, ``position_error`` and ``min_clearance``, and
-            optionally ``dt`` and the fields in ``OPTIONAL_FIELDS``).
+        trajectory: the planned path (``Solver.track`` or ``rnnik.Trajectory.load``): its joint
+            values, status, errors and clearances, its ``dt`` and the fields in
+            ``OPTIONAL_FIELDS``.
         obstacles: the obstacle shapes, drawn in the world frame (see ``rnnik._geometry``).
         title: the page title (default: the robot's name and the waypoint count).
         safety_margin: the link-obstacle clearance the solver kept, m: drawn as a line, and

@@ -228,14 +228,8 @@ def test_restarts(pa10: rnnik.Robot, coarse: ReachMap) -> None:
     assert np.all(m.success >= coarse.success)
 
 
-def test_reach_without_restarts_on_a_build_without_them(pa10: rnnik.Robot) -> None:
-    try:
-        rnnik.Solver(pa10, restarts=1)  # type: ignore[call-arg]
-    except TypeError:
-        with pytest.raises(rnnik.SettingsError, match="restarts"):
-            rnnik.reach(pa10, resolution=0.5)
-    else:
-        assert rnnik.reach(pa10, resolution=0.5, progress=False).restarts == 8
+def test_reach_restarts_by_default(pa10: rnnik.Robot) -> None:
+    assert rnnik.reach(pa10, resolution=0.5, progress=False).restarts == 8
 
 
 class _Terminal(io.StringIO):

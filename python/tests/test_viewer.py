@@ -304,21 +304,21 @@ def test_page_frames_hold_the_arm_at_each_waypoint(circle: Any, circle_track: An
 
 
 class FakeTrajectory:
-    """A trajectory from the newer core: the optional fields of swept and self checks."""
+    """A planned trajectory with some fields replaced (``changes``); the rest are the real one's.
+    By default the swept and self checks report clear waypoints and a tiny orientation error."""
 
     def __init__(self, real: Any, **changes: Any) -> None:
-        self.q = np.asarray(real.q)
-        self.status = list(real.status)
-        self.position_error = np.asarray(real.position_error)
-        self.min_clearance = np.asarray(real.min_clearance)
-        self.dt = real.dt
-        count = len(self.q)
+        self._real = real
+        count = len(real.q)
         self.orientation_error = np.full(count, 1e-12)
         self.min_self_clearance = np.full(count, 0.05)
         self.swept_clearance = np.full(count, 0.002)
         self.swept_status = ["clear"] * count
         for name, value in changes.items():
             setattr(self, name, value)
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self._real, name)
 
 
 def test_flags_and_optional_fields(circle: Any, circle_track: Any) -> None:
@@ -339,7 +339,7 @@ def test_flags_and_optional_fields(circle: Any, circle_track: Any) -> None:
     assert data["flagged"] == {"notConverged": [5], "margin": [40], "selfMargin": [60], "swept": [70, 71]}
     assert data["flagsOf"][5] == ["not converged"] and data["flagsOf"][70] == ["swept"]
     assert root_attributes(page)["data-flagged"] == "5"
-    assert set(data["fields"]) == {"orientation_error", "min_self_clearance", "swept_clearance", "swept_status"}
+    assert set(data["fields"]) == set(viewer.OPTIONAL_FIELDS)
     assert data["fields"]["swept_status"][71] == "undecided"
     for k in (5, 40, 60, 70, 71):
         assert f'data-waypoint="{k}"' in page
@@ -356,7 +356,7 @@ def test_infinite_clearance_and_no_dt(pa10: rnnik.Robot, circle: Any) -> None:
 
 
 class RobotWithColumn:
-    """The robot of a newer core, which tells its fixed base column (``robot.base_column``)."""
+    """A robot whose fixed base column (``robot.base_column``) is replaced by ``column``."""
 
     def __init__(self, robot: rnnik.Robot, column: Any) -> None:
         self._robot = robot
@@ -381,7 +381,7 @@ def test_base_column(circle: Any, circle_track: Any) -> None:
     # None: no column drawn.
     page = viewer.render_html(RobotWithColumn(circle.robot, None), circle_track)
     assert _base_trace(page) is None and page_data(page)["traces"]["baseColumn"] is None
-    # A core without the attribute: from the base origin to the first link point (the shoulder).
+    # The PA-10's own: from the mounting plate up to the shoulder.
     np.testing.assert_allclose(_base_trace(viewer.render_html(circle.robot, circle_track)),
                                [[0.0, 0.0, 0.0], [0.0, 0.0, 0.317]], atol=1e-9)
     with pytest.raises(rnnik.InputError, match="base_column has shape"):
@@ -528,7 +528,7 @@ def test_cli_view_saved_trajectory(tmp_path: Path, circle: Any, circle_track: An
 def test_cli_view_loads_a_trajectory_and_a_scene(tmp_path: Path, monkeypatch: pytest.MonkeyPatch, circle: Any,
                                                  circle_track: Any, capsys: pytest.CaptureFixture[str]) -> None:
     """The --trajectory and --scene path of ``view``, through stand-ins for ``Trajectory.load``
-    and ``load_scene`` (whichever core is installed): what they return is what is drawn."""
+    and ``load_scene``: what they return is what is drawn."""
     from rnnik import cli
 
     status = list(circle_track.status)
@@ -633,10 +633,9 @@ def test_page_size_is_estimated_and_guarded(tmp_path: Path, circle: Any, circle_
         viewer.write_html(path, capsules, circle_track, circle.obstacles, max_bytes=5_000_000)
     assert not path.exists()
     many = FakeTrajectory(circle_track)
-    for name in ("q", "position_error", "min_clearance", "orientation_error", "min_self_clearance",
-                 "swept_clearance"):
-        setattr(many, name, np.concatenate([getattr(many, name)] * 1000))
-    many.status, many.swept_status = many.status * 1000, many.swept_status * 1000
+    for name in ("q", "status", "position_error", "min_clearance", *viewer.OPTIONAL_FIELDS):
+        value = getattr(many, name)
+        setattr(many, name, list(value) * 1000 if isinstance(value, list) else np.concatenate([value] * 1000))
     with pytest.raises(rnnik.InputError, match="100000 waypoints"):
         viewer.write_html(path, capsules, many, circle.obstacles)
     assert viewer.MAX_PAGE_BYTES == 100_000_000 and not path.exists()
