@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import ast
 import math
 from pathlib import Path
 
@@ -106,3 +107,20 @@ def test_constructor_defaults_are_the_cores() -> None:
     for name, value in defaults.items():
         shown = parameters[name].default
         assert type(shown) is type(value) and shown == value, (name, shown, value)
+
+
+def _stub_literal(alias: str) -> tuple[str, ...]:
+    """The values of the ``Literal`` alias ``alias`` of the committed stubs."""
+    for node in ast.parse(STUBS.read_text(encoding="utf-8")).body:
+        if isinstance(node, ast.Assign) and getattr(node.targets[0], "id", None) == alias:
+            assert isinstance(node.value, ast.Subscript)
+            return tuple(ast.literal_eval(node.value.slice))
+    raise AssertionError(f"the stubs have no alias {alias}")
+
+
+def test_the_status_and_stop_reason_docs_name_every_value() -> None:
+    docs = {name: doc for name, _kind, _unit, doc in _rnnik.DIAGNOSTIC_FIELDS}
+    assert _stub_literal("_Status") == _rnnik.STATUSES
+    for field, alias in (("status", "_Status"), ("stop_reason", "_StopReason")):
+        named = tuple(value for value in _stub_literal(alias) if f'`"{value}"`' in docs[field])
+        assert named == _stub_literal(alias), f"{field}'s doc lacks {set(_stub_literal(alias)) - set(named)}"
