@@ -3,7 +3,7 @@
 use nalgebra::IsometryMatrix3;
 
 use super::joint::{Joint, JointKind};
-use super::links::{LinkSegment, derive_segments};
+use super::links::LinkSegment;
 use crate::Real;
 use crate::error::{InputError, ModelError};
 
@@ -163,9 +163,21 @@ impl Robot {
             fallback = joints.iter().map(|j| j.name.clone()).chain(std::iter::once("tip".to_string())).collect();
             &fallback
         };
-        let (segments, base_column) = derive_segments(&joints, &tip, names);
         let identity = IsometryMatrix3::identity();
-        Ok(Self { name, joints, tip, segments, base_column, base: identity, placed: false, tool: identity, tcp: tip })
+        let mut robot = Self {
+            name,
+            joints,
+            tip,
+            segments: Vec::new(),
+            base_column: None,
+            base: identity,
+            placed: false,
+            tool: identity,
+            tcp: tip,
+        };
+        // The chain is complete without its segments, and they are derived from its kinematics.
+        (robot.segments, robot.base_column) = crate::kinematics::derive_segments(&robot, names);
+        Ok(robot)
     }
 
     /// Rebuilds a robot from the parts a [`Robot`] reports (joints, tip, segments), e.g. after
