@@ -305,14 +305,10 @@ def _view(args: argparse.Namespace) -> int:
         waypoints: Any = scenario.waypoints
         title = args.title or f"{scenario.name}: the PA-10 past the obstacle"
     else:
-        load = getattr(rnnik.Trajectory, "load", None)
-        if load is None:
-            print("error: this build of rnnik cannot load saved trajectories", file=sys.stderr)
-            return 1
         if args.urdf is not None and not args.tip:
             print("error: --urdf needs --tip (the tip link)", file=sys.stderr)
             return 2
-        trajectory = load(str(args.trajectory))
+        trajectory = rnnik.Trajectory.load(str(args.trajectory))
         robot = (rnnik.Robot.pa10() if args.urdf is None
                  else rnnik.Robot.from_urdf(str(args.urdf), tip_link=args.tip, base_link=args.base_link))
         obstacles = []
