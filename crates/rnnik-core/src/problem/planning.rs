@@ -8,7 +8,7 @@ use super::evaluation::{Evaluation, EvaluationState};
 use super::limits::{self, Limit, Limits, PathSoFar};
 use super::pairs::{Exclusion, Pair, SelfCollision, body, body_name, link_link_pairs, link_obstacle_pairs};
 use super::target::Goal;
-use super::tasks::{self, ErrorKind, OrientationWeights, Task, TaskInput, TaskRows, Tasks};
+use super::tasks::{self, BuiltIn, ErrorKind, OrientationWeights, Task, TaskInput, TaskRows, Tasks};
 use crate::Real;
 use crate::collision::{Obstacle, Shape, capsule_capsule, segment_sphere};
 use crate::error::{InputError, ModelError};
@@ -55,9 +55,10 @@ struct Stack<'a> {
 }
 
 impl Stack<'_> {
-    /// Evaluates `task` into the next rows; returns how many it gave.
-    #[inline]
-    fn push(&mut self, task: &dyn Task, input: &TaskInput<'_>) -> usize {
+    /// Evaluates `task` into the next rows; returns how many it gave. Generic, so that a
+    /// built-in stack's tasks inline with their heights known.
+    #[inline(always)]
+    fn push<T: Task + ?Sized>(&mut self, task: &T, input: &TaskInput<'_>) -> usize {
         let height = task.rows(input.goal);
         if height == 0 {
             return 0;
@@ -192,7 +193,7 @@ impl Problem {
 
     /// The cost's tasks, in the order their rows are stacked.
     pub fn tasks(&self) -> &[std::sync::Arc<dyn Task>] {
-        &self.tasks.0
+        self.tasks.list()
     }
 
     /// The limits, in the order they are intersected.
@@ -253,7 +254,7 @@ impl Problem {
         Evaluation::new(
             KinematicsData::new(&self.robot),
             self.dof(),
-            (self.tasks.0.len(), self.tasks.max_rows()),
+            (self.tasks.list().len(), self.tasks.max_rows()),
             segments,
             (self.constraint_count(), self.obstacle_pairs),
         )
@@ -313,8 +314,20 @@ impl Problem {
             squares: 0.0,
             errors: (position_error, orientation_error),
         };
-        for (task, task_rows) in self.tasks.0.iter().zip(task_rows.iter_mut()) {
-            *task_rows = stack.push(&**task, &input);
+        match (self.tasks.built_in(), task_rows.as_mut_slice()) {
+            (BuiltIn::Pose(position, orientation), [first, second]) => {
+                *first = stack.push(&position, &input);
+                *second = stack.push(&orientation, &input);
+            }
+            (BuiltIn::FreeAxis(position, free), [first, second]) => {
+                *first = stack.push(&position, &input);
+                *second = stack.push(&free, &input);
+            }
+            (_, task_rows) => {
+                for (task, task_rows) in self.tasks.list().iter().zip(task_rows.iter_mut()) {
+                    *task_rows = stack.push(&**task, &input);
+                }
+            }
         }
         let (offset, squares) = (stack.offset, stack.squares);
         *rows = offset;
@@ -416,7 +429,7 @@ impl Problem {
             goal,
         };
         let mut offset = 0;
-        for (task, &height) in self.tasks.0.iter().zip(&eval.task_rows) {
+        for (task, &height) in self.tasks.list().iter().zip(&eval.task_rows) {
             if height > 0 {
                 task.add_curvature(&input, &eval.residual.as_slice()[offset..offset + height], hessian);
                 offset += height;
@@ -506,7 +519,9 @@ mod tests {
     /// The PA-10 with the position and orientation tasks and a fourth row holding joint 2.
     fn stacked(value: Real) -> Problem {
         let mut problem = Problem::new(Robot::pa10(), Vec::new(), 0.01).unwrap_or_else(|e| panic!("{e}"));
-        problem.tasks.0.push(Arc::new(HoldJoint { joint: 2, value, weight: 0.5 }));
+        let mut list = problem.tasks.list().to_vec();
+        list.push(Arc::new(HoldJoint { joint: 2, value, weight: 0.5 }));
+        problem.tasks = crate::problem::tasks::Tasks::new(list);
         problem
     }
 
@@ -514,6 +529,13 @@ mod tests {
     fn a_task_of_another_height_stacks_into_the_residual_gradient_and_conditioning() {
         let problem = stacked(0.3);
         assert_eq!(problem.tasks.max_rows(), 7);
+        // A stack of its own goes task by task; the built-in ones are recognised.
+        use crate::problem::tasks::BuiltIn;
+        assert!(matches!(problem.tasks.built_in(), BuiltIn::None));
+        let standard = Problem::new(Robot::pa10(), Vec::new(), 0.01).unwrap_or_else(|e| panic!("{e}"));
+        assert!(matches!(standard.tasks.built_in(), BuiltIn::Pose(..)));
+        let free = crate::problem::OrientationWeights::new([1.0, 0.0, 1.0]).unwrap_or_else(|e| panic!("{e}"));
+        assert!(matches!(standard.with_orientation_weights(free).tasks.built_in(), BuiltIn::FreeAxis(..)));
         let mut eval = problem.evaluation();
         let q = degrees([10.0, 30.0, 5.0, 60.0, -20.0, 45.0, 10.0]);
         let goal = Goal::from(Point3::new(0.5, 0.2, 0.6));

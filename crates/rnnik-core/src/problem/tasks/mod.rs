@@ -24,23 +24,67 @@ pub(crate) fn stack(weights: &OrientationWeights) -> Tasks {
         Some(free) => Arc::new(free),
         None => Arc::new(Orientation::new(weights)),
     };
-    Tasks(vec![Arc::new(Position), orientation])
+    Tasks::new(vec![Arc::new(Position), orientation])
 }
 
 /// A problem's tasks, in stacking order. Two stacks are equal when they list the same tasks by
 /// name: their parameters come from the problem's own fields, which the problem compares.
 #[derive(Debug, Clone)]
-pub(crate) struct Tasks(pub(crate) Vec<Arc<dyn Task>>);
+pub(crate) struct Tasks {
+    list: Vec<Arc<dyn Task>>,
+    /// The built-in stack `list` is, if it is one.
+    built_in: BuiltIn,
+}
+
+/// The built-in stacks by value, recognised once when the stack is made: the problem evaluates
+/// them with every call inlined and every height fixed (most evaluations of a track are of one
+/// of these), any other stack through `dyn Task`.
+#[derive(Debug, Clone, Copy)]
+pub(crate) enum BuiltIn {
+    Pose(Position, Orientation),
+    FreeAxis(Position, FreeAxis),
+    /// Not a built-in stack: the list, task by task.
+    None,
+}
 
 impl Tasks {
+    /// The stack of `list`, in this order.
+    pub(crate) fn new(list: Vec<Arc<dyn Task>>) -> Self {
+        let built_in = match list.as_slice() {
+            [first, second] => match (as_a::<Position>(first), as_a::<Orientation>(second), as_a::<FreeAxis>(second)) {
+                (Some(&p), Some(&o), _) => BuiltIn::Pose(p, o),
+                (Some(&p), _, Some(&f)) => BuiltIn::FreeAxis(p, f),
+                _ => BuiltIn::None,
+            },
+            _ => BuiltIn::None,
+        };
+        Self { list, built_in }
+    }
+
+    /// The tasks, in stacking order.
+    pub(crate) fn list(&self) -> &[Arc<dyn Task>] {
+        &self.list
+    }
+
+    /// The built-in stack this is, if it is one.
+    pub(crate) fn built_in(&self) -> BuiltIn {
+        self.built_in
+    }
+
     /// The most rows the stack can give: the stacked buffers' height.
     pub(crate) fn max_rows(&self) -> usize {
-        self.0.iter().map(|task| task.max_rows()).sum()
+        self.list.iter().map(|task| task.max_rows()).sum()
     }
+}
+
+/// `task` as a `T`, if it is one.
+fn as_a<T: Task>(task: &Arc<dyn Task>) -> Option<&T> {
+    let any: &dyn std::any::Any = &**task;
+    any.downcast_ref::<T>()
 }
 
 impl PartialEq for Tasks {
     fn eq(&self, other: &Self) -> bool {
-        self.0.len() == other.0.len() && self.0.iter().zip(&other.0).all(|(a, b)| a.name() == b.name())
+        self.list.len() == other.list.len() && self.list.iter().zip(&other.list).all(|(a, b)| a.name() == b.name())
     }
 }

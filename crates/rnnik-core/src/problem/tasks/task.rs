@@ -112,7 +112,7 @@ pub enum ErrorKind {
 /// A new task is a type implementing this trait in a file of its own and one line in
 /// [`super::stack`]; nothing else changes (the evaluation sizes its buffers from
 /// [`Task::max_rows`]).
-pub trait Task: std::fmt::Debug + Send + Sync {
+pub trait Task: std::any::Any + std::fmt::Debug + Send + Sync {
     /// A short name (`"position"`), unique among a problem's tasks.
     fn name(&self) -> &'static str;
 
