@@ -102,14 +102,14 @@ impl Integrator for Dopri5 {
         }
     }
 
-    fn integrate(
+    fn integrate<E: Equations + ?Sized, S: StopTest + ?Sized>(
         &mut self,
-        equations: &dyn Equations,
+        equations: &E,
         eval: &mut Evaluation,
         z: &mut DVector<Real>,
         dz: &mut DVector<Real>,
         settings: &IntegratorSettings,
-        stop: &dyn StopTest,
+        stop: &S,
         stats: &mut Statistics,
     ) -> StopReason {
         let Self { k, stage, next, last_step } = self;
@@ -202,8 +202,8 @@ impl Integrator for Dopri5 {
 
 /// Hairer's starting step (II.4): from the sizes of `z`, `f(z)` and a trial Euler step's change
 /// in `f`. Uses one right-hand-side evaluation; `k[0]` holds `f(z)` and is kept.
-fn initial_step(
-    equations: &dyn Equations,
+fn initial_step<E: Equations + ?Sized>(
+    equations: &E,
     eval: &mut Evaluation,
     z: &DVector<Real>,
     k: &mut [DVector<Real>; 7],

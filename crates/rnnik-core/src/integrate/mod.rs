@@ -10,7 +10,7 @@ mod stop;
 pub use dopri5::Dopri5;
 pub use rosenbrock::Rosenbrock;
 
-pub use settings::{IntegratorKind, IntegratorSettings};
+pub use settings::{AnyIntegrator, IntegratorKind, IntegratorSettings};
 pub use statistics::{Statistics, StopReason};
 pub use stop::{SINGULAR_RATIO, StopTest, Tolerances};
 
@@ -50,14 +50,14 @@ pub trait Integrator: Send + std::fmt::Debug {
     /// Integrates from `z` until `stop` says so or the step control fails. `settings` gives
     /// the step control's tolerances (`rtol`, `atol`, `min_step`).
     #[allow(clippy::too_many_arguments)]
-    fn integrate(
+    fn integrate<E: Equations + ?Sized, S: StopTest + ?Sized>(
         &mut self,
-        equations: &dyn Equations,
+        equations: &E,
         eval: &mut Evaluation,
         z: &mut DVector<Real>,
         dz: &mut DVector<Real>,
         settings: &IntegratorSettings,
-        stop: &dyn StopTest,
+        stop: &S,
         stats: &mut Statistics,
     ) -> StopReason;
 }

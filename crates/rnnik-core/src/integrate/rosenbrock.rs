@@ -96,7 +96,7 @@ impl Rosenbrock {
 
     /// Fills `self.hessian` with `J^T J` of the stacked tasks, plus the position task's curvature
     /// when `curvature`.
-    fn build_hessian(&mut self, equations: &dyn Equations, eval: &Evaluation, curvature: bool) {
+    fn build_hessian<E: Equations + ?Sized>(&mut self, equations: &E, eval: &Evaluation, curvature: bool) {
         match eval.rows() {
             3 => self.gauss_newton::<3>(equations.dof(), eval),
             6 => self.gauss_newton::<6>(equations.dof(), eval),
@@ -183,9 +183,9 @@ impl Rosenbrock {
     /// Solves `(I - h A) delta = h F` for the linearisation in `self.lin` at the evaluation
     /// `eval`, with `F = dz`. Returns `false` when the normal matrix is not positive definite
     /// (only with non-finite numbers, or an indefinite curvature model).
-    fn solve_step(
+    fn solve_step<E: Equations + ?Sized>(
         &mut self,
-        equations: &dyn Equations,
+        equations: &E,
         eval: &Evaluation,
         dz: &DVector<Real>,
         h: Real,
@@ -317,14 +317,14 @@ impl Integrator for Rosenbrock {
         1.0
     }
 
-    fn integrate(
+    fn integrate<E: Equations + ?Sized, S: StopTest + ?Sized>(
         &mut self,
-        equations: &dyn Equations,
+        equations: &E,
         eval: &mut Evaluation,
         z: &mut DVector<Real>,
         dz: &mut DVector<Real>,
         settings: &IntegratorSettings,
-        stop: &dyn StopTest,
+        stop: &S,
         stats: &mut Statistics,
     ) -> StopReason {
         let scale = equations.gain() * equations.alpha();

@@ -13,6 +13,8 @@ macro_rules! integrator_kinds {
             $($(#[$attr])* #[serde(rename = $name)] $variant,)+
         }
 
+        integrator_kinds!(@any $($variant => $integrator,)+);
+
         impl IntegratorKind {
             /// Every integrator, in the table's order.
             pub const ALL: [IntegratorKind; [$($name),+].len()] = [$(IntegratorKind::$variant),+];
@@ -21,9 +23,9 @@ macro_rules! integrator_kinds {
             pub const NAMES: &'static str = integrator_kinds!(@join $($name),+);
 
             /// A fresh integrator of this kind for `dof` joints and `constraints` constraints.
-            pub fn build(&self, dof: usize, constraints: usize) -> Box<dyn super::Integrator> {
+            pub fn build(&self, dof: usize, constraints: usize) -> AnyIntegrator {
                 match self {
-                    $(IntegratorKind::$variant => Box::new(<$integrator>::new(dof, constraints)),)+
+                    $(IntegratorKind::$variant => AnyIntegrator::$variant(<$integrator>::new(dof, constraints)),)+
                 }
             }
 
@@ -31,6 +33,53 @@ macro_rules! integrator_kinds {
             pub fn as_str(&self) -> &'static str {
                 match self {
                     $(IntegratorKind::$variant => $name,)+
+                }
+            }
+        }
+    };
+    (@any $($variant:ident => $integrator:ty,)+) => {
+        /// An integrator of any kind of the table, by value: [`super::Integrator::integrate`] is
+        /// generic (monomorphised for the solver's equations and stop test, their calls inlined),
+        /// so the solver holds this rather than a trait object.
+        #[derive(Debug)]
+        pub enum AnyIntegrator {
+            $(#[allow(missing_docs)] $variant($integrator),)+
+        }
+
+        impl super::Integrator for AnyIntegrator {
+            fn resize(&mut self, dof: usize, constraints: usize) {
+                match self {
+                    $(AnyIntegrator::$variant(integrator) => integrator.resize(dof, constraints),)+
+                }
+            }
+
+            fn reset(&mut self) {
+                match self {
+                    $(AnyIntegrator::$variant(integrator) => integrator.reset(),)+
+                }
+            }
+
+            fn max_alpha(&self) -> Real {
+                match self {
+                    $(AnyIntegrator::$variant(integrator) => integrator.max_alpha(),)+
+                }
+            }
+
+            #[inline]
+            fn integrate<E: super::Equations + ?Sized, S: super::StopTest + ?Sized>(
+                &mut self,
+                equations: &E,
+                eval: &mut super::Evaluation,
+                z: &mut nalgebra::DVector<Real>,
+                dz: &mut nalgebra::DVector<Real>,
+                settings: &IntegratorSettings,
+                stop: &S,
+                stats: &mut super::Statistics,
+            ) -> super::StopReason {
+                match self {
+                    $(AnyIntegrator::$variant(integrator) => {
+                        integrator.integrate(equations, eval, z, dz, settings, stop, stats)
+                    })+
                 }
             }
         }

@@ -19,9 +19,9 @@ pub const SINGULAR_RATIO: Real = 1e-3;
 pub trait StopTest {
     /// At the start and after every accepted step: `z` is the state that `eval` and `dz` (the
     /// right-hand side) were made at, `equations` the system integrated. `None` to go on.
-    fn accepted(
+    fn accepted<E: Equations + ?Sized>(
         &self,
-        equations: &dyn Equations,
+        equations: &E,
         eval: &Evaluation,
         z: &DVector<Real>,
         dz: &DVector<Real>,
@@ -47,9 +47,9 @@ pub struct Tolerances<'a> {
 
 impl StopTest for Tolerances<'_> {
     #[inline]
-    fn accepted(
+    fn accepted<E: Equations + ?Sized>(
         &self,
-        equations: &dyn Equations,
+        equations: &E,
         eval: &Evaluation,
         z: &DVector<Real>,
         dz: &DVector<Real>,
@@ -95,7 +95,7 @@ mod tests {
 
     use super::{StopTest, Tolerances};
     use crate::Real;
-    use crate::integrate::{IntegratorKind, IntegratorSettings, Statistics, StopReason};
+    use crate::integrate::{Integrator, IntegratorKind, IntegratorSettings, Statistics, StopReason};
     use crate::model::Robot;
     use crate::network::{Equations, Network};
     use crate::problem::{Bounds, Evaluation, Problem};
@@ -106,9 +106,9 @@ mod tests {
     }
 
     impl StopTest for AfterSteps {
-        fn accepted(
+        fn accepted<E: Equations + ?Sized>(
             &self,
-            _: &dyn Equations,
+            _: &E,
             _: &Evaluation,
             _: &DVector<Real>,
             _: &DVector<Real>,

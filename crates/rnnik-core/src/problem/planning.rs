@@ -470,7 +470,7 @@ mod tests {
 
     use super::Problem;
     use crate::Real;
-    use crate::integrate::{IntegratorKind, IntegratorSettings, Statistics, StopReason, Tolerances};
+    use crate::integrate::{Integrator, IntegratorKind, IntegratorSettings, Statistics, StopReason, Tolerances};
     use crate::kinematics::{KinematicsData, forward_kinematics};
     use crate::model::Robot;
     use crate::network::Network;

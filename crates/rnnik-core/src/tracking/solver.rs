@@ -16,7 +16,7 @@ use crate::Real;
 use crate::cancel::CancelToken;
 use crate::collision::{Obstacle, check_obstacle_names};
 use crate::error::{Error, InputError, Result};
-use crate::integrate::{Statistics, StopReason, Tolerances};
+use crate::integrate::{Integrator, Statistics, StopReason, Tolerances};
 use crate::model::Robot;
 use crate::network::{Equations, Network};
 use crate::problem::{Evaluation, Goal, Pair, PathSoFar, Problem, SelfCollision, Target};

@@ -6,7 +6,7 @@ use super::solution::Solution;
 use super::swept::SweptBuffers;
 use crate::Real;
 use crate::cancel::CancelToken;
-use crate::integrate::{Integrator, IntegratorKind};
+use crate::integrate::{AnyIntegrator, IntegratorKind};
 use crate::problem::{Bounds, Evaluation, Problem};
 
 /// Scratch memory for [`Solver`](super::Solver): the problem evaluation, the box, the network
@@ -18,7 +18,7 @@ pub struct Workspace {
     pub(crate) bounds: Bounds,
     pub(crate) z: DVector<Real>,
     pub(crate) dz: DVector<Real>,
-    pub(crate) integrator: Box<dyn Integrator>,
+    pub(crate) integrator: AnyIntegrator,
     pub(crate) kind: IntegratorKind,
     /// Scratch solution for the waypoints of a track.
     pub(crate) solution: Solution,
