@@ -67,7 +67,7 @@ impl Bounds {
 
 /// `[lo, hi] <- [lo, hi] & [lower, upper]`, pinned at the nearest end when they are disjoint.
 #[inline(always)]
-fn meet(lo: &mut Real, hi: &mut Real, lower: Real, upper: Real) {
+pub(super) fn meet(lo: &mut Real, hi: &mut Real, lower: Real, upper: Real) {
     // Comparisons rather than `max` and `min`: the same values (the box's ends are never NaN)
     // and a NaN end loses both comparisons, so it is ignored.
     let a = if lower > *lo { lower } else { *lo };

@@ -198,13 +198,13 @@ impl Problem {
 
     /// The limits, in the order they are intersected.
     pub fn limits(&self) -> &[std::sync::Arc<dyn Limit>] {
-        &self.limits.0
+        self.limits.list()
     }
 
     /// Fills `bounds` with the box for the next configuration of `path`: the intersection of
     /// every limit's interval. Does not allocate.
     pub fn fill_box(&self, path: &PathSoFar<'_>, bounds: &mut Bounds) {
-        limits::intersect_all(&self.limits.0, path, bounds);
+        self.limits.fill(path, bounds);
     }
 
     /// The robot.

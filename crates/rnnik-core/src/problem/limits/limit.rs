@@ -32,7 +32,7 @@ impl<'a> PathSoFar<'a> {
 ///
 /// A new limit is a type implementing this trait in a file of its own and one line in
 /// [`super::standard`]; nothing else changes.
-pub trait Limit: std::fmt::Debug + Send + Sync {
+pub trait Limit: std::any::Any + std::fmt::Debug + Send + Sync {
     /// A short name (`"joint_box"`), unique among a problem's limits.
     fn name(&self) -> &'static str;
 

@@ -8,6 +8,8 @@ mod speed_box;
 use std::sync::Arc;
 
 use super::Bounds;
+use super::bounds::meet;
+use crate::Real;
 
 pub use joint_box::JointBox;
 pub use limit::{Limit, PathSoFar};
@@ -15,7 +17,7 @@ pub use speed_box::SpeedBox;
 
 /// A problem's limits, intersected in this order: the one place a limit is registered.
 pub(crate) fn standard() -> Limits {
-    Limits(vec![Arc::new(JointBox), Arc::new(SpeedBox)])
+    Limits::new(vec![Arc::new(JointBox), Arc::new(SpeedBox)])
 }
 
 /// Makes `bounds` the intersection of the intervals of `limits`, in order, for the next
@@ -30,11 +32,55 @@ pub(crate) fn intersect_all(limits: &[Arc<dyn Limit>], path: &PathSoFar<'_>, bou
 /// A problem's limits. Two lists are equal when they name the same limits in the same order
 /// (the built-in ones carry no parameters of their own).
 #[derive(Debug, Clone)]
-pub(crate) struct Limits(pub(crate) Vec<Arc<dyn Limit>>);
+pub(crate) struct Limits {
+    list: Vec<Arc<dyn Limit>>,
+    /// Whether `list` is the built-in pair, joint box then speed box, recognised once: its box
+    /// is made in one pass over the joints (every waypoint's box), any other list limit by limit.
+    standard: bool,
+}
+
+impl Limits {
+    /// The limits of `list`, in this order.
+    pub(crate) fn new(list: Vec<Arc<dyn Limit>>) -> Self {
+        let standard = matches!(list.as_slice(), [first, second] if is::<JointBox>(first) && is::<SpeedBox>(second));
+        Self { list, standard }
+    }
+
+    /// The limits, in order.
+    pub(crate) fn list(&self) -> &[Arc<dyn Limit>] {
+        &self.list
+    }
+
+    /// Makes `bounds` the intersection of the limits' intervals for the next configuration of
+    /// `path`, as [`intersect_all`] does (the same values, bit for bit). Does not allocate.
+    pub(crate) fn fill(&self, path: &PathSoFar<'_>, bounds: &mut Bounds) {
+        if !self.standard {
+            return intersect_all(&self.list, path, bounds);
+        }
+        let speed = path.previous.zip(path.dt);
+        let slots = bounds.lower.as_mut_slice().iter_mut().zip(bounds.upper.as_mut_slice());
+        for (i, ((lo, hi), joint)) in slots.zip(path.robot.joints()).enumerate() {
+            (*lo, *hi) = (Real::NEG_INFINITY, Real::INFINITY);
+            meet(lo, hi, joint.lower, joint.upper);
+            if let Some((previous, dt)) = speed
+                && let Some(&p) = previous.get(i)
+            {
+                let reach = joint.velocity * dt;
+                meet(lo, hi, p - reach, p + reach);
+            }
+        }
+    }
+}
+
+/// Whether `limit` is a `T`.
+fn is<T: Limit>(limit: &Arc<dyn Limit>) -> bool {
+    let any: &dyn std::any::Any = &**limit;
+    any.is::<T>()
+}
 
 impl PartialEq for Limits {
     fn eq(&self, other: &Self) -> bool {
-        self.0.len() == other.0.len() && self.0.iter().zip(&other.0).all(|(a, b)| a.name() == b.name())
+        self.list.len() == other.list.len() && self.list.iter().zip(&other.list).all(|(a, b)| a.name() == b.name())
     }
 }
 
@@ -73,19 +119,28 @@ mod tests {
     fn the_standard_limits_give_the_joint_box_cold_and_the_speed_box_along_a_track() {
         let robot = Robot::pa10();
         let mut bounds = Bounds::joint_limits(&robot);
-        intersect_all(&standard().0, &PathSoFar::start(&robot), &mut bounds);
+        // The standard pair's one pass gives what the limits give one by one, bit for bit.
+        let both = |path: &PathSoFar<'_>, bounds: &mut Bounds| {
+            let limits = standard();
+            assert!(limits.standard);
+            let mut one_by_one = bounds.clone();
+            intersect_all(limits.list(), path, &mut one_by_one);
+            limits.fill(path, bounds);
+            assert_eq!(*bounds, one_by_one);
+        };
+        both(&PathSoFar::start(&robot), &mut bounds);
         assert_eq!(bounds, Bounds::joint_limits(&robot));
         let previous: Vec<Real> = robot.joints().iter().map(|j| 0.9 * j.upper + 0.1 * j.lower).collect();
         let dt = 0.05;
         let path = PathSoFar { robot: &robot, previous: Some(&previous), before_previous: None, dt: Some(dt) };
-        intersect_all(&standard().0, &path, &mut bounds);
+        both(&path, &mut bounds);
         for (i, (joint, &p)) in robot.joints().iter().zip(&previous).enumerate() {
             assert_eq!(bounds.lower[i], joint.lower.max(p - joint.velocity * dt));
             assert_eq!(bounds.upper[i], joint.upper.min(p + joint.velocity * dt));
         }
         // Without dt the speed box has nothing to say.
         let path = PathSoFar { dt: None, ..path };
-        intersect_all(&standard().0, &path, &mut bounds);
+        both(&path, &mut bounds);
         assert_eq!(bounds, Bounds::joint_limits(&robot));
     }
 
@@ -98,6 +153,7 @@ mod tests {
         let previous = vec![0.01; 7];
         let dt = 0.1;
         let path = PathSoFar { robot: &robot, previous: Some(&previous), before_previous: Some(&before), dt: Some(dt) };
+        assert!(!super::Limits::new(limits.clone()).standard);
         let mut bounds = Bounds::joint_limits(&robot);
         intersect_all(&limits, &path, &mut bounds);
         for i in 0..7 {
