@@ -216,12 +216,9 @@ impl Task for Orientation {
 /// Jacobian (the joint axes of revolute joints, 0 for prismatic ones, world frame).
 #[inline]
 pub(super) fn angular_rows(input: &TaskInput<'_>, a: &Matrix3<Real>, rows: &mut TaskRows<'_>) {
-    let axes = &input.kinematics.joint_axes;
-    for (i, joint) in input.robot.joints().iter().enumerate() {
-        let angular = match joint.kind {
-            JointKind::Revolute => a * axes[i],
-            JointKind::Prismatic => Vector3::zeros(),
-        };
-        rows.set_column3(i, &angular);
-    }
+    let joints = input.robot.joints().iter().zip(&input.kinematics.joint_axes);
+    rows.set_columns3(joints.map(|(joint, axis)| match joint.kind {
+        JointKind::Revolute => a * axis,
+        JointKind::Prismatic => Vector3::zeros(),
+    }));
 }

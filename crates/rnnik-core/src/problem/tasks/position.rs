@@ -4,7 +4,8 @@ use nalgebra::Vector3;
 
 use super::task::{ErrorKind, Task, TaskInput, TaskRows};
 use crate::Real;
-use crate::kinematics::{add_point_hessian_along, for_each_linear_column};
+use crate::kinematics::add_point_hessian_along;
+use crate::model::JointKind;
 use crate::problem::Goal;
 
 /// `r = p_d - p(q)` (3 rows, m); its Jacobian is the position (linear) block of the tool's
@@ -33,11 +34,14 @@ impl Task for Position {
     fn evaluate(&self, input: &TaskInput<'_>, rows: &mut TaskRows<'_>) -> Real {
         let r = input.goal.position - input.position;
         rows.set_residual(r.as_slice());
-        let n = input.robot.dof();
-        // The linear columns straight into place: every position waypoint's hot path.
-        for_each_linear_column(input.robot, input.kinematics, input.position, n, |i, linear| {
-            rows.set_column3(i, &linear);
-        });
+        // The linear columns straight into place, `z_i x (p - o_i)` for a revolute joint and
+        // `z_i` for a prismatic one: every position waypoint's hot path.
+        let kin = input.kinematics;
+        let joints = input.robot.joints().iter().zip(&kin.joint_axes).zip(&kin.joint_origins);
+        rows.set_columns3(joints.map(|((joint, z), o)| match joint.kind {
+            JointKind::Revolute => z.cross(&(input.position - o)),
+            JointKind::Prismatic => *z,
+        }));
         r.norm()
     }
 

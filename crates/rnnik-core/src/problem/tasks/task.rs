@@ -92,6 +92,26 @@ impl<'a> TaskRows<'a> {
     pub fn set_column3(&mut self, i: usize, column: &Vector3<Real>) {
         self.set_column(i, column.as_slice());
     }
+
+    /// [`TaskRows::set_column3`] for columns `0, 1, ...` in order, as many as `columns` gives
+    /// (at most [`TaskRows::columns`]): one pass over the buffers, the built-in tasks' hot path.
+    #[inline]
+    pub fn set_columns3(&mut self, columns: impl IntoIterator<Item = Vector3<Real>>) {
+        let &mut [r0, r1, r2] = &mut *self.residual else {
+            // Not 3 rows: column by column, which rejects the mismatch.
+            for (i, column) in columns.into_iter().enumerate().take(self.gradient.len()) {
+                self.set_column(i, column.as_slice());
+            }
+            return;
+        };
+        // The task's rows of column i start at `i * stride` (`jacobian` starts at its first row).
+        let slots = self.jacobian.chunks_mut(self.stride).zip(self.gradient.iter_mut());
+        for ((slot, gradient), column) in slots.zip(columns) {
+            slot[..3].copy_from_slice(column.as_slice());
+            // The sum in set_column's order: the same bits.
+            *gradient -= column.x * r0 + column.y * r1 + column.z * r2;
+        }
+    }
 }
 
 /// Which stop tolerance a task's error is held to.
