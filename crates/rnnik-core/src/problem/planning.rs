@@ -8,12 +8,13 @@ use super::evaluation::{Evaluation, EvaluationState};
 use super::limits::{self, Limit, Limits, PathSoFar};
 use super::pairs::{Exclusion, Pair, SelfCollision, body, body_name, link_link_pairs, link_obstacle_pairs};
 use super::target::Goal;
-use super::tasks::{self, BuiltIn, ErrorKind, OrientationWeights, Task, TaskInput, TaskRows, Tasks};
+use super::tasks::{self, Angular, BuiltIn, ErrorKind, OrientationWeights, Task, TaskInput, TaskRows, Tasks};
 use crate::Real;
 use crate::collision::{Obstacle, Shape, capsule_capsule, segment_sphere};
 use crate::error::{InputError, ModelError};
 use crate::kinematics::{KinematicsData, add_point_jacobian_transpose, forward_kinematics, point_position};
-use crate::model::Robot;
+use crate::model::{JointKind, Robot};
+use nalgebra::Vector3;
 
 /// Link-obstacle pairs whose clearance is provably (by the obstacle's bounding sphere) more than
 /// this beyond the safety margin are not queried exactly (m): their constraint is inactive with a
@@ -77,6 +78,71 @@ impl Stack<'_> {
         self.squares += self.residual[offset..offset + height].iter().map(|v| v * v).sum::<Real>();
         self.offset += height;
         height
+    }
+}
+
+impl Stack<'_> {
+    /// The position task alone, the built-in stacks for a position target (the orientation task
+    /// gives no rows), in one pass: what pushing the two gives, bit for bit. The stack must be
+    /// empty and at least 3 rows high.
+    #[inline(always)]
+    fn push_position(&mut self, input: &TaskInput<'_>) {
+        debug_assert!(self.offset == 0 && self.stride >= 3);
+        let p = input.goal.position - input.position;
+        self.residual[..3].copy_from_slice(p.as_slice());
+        let error = p.norm();
+        if error > *self.errors.0 || error.is_nan() {
+            *self.errors.0 = error;
+        }
+        self.squares += self.residual[..3].iter().map(|v| v * v).sum::<Real>();
+        self.offset = 3;
+        let kin = input.kinematics;
+        let joints = input.robot.joints().iter().zip(&kin.joint_axes).zip(&kin.joint_origins);
+        let slots = self.jacobian.chunks_mut(self.stride).zip(self.gradient.iter_mut());
+        for ((slot, gradient), ((joint, z), origin)) in slots.zip(joints) {
+            let linear = match joint.kind {
+                JointKind::Revolute => z.cross(&(input.position - origin)),
+                JointKind::Prismatic => *z,
+            };
+            slot[..3].copy_from_slice(linear.as_slice());
+            *gradient = -0.0 - (linear.x * p.x + linear.y * p.y + linear.z * p.z);
+        }
+    }
+
+    /// The position task and then an orientation task of angular rows `A J_w` (`angular`), the
+    /// built-in stacks for a pose target, in one pass over the joints: what pushing the two
+    /// gives, bit for bit (the same sums in the same order), without a second pass over the
+    /// columns. The stack must be empty and at least 6 rows high.
+    #[inline(always)]
+    fn push_pose(&mut self, input: &TaskInput<'_>, angular: &Angular) {
+        debug_assert!(self.offset == 0 && self.stride >= 6);
+        let p = input.goal.position - input.position;
+        let o = angular.residual;
+        self.residual[..3].copy_from_slice(p.as_slice());
+        self.residual[3..6].copy_from_slice(o.as_slice());
+        for (error, worst) in [(p.norm(), &mut *self.errors.0), (angular.error, &mut *self.errors.1)] {
+            // A NaN error must stay NaN, never pass as converged.
+            if error > *worst || error.is_nan() {
+                *worst = error;
+            }
+        }
+        self.squares += self.residual[..3].iter().map(|v| v * v).sum::<Real>();
+        self.squares += self.residual[3..6].iter().map(|v| v * v).sum::<Real>();
+        self.offset = 6;
+        let kin = input.kinematics;
+        let joints = input.robot.joints().iter().zip(&kin.joint_axes).zip(&kin.joint_origins);
+        let slots = self.jacobian.chunks_mut(self.stride).zip(self.gradient.iter_mut());
+        for ((slot, gradient), ((joint, z), origin)) in slots.zip(joints) {
+            let (linear, rotation) = match joint.kind {
+                JointKind::Revolute => (z.cross(&(input.position - origin)), angular.matrix * z),
+                JointKind::Prismatic => (*z, Vector3::zeros()),
+            };
+            slot[..3].copy_from_slice(linear.as_slice());
+            slot[3..6].copy_from_slice(rotation.as_slice());
+            let along = linear.x * p.x + linear.y * p.y + linear.z * p.z;
+            let turn = rotation.x * o.x + rotation.y * o.y + rotation.z * o.z;
+            *gradient = -0.0 - along - turn;
+        }
     }
 }
 
@@ -303,8 +369,13 @@ impl Problem {
         } = out;
         let input = TaskInput { robot: &self.robot, q: evaluated_at.as_slice(), kinematics, position, rotation, goal };
         (*position_error, *orientation_error) = (0.0, 0.0);
-        // -0 - d is -d exactly, signed zeros included: the first task's share is `-J^T r`.
-        gradient.as_mut_slice().fill(-0.0);
+        // The built-in stacks in one pass: the orientation task's rows (`None` for a position
+        // target, where it gives none) and then every column.
+        let angular = match self.tasks.built_in() {
+            BuiltIn::Pose(_, orientation) => Some(orientation.angular(&input)),
+            BuiltIn::FreeAxis(_, free) => Some(free.angular(&input)),
+            BuiltIn::None => None,
+        };
         let mut stack = Stack {
             residual: residual.as_mut_slice(),
             stride: task_jacobian.nrows(),
@@ -314,7 +385,29 @@ impl Problem {
             squares: 0.0,
             errors: (position_error, orientation_error),
         };
-        match (self.tasks.built_in(), task_rows.as_mut_slice()) {
+        match (angular, task_rows.as_mut_slice()) {
+            (Some(Some(angular)), [first, second]) if stack.stride >= 6 => {
+                stack.push_pose(&input, &angular);
+                (*first, *second) = (3, 3);
+            }
+            (Some(None), [first, second]) if stack.stride >= 3 => {
+                stack.push_position(&input);
+                (*first, *second) = (3, 0);
+            }
+            (_, task_rows) => self.push_tasks(&mut stack, &input, task_rows),
+        }
+        let (offset, squares) = (stack.offset, stack.squares);
+        *rows = offset;
+        *cost = 0.5 * squares;
+    }
+
+    /// The tasks pushed one by one (every stack but a built-in one for a pose target).
+    #[inline]
+    fn push_tasks(&self, stack: &mut Stack<'_>, input: &TaskInput<'_>, task_rows: &mut [usize]) {
+        // -0 - d is -d exactly, signed zeros included: the first task's share is `-J^T r`.
+        stack.gradient.fill(-0.0);
+        let input = *input;
+        match (self.tasks.built_in(), task_rows) {
             (BuiltIn::Pose(position, orientation), [first, second]) => {
                 *first = stack.push(&position, &input);
                 *second = stack.push(&orientation, &input);
@@ -329,9 +422,6 @@ impl Problem {
                 }
             }
         }
-        let (offset, squares) = (stack.offset, stack.squares);
-        *rows = offset;
-        *cost = 0.5 * squares;
     }
 
     /// Constraint values, clearances and (with `derivatives`) gradients of every pair.

@@ -10,7 +10,7 @@
 
 use nalgebra::Vector3;
 
-use super::orientation::{OrientationWeights, angular_rows, skew};
+use super::orientation::{Angular, OrientationWeights, angular_rows, skew};
 use super::task::{ErrorKind, Task, TaskInput, TaskRows};
 use crate::Real;
 use crate::problem::Goal;
@@ -29,6 +29,17 @@ impl FreeAxis {
         let axis = weights.free_axis()?;
         let [w0, w1, w2] = weights.weights();
         Some(Self { axis, weight: (w0 + w1 + w2) / 2.0 })
+    }
+
+    /// The rows for a pose target (`None` for a position target), before the columns.
+    #[inline]
+    pub(crate) fn angular(&self, input: &TaskInput<'_>) -> Option<Angular> {
+        let goal = input.goal.rotation.as_ref()?;
+        let m = input.rotation.inverse() * goal;
+        let (w, axis) = (self.weight, Vector3::ith(self.axis, 1.0));
+        let c = m.matrix().column(self.axis).into_owned();
+        let matrix = skew(&c) * input.rotation.matrix().transpose() * (-w);
+        Some(Angular { residual: (c - axis) * w, matrix, error: axis.cross(&c).norm().atan2(axis.dot(&c)) })
     }
 }
 
@@ -51,13 +62,9 @@ impl Task for FreeAxis {
 
     #[inline]
     fn evaluate(&self, input: &TaskInput<'_>, rows: &mut TaskRows<'_>) -> Real {
-        let Some(goal) = &input.goal.rotation else { return 0.0 };
-        let m = input.rotation.inverse() * goal;
-        let (w, axis) = (self.weight, Vector3::ith(self.axis, 1.0));
-        let c = m.matrix().column(self.axis).into_owned();
-        rows.set_residual(((c - axis) * w).as_slice());
-        let a = skew(&c) * input.rotation.matrix().transpose() * (-w);
-        angular_rows(input, &a, rows);
-        axis.cross(&c).norm().atan2(axis.dot(&c))
+        let Some(Angular { residual, matrix, error }) = self.angular(input) else { return 0.0 };
+        rows.set_residual(residual.as_slice());
+        angular_rows(input, &matrix, rows);
+        error
     }
 }

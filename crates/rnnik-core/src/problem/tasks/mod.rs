@@ -13,6 +13,7 @@ mod task;
 use std::sync::Arc;
 
 pub use free_axis::FreeAxis;
+pub(crate) use orientation::Angular;
 pub use orientation::{Orientation, OrientationWeights, inverse_left_jacobian, log_so3};
 pub use position::Position;
 pub use task::{ErrorKind, Task, TaskInput, TaskRows};

@@ -173,6 +173,19 @@ pub struct Orientation {
 }
 
 impl Orientation {
+    /// The rows for a pose target (`None` for a position target), before the columns.
+    #[inline]
+    pub(crate) fn angular(&self, input: &TaskInput<'_>) -> Option<Angular> {
+        let goal = input.goal.rotation.as_ref()?;
+        let m = input.rotation.inverse() * goal;
+        let (e, theta, c) = log_and_coefficient(&m);
+        let mut a = inverse_left_jacobian_with(&e, c) * input.rotation.matrix().transpose();
+        for (row, weight) in self.weights.iter().enumerate() {
+            a.row_mut(row).scale_mut(*weight);
+        }
+        Some(Angular { residual: e.component_mul(&self.weights), matrix: a, error: theta })
+    }
+
     /// The task for `weights`, which must have no zero weight (one zero frees an axis: that is
     /// [`super::FreeAxis`]).
     pub fn new(weights: &OrientationWeights) -> Self {
@@ -199,17 +212,20 @@ impl Task for Orientation {
 
     #[inline]
     fn evaluate(&self, input: &TaskInput<'_>, rows: &mut TaskRows<'_>) -> Real {
-        let Some(goal) = &input.goal.rotation else { return 0.0 };
-        let m = input.rotation.inverse() * goal;
-        let (e, theta, c) = log_and_coefficient(&m);
-        rows.set_residual(e.component_mul(&self.weights).as_slice());
-        let mut a = inverse_left_jacobian_with(&e, c) * input.rotation.matrix().transpose();
-        for (row, weight) in self.weights.iter().enumerate() {
-            a.row_mut(row).scale_mut(*weight);
-        }
-        angular_rows(input, &a, rows);
-        theta
+        let Some(Angular { residual, matrix, error }) = self.angular(input) else { return 0.0 };
+        rows.set_residual(residual.as_slice());
+        angular_rows(input, &matrix, rows);
+        error
     }
+}
+
+/// What an orientation task of 3 rows `A J_w` gives before its columns: the residual, `A` and
+/// the error. The built-in pose stacks write the columns with the position task's, in one pass.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Angular {
+    pub(crate) residual: Vector3<Real>,
+    pub(crate) matrix: Matrix3<Real>,
+    pub(crate) error: Real,
 }
 
 /// Writes the 3 rows' columns `A J_w`, `J_w` the angular rows of the tool's geometric
