@@ -371,10 +371,11 @@ impl Problem {
         (*position_error, *orientation_error) = (0.0, 0.0);
         // The built-in stacks in one pass: the orientation task's rows (`None` for a position
         // target, where it gives none) and then every column.
-        let angular = match self.tasks.built_in() {
-            BuiltIn::Pose(_, orientation) => Some(orientation.angular(&input)),
-            BuiltIn::FreeAxis(_, free) => Some(free.angular(&input)),
-            BuiltIn::None => None,
+        let angular = match (self.tasks.built_in(), &goal.rotation) {
+            (BuiltIn::None, _) => None,
+            (_, None) => Some(None),
+            (BuiltIn::Pose(_, orientation), Some(_)) => Some(orientation.angular(&input)),
+            (BuiltIn::FreeAxis(_, free), Some(_)) => Some(free.angular(&input)),
         };
         let mut stack = Stack {
             residual: residual.as_mut_slice(),
