@@ -282,7 +282,8 @@ def test_flagged_page_with_every_shape(browser: Any, tmp_path: Path, circle: Any
     assert counts["shapes"] == 7 and counts["meshes"] == 8 and counts["capsules"]  # 7 shapes + the link capsules
     assert counts["kinds"] == ["Sphere", "Capsule", "HalfSpace", "Box", "Cylinder", "ConvexHull", "TriMesh"]
     assert counts["flagged"] == {"notConverged": [5], "margin": [], "selfMargin": [], "swept": [70]}
-    assert counts["fields"] == ["min_self_clearance", "orientation_error", "swept_clearance", "swept_status"]
+    # Every optional field: the fake keeps all of the real trajectory's diagnostics.
+    assert counts["fields"] == sorted(viewer.OPTIONAL_FIELDS)
     browser.find_element(By.CSS_SELECTOR, '[data-waypoint="5"]').click()
     wait_for(lambda: current(browser) == 5, 5, "the flagged waypoint")
     panel = browser.find_element(By.ID, "rnnik-status").text
