@@ -7,14 +7,21 @@ use std::time::{Duration, Instant};
 use rnnik::scenarios::paper_circle;
 use rnnik::{CancelToken, Error, IntegratorKind, IntegratorSettings, Solver, SolverSettings, Target};
 
-/// Runs `work` with a token cancelled after `after`; returns its outcome and how long it ran on
-/// past the cancellation.
+/// Runs `work` with a token cancelled after `after`, once the work has done something (so a
+/// loaded machine that starts it late still cancels it partway; at most 10 s more); returns its
+/// outcome and how long it ran on past the cancellation.
 fn cancelled_after<T: Send>(after: Duration, work: impl FnOnce(&CancelToken) -> T + Send) -> (T, Duration) {
     let token = CancelToken::new();
     std::thread::scope(|scope| {
         let watcher = token.clone();
         let canceller = scope.spawn(move || {
             std::thread::sleep(after);
+            for _ in 0..10_000 {
+                if watcher.done() > 0 {
+                    break;
+                }
+                std::thread::sleep(Duration::from_millis(1));
+            }
             watcher.cancel();
             Instant::now()
         });
