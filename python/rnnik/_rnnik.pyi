@@ -27,6 +27,7 @@ __all__ = [
     "ConvexHull",
     "Cylinder",
     "DIAGNOSTIC_FIELDS",
+    "METRIC_KEYS",
     "HalfSpace",
     "INTEGRATORS",
     "InputError",
@@ -56,6 +57,8 @@ PA10_URDF: str
 """The shipped URDF of the Mitsubishi PA-10-7C (base ``base_link``, tip ``flange``)."""
 STATUSES: tuple[str, ...]
 """Every value ``Solution.status`` takes."""
+METRIC_KEYS: list[str]
+"""The keys of a scenario's metrics record, in the order the core lists them."""
 DIAGNOSTIC_FIELDS: tuple[tuple[str, Literal["bool", "int", "float", "str"], str, str], ...]
 """Every diagnostic ``Solution`` and ``Trajectory`` report, in order, as ``(name, kind, unit,
 doc)``: the name of the getter and of the column, the Python type of one value, its unit

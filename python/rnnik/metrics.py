@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from rnnik._rnnik import METRIC_KEYS as _CORE_METRIC_KEYS
 from rnnik._rnnik import Solver, Trajectory, _scenario_metrics
 from rnnik.scenarios import Scenario
 
@@ -24,27 +25,7 @@ __all__ = [
     "METRIC_KEYS",
 ]
 
-METRIC_KEYS: tuple[str, ...] = (
-    "scenario",
-    "waypoints",
-    "converged",
-    "max_position_error",
-    "max_orientation_error",
-    "min_clearance",
-    "min_clearance_by_kind",
-    "min_self_clearance",
-    "swept_unclear",
-    "min_swept_clearance",
-    "safety_margin",
-    "max_limit_violation",
-    "max_speed_ratio",
-    "unconstrained_min_clearance",
-    "unconstrained_max_position_error",
-    "integrator",
-    "rhs_evals_median",
-    "rhs_evals_max",
-    "median_solve_us",
-)
+METRIC_KEYS: tuple[str, ...] = tuple(_CORE_METRIC_KEYS)
 """The keys of a metrics record, in the order the core lists them."""
 
 

@@ -248,7 +248,7 @@ def test_scene_mesh_files_stay_in_the_scene_folder_unless_allowed(tmp_path: Path
         assert len(rnnik.Scene.from_json(mesh_scene(file), base_dir=folder, allow_outside=True)) == 1
 
 
-@pytest.mark.skipif(not Path("/dev/zero").exists(), reason="needs /dev/zero")
+@pytest.mark.skipif(not Path("/dev/zero").exists(), reason="needs the devices /dev/zero and /dev/urandom (Linux)")
 def test_mesh_and_scene_files_must_be_regular_files(tmp_path: Path) -> None:
     # /dev/zero used to fill the memory and abort the process, /dev/urandom to read forever.
     for device in ["/dev/zero", "/dev/urandom"]:

@@ -46,6 +46,7 @@ fn _rnnik(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let integrators: Vec<&str> = rnnik_core::IntegratorKind::ALL.iter().map(|k| k.as_str()).collect();
     m.add("INTEGRATORS", pyo3::types::PyTuple::new(m.py(), integrators)?)?;
     m.add("DIAGNOSTIC_FIELDS", results::diagnostic_fields(m.py())?)?;
+    m.add("METRIC_KEYS", rnnik_core::scenarios::ScenarioMetrics::KEYS.to_vec())?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }
