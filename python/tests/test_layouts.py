@@ -205,3 +205,21 @@ def test_obstacle_geometry_read_by_strides() -> None:
         assert rnnik.TriMesh(vertices=np.asfortranarray(cube), faces=f, pose=pose) == mesh, name
     box = rnnik.Box(half_extents=np.ascontiguousarray([0.3, 0.2, 0.1][::-1])[::-1], pose=pose)
     assert box == rnnik.Box(half_extents=[0.3, 0.2, 0.1], pose=np.ascontiguousarray(pose[::-1])[::-1])
+
+
+def test_scenario_metrics_read_q0_by_its_strides() -> None:
+    from rnnik import scenarios
+    from rnnik._rnnik import _scenario_metrics
+
+    scenario = scenarios.by_name("circle")
+    solver = rnnik.Solver(scenario.robot, obstacles=scenario.obstacles, safety_margin=scenario.safety_margin)
+    free = rnnik.Solver(scenario.robot, safety_margin=scenario.safety_margin)
+    trajectory = solver.track(scenario.waypoints, scenario.q0, dt=scenario.dt)
+    unconstrained = free.track(scenario.waypoints, scenario.q0, dt=scenario.dt)
+    q0 = np.asarray(scenario.q0, dtype=np.float64)
+    expected = _scenario_metrics(scenario.name, solver, q0, scenario.dt, trajectory, unconstrained)
+    for name, view in layouts(q0):
+        measured = _scenario_metrics(scenario.name, solver, view, scenario.dt, trajectory, unconstrained)
+        assert {k: v for k, v in measured.items() if k != "median_solve_us"} == {
+            k: v for k, v in expected.items() if k != "median_solve_us"
+        }, name
