@@ -330,3 +330,29 @@ proptest! {
         }
     }
 }
+
+/// The depth of the deepest of `n` evenly spaced points of `a -> b` in the axis-aligned box of
+/// half extents `h` about the origin, minus `r` (negative: overlapping), exactly per point.
+fn box_point_depth(a: &Point3<Real>, b: &Point3<Real>, r: Real, h: &Vector3<Real>, n: usize) -> Real {
+    (0..=n)
+        .map(|i| {
+            let p = a + (b - a) * (i as Real / n as Real);
+            let q = p.coords.abs() - h;
+            q.map(|v| v.max(0.0)).norm() + q.max().min(0.0) - r
+        })
+        .fold(Real::INFINITY, Real::min)
+}
+
+#[test]
+fn an_overlap_epa_stops_short_of_is_as_deep_as_its_deepest_point() {
+    // EPA gave a depth of 0.015 m here (clearance -0.039 with r = 0.0247) for an axis that
+    // reaches 0.041 m into the box: not zero, so the zero-depth check alone let it through.
+    let h = Vector3::new(0.3, 0.2, 0.1);
+    let cube = Obstacle::from(Cuboid::new([0.3, 0.2, 0.1], Isometry3::identity()));
+    let (a, b, r) =
+        (Point3::new(-0.10060908, 0.21578907, 0.286563), Point3::new(-0.14248083, 0.12580707, -0.26155888), 0.0246617);
+    let exact = box_point_depth(&a, &b, r, &h, 20_000);
+    let reported = cube.proximity(&a, &b, r).clearance;
+    assert!(reported <= exact + 1e-6, "reported {reported}, deepest point {exact}");
+    assert!(exact < -0.06, "{exact}");
+}

@@ -28,7 +28,8 @@ const MESH_BISECTIONS: usize = 64;
 /// How far (m) below the best found the Lipschitz bound of a piece between knots may stay
 /// before the piece is bisected.
 const MESH_DEPTH_TOLERANCE: Real = 1e-5;
-/// A penetration depth from EPA at most this (m) is checked against the exact point depth.
+/// A GJK/EPA answer below this separation (m), an overlap or a touch, is checked against the
+/// exact depth of the deepest axis point.
 const EPA_ZERO_DEPTH: Real = 1e-9;
 /// Cap on the iterations of the line search along a link.
 const LINE_ITERATIONS: usize = 100;
@@ -144,12 +145,13 @@ pub(crate) fn convex_proximity<G: SupportMap + PointQuery>(
         let t = parameter(a, b, &from_parry(contact.point1));
         let point = a + (b - a) * t;
         let epa = Proximity { clearance: contact.dist - link_radius, t, point, normal: -outward };
-        // When the segment passes (nearly) through the solid's centre, EPA may give up and
-        // report a depth of zero, rounding's worth, however deep the link (along 20 to 60 % of
-        // the directions through a cube's centre). The deepest axis point's depth is never
-        // deeper than the penetration depth, so it is taken whenever it is deeper; only
-        // near-zero answers pay for the check.
-        if contact.dist.abs() > EPA_ZERO_DEPTH {
+        // Overlapping, EPA is not to be trusted: through (nearly) the solid's centre it may give
+        // up and report a depth of zero, rounding's worth, however deep the link (along 20 to
+        // 60 % of the directions through a cube's centre), and elsewhere it can stop short (a
+        // depth of 0.015 m for a link whose axis reaches 0.041 m into a box). The deepest axis
+        // point's depth is never deeper than the penetration depth, so it is taken whenever it
+        // is deeper; only overlapping (or touching) answers pay for the check.
+        if contact.dist > EPA_ZERO_DEPTH {
             return epa;
         }
         let exact = curved_proximity(a, b, link_radius, shape, pose);
