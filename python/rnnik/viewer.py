@@ -435,9 +435,17 @@ def _scene_figure(scene: _Scene) -> tuple[Any, dict[str, Any]]:
     """The 3-D figure (shapes, arm, paths, frames, slider) and the trace indices the page's
     script needs."""
     go, _, _ = _import_plotly()
-    track, flags = scene.track, scene.flags
-    times = track.times
     fig = go.Figure()
+    traces = _add_static_traces(go, fig, scene)
+    traces.update(_add_animated_traces(go, fig, scene))
+    _scene_layout(fig, scene)
+    return fig, traces
+
+
+def _add_static_traces(go: Any, fig: Any, scene: _Scene) -> dict[str, Any]:
+    """The traces that do not move: obstacles, the base column, the paths and the flagged
+    waypoints. Returns the indices of the obstacles' and the base column's traces."""
+    flags = scene.flags
     traces: dict[str, Any] = {"obstacles": []}
 
     def add(trace: Any) -> int:
@@ -483,9 +491,18 @@ def _scene_figure(scene: _Scene) -> tuple[Any, dict[str, Any]]:
                 marker={"color": _COLORS[key], "size": 6, "symbol": symbol},
                 name=f"{label} ({len(indices)})", text=[f"waypoint {k}" for k in indices], hoverinfo="text+name",
             ))
+    return traces
 
-    flagged = set(flags.any())
+
+def _add_animated_traces(go: Any, fig: Any, scene: _Scene) -> dict[str, Any]:
+    """The arm, its capsules and the flange marker at waypoint 0, and one frame per waypoint
+    moving them. Returns their trace indices (`capsules` None without capsules)."""
+    flagged = set(scene.flags.any())
     has_capsules = bool(np.any(scene.radii > 0.0))
+
+    def add(trace: Any) -> int:
+        fig.add_trace(trace)
+        return len(fig.data) - 1
 
     def arm(k: int) -> dict[str, Any]:
         return _arm_frame(scene, k)
@@ -496,6 +513,7 @@ def _scene_figure(scene: _Scene) -> tuple[Any, dict[str, Any]]:
     def flange_marker(k: int) -> dict[str, Any]:
         return _flange_frame(scene, k, k in flagged)
 
+    traces: dict[str, Any] = {}
     traces["arm"] = add(go.Scatter3d(
         **arm(0), mode="lines+markers", line={"color": _COLORS["arm"], "width": 9},
         marker={"color": "#0b2545", "size": 4}, name="arm links", hoverinfo="name",
@@ -509,14 +527,20 @@ def _scene_figure(scene: _Scene) -> tuple[Any, dict[str, Any]]:
     # One frame per waypoint: the arm, its capsules and the flange marker there.
     animated = [traces["arm"]] + ([traces["capsules"]] if has_capsules else []) + [traces["flange"]]
     frames = []
-    for k in range(track.count):
+    for k in range(scene.track.count):
         data = [{"type": "scatter3d", **arm(k)}]
         if has_capsules:
             data.append({"type": "mesh3d", **capsules(k)})
         data.append({"type": "scatter3d", **flange_marker(k)})
         frames.append(go.Frame(name=str(k), data=data, traces=animated))
     fig.frames = frames
+    return traces
 
+
+def _scene_layout(fig: Any, scene: _Scene) -> None:
+    """The 3-D scene's axes, camera, legend and the waypoint slider."""
+    track = scene.track
+    times = track.times
     step_args = {"mode": "immediate", "frame": {"duration": 0, "redraw": True}, "transition": {"duration": 0}}
     steps = [{"method": "animate", "label": (f"{times[k]:.2f} s (#{k})" if track.dt is not None else f"#{k}"),
               "args": [[str(k)], step_args]} for k in range(track.count)]
@@ -546,7 +570,41 @@ def _scene_figure(scene: _Scene) -> tuple[Any, dict[str, Any]]:
         }],
         hovermode="closest",
     )
-    return fig, traces
+
+
+def _checks_chart(go: Any, fig: Any, scene: _Scene, row: int) -> None:
+    """The checks chart (row `row`): one line per check, a green dot at each waypoint where it
+    holds, a red cross where it fails."""
+    track, flags = scene.track, scene.flags
+    times = track.times
+    index = list(range(track.count))
+    checks: list[tuple[str, list[int]]] = [("converged", flags.not_converged), ("obstacle margin", flags.margin)]
+    if "min_self_clearance" in track.optional:
+        checks.append(("self margin", flags.self_margin))
+    if "swept_status" in track.optional:
+        checks.append(("swept bound", flags.swept))
+    ok_x: list[float] = []
+    ok_y: list[str] = []
+    ok_k: list[int] = []
+    bad_x: list[float] = []
+    bad_y: list[str] = []
+    bad_k: list[int] = []
+    for label, failing in checks:
+        failed = set(failing)
+        for k in index:
+            xs, ys, ks = (bad_x, bad_y, bad_k) if k in failed else (ok_x, ok_y, ok_k)
+            xs.append(float(times[k]))
+            ys.append(label)
+            ks.append(k)
+    fig.add_trace(go.Scatter(x=ok_x, y=ok_y, customdata=ok_k, mode="markers", showlegend=False,
+                             marker={"color": _COLORS["ok"], "size": 4}, name="holds",
+                             hovertemplate="waypoint %{customdata}: %{y} holds<extra></extra>"), row=row, col=1)
+    fig.add_trace(go.Scatter(x=bad_x, y=bad_y, customdata=bad_k, mode="markers", showlegend=False,
+                             marker={"color": _COLORS["not_converged"], "size": 8, "symbol": "x"}, name="fails",
+                             hovertemplate="waypoint %{customdata}: %{y} fails<extra></extra>"), row=row, col=1)
+    labels = [label for label, _ in checks]
+    fig.update_yaxes(row=row, col=1, type="category", categoryorder="array", categoryarray=labels[::-1],
+                     tickfont={"size": 10}, fixedrange=True)
 
 
 def _charts_figure(scene: _Scene) -> Any:
@@ -566,35 +624,7 @@ def _charts_figure(scene: _Scene) -> Any:
     row_of = {name: r + 1 for r, name in enumerate(charts)}
     index = list(range(track.count))
 
-    # Checks: one row per check, a green dot where it holds, a red cross where it fails.
-    checks: list[tuple[str, list[int]]] = [("converged", flags.not_converged), ("obstacle margin", flags.margin)]
-    if "min_self_clearance" in track.optional:
-        checks.append(("self margin", flags.self_margin))
-    if "swept_status" in track.optional:
-        checks.append(("swept bound", flags.swept))
-    ok_x: list[float] = []
-    ok_y: list[str] = []
-    ok_k: list[int] = []
-    bad_x: list[float] = []
-    bad_y: list[str] = []
-    bad_k: list[int] = []
-    for label, failing in checks:
-        failed = set(failing)
-        for k in index:
-            xs, ys, ks = (bad_x, bad_y, bad_k) if k in failed else (ok_x, ok_y, ok_k)
-            xs.append(float(times[k]))
-            ys.append(label)
-            ks.append(k)
-    row = row_of["checks"]
-    fig.add_trace(go.Scatter(x=ok_x, y=ok_y, customdata=ok_k, mode="markers", showlegend=False,
-                             marker={"color": _COLORS["ok"], "size": 4}, name="holds",
-                             hovertemplate="waypoint %{customdata}: %{y} holds<extra></extra>"), row=row, col=1)
-    fig.add_trace(go.Scatter(x=bad_x, y=bad_y, customdata=bad_k, mode="markers", showlegend=False,
-                             marker={"color": _COLORS["not_converged"], "size": 8, "symbol": "x"}, name="fails",
-                             hovertemplate="waypoint %{customdata}: %{y} fails<extra></extra>"), row=row, col=1)
-    labels = [label for label, _ in checks]
-    fig.update_yaxes(row=row, col=1, type="category", categoryorder="array", categoryarray=labels[::-1],
-                     tickfont={"size": 10}, fixedrange=True)
+    _checks_chart(go, fig, scene, row_of["checks"])
 
     def line_chart(name: str, series: list[tuple[str, FloatArray, str, bool, list[int]]], log: bool,
                    hlines: list[tuple[str, float, str]]) -> None:

@@ -73,6 +73,44 @@ fn combine(out: &mut DVector<Real>, z: &DVector<Real>, h: Real, terms: &[(Real, 
         }
     }
 }
+/// The six new stages of a step of size `h` from `z` (`k[0]` holds its right-hand side): the
+/// 5th-order solution into `next` and its right-hand side into `k[6]` (so `eval` describes
+/// `next`), and the local error estimate `h sum(E_i k_i)` into `stage`. Returns that estimate's
+/// norm; costs 6 right-hand sides.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn stages<E: Equations + ?Sized>(
+    equations: &E,
+    eval: &mut Evaluation,
+    z: &DVector<Real>,
+    k: &mut [DVector<Real>; 7],
+    stage: &mut DVector<Real>,
+    next: &mut DVector<Real>,
+    h: Real,
+    settings: &IntegratorSettings,
+) -> Real {
+    let [k1, k2, k3, k4, k5, k6, k7] = k;
+    combine(stage, z, h, &[(A21, k1)]);
+    equations.rhs(eval, stage, k2);
+    combine(stage, z, h, &[(A31, k1), (A32, k2)]);
+    equations.rhs(eval, stage, k3);
+    combine(stage, z, h, &[(A41, k1), (A42, k2), (A43, k3)]);
+    equations.rhs(eval, stage, k4);
+    combine(stage, z, h, &[(A51, k1), (A52, k2), (A53, k3), (A54, k4)]);
+    equations.rhs(eval, stage, k5);
+    combine(stage, z, h, &[(A61, k1), (A62, k2), (A63, k3), (A64, k4), (A65, k5)]);
+    equations.rhs(eval, stage, k6);
+    combine(next, z, h, &[(A71, k1), (A73, k3), (A74, k4), (A75, k5), (A76, k6)]);
+    equations.rhs(eval, next, k7);
+
+    // stage <- h * sum(E_i k_i): the local error estimate (5th minus 4th order).
+    stage.copy_from(k1);
+    stage.scale_mut(h * E1);
+    for (w, kk) in [(E3, &*k3), (E4, &*k4), (E5, &*k5), (E6, &*k6), (E7, &*k7)] {
+        stage.axpy(h * w, kk, 1.0);
+    }
+    error_norm(stage, z, next, settings)
+}
 
 /// Weighted RMS norm of `v` with scale `atol + rtol max(|a|, |b|)`.
 fn error_norm(v: &DVector<Real>, a: &DVector<Real>, b: &DVector<Real>, settings: &IntegratorSettings) -> Real {
@@ -134,28 +172,9 @@ impl Integrator for Dopri5 {
                 stats.rhs_evals += 1;
                 return StopReason::Stalled { step: h };
             }
-            let [k1, k2, k3, k4, k5, k6, k7] = k;
-            combine(stage, z, h, &[(A21, k1)]);
-            equations.rhs(eval, stage, k2);
-            combine(stage, z, h, &[(A31, k1), (A32, k2)]);
-            equations.rhs(eval, stage, k3);
-            combine(stage, z, h, &[(A41, k1), (A42, k2), (A43, k3)]);
-            equations.rhs(eval, stage, k4);
-            combine(stage, z, h, &[(A51, k1), (A52, k2), (A53, k3), (A54, k4)]);
-            equations.rhs(eval, stage, k5);
-            combine(stage, z, h, &[(A61, k1), (A62, k2), (A63, k3), (A64, k4), (A65, k5)]);
-            equations.rhs(eval, stage, k6);
-            combine(next, z, h, &[(A71, k1), (A73, k3), (A74, k4), (A75, k5), (A76, k6)]);
-            equations.rhs(eval, next, k7);
+            let err = stages(equations, eval, z, k, stage, next, h, settings);
             stats.rhs_evals += 6;
-
-            // stage <- h * sum(E_i k_i): the local error estimate (5th minus 4th order).
-            stage.copy_from(k1);
-            stage.scale_mut(h * E1);
-            for (w, kk) in [(E3, &*k3), (E4, &*k4), (E5, &*k5), (E6, &*k6), (E7, &*k7)] {
-                stage.axpy(h * w, kk, 1.0);
-            }
-            let err = error_norm(stage, z, next, settings);
+            let [k1, .., k7] = k;
             if !err.is_finite() {
                 h *= FACTOR_MIN;
                 stats.rejected += 1;

@@ -67,6 +67,9 @@ pub struct Rosenbrock {
     trial_dz: DVector<Real>,
     /// Indices of the engaged constraints at the current linearisation.
     engaged: Vec<usize>,
+    /// Which Hessian model `hessian` holds for the current state (`Some(curvature)`), if any:
+    /// a rejected step reuses it.
+    hessian_model: Option<bool>,
     /// The step size (scaled, `c`) the last run ended with, reused by the next (warm start).
     last_scaled_step: Option<Real>,
 }
@@ -90,6 +93,7 @@ impl Rosenbrock {
             trial: DVector::zeros(dof + constraints),
             trial_dz: DVector::zeros(dof + constraints),
             engaged: Vec::with_capacity(constraints),
+            hessian_model: None,
             last_scaled_step: None,
         }
     }
@@ -97,37 +101,16 @@ impl Rosenbrock {
     /// Fills `self.hessian` with `J^T J` of the stacked tasks, plus the position task's curvature
     /// when `curvature`.
     fn build_hessian<E: Equations + ?Sized>(&mut self, equations: &E, eval: &Evaluation, curvature: bool) {
-        match eval.rows() {
-            3 => self.gauss_newton::<3>(equations.dof(), eval),
-            6 => self.gauss_newton::<6>(equations.dof(), eval),
-            rows => self.gauss_newton_any(equations.dof(), eval, rows),
-        }
+        // One loop for every height: unrolling it for 3 and 6 rows saved under 1 % of a track's
+        // instructions (the reduced step below is where those heights pay).
+        self.gauss_newton(equations.dof(), eval, eval.rows());
         if curvature {
             equations.add_curvature(eval, &mut self.hessian);
         }
     }
 
-    /// `self.hessian = J^T J` for a task Jacobian of `K` rows: the position and pose targets'
-    /// heights, unrolled.
-    fn gauss_newton<const K: usize>(&mut self, n: usize, eval: &Evaluation) {
-        let (jac, stride) = eval.task_jacobian_columns(); // column i: the first K of `stride` values
-        let hs = self.hessian.as_mut_slice();
-        for col in 0..n {
-            let a = &jac[stride * col..stride * col + K];
-            for row in col..n {
-                let b = &jac[stride * row..stride * row + K];
-                let mut value = 0.0;
-                for k in 0..K {
-                    value += a[k] * b[k];
-                }
-                hs[col * n + row] = value;
-                hs[row * n + col] = value;
-            }
-        }
-    }
-
-    /// `self.hessian = J^T J` for a task Jacobian of any height `rows`.
-    fn gauss_newton_any(&mut self, n: usize, eval: &Evaluation, rows: usize) {
+    /// `self.hessian = J^T J` for a task Jacobian of `rows` rows.
+    fn gauss_newton(&mut self, n: usize, eval: &Evaluation, rows: usize) {
         let (jac, stride) = eval.task_jacobian_columns();
         let hs = self.hessian.as_mut_slice();
         for col in 0..n {
@@ -183,6 +166,9 @@ impl Rosenbrock {
     /// Solves `(I - h A) delta = h F` for the linearisation in `self.lin` at the evaluation
     /// `eval`, with `F = dz`. Returns `false` when the normal matrix is not positive definite
     /// (only with non-finite numbers, or an indefinite curvature model).
+    ///
+    /// Held joints and disengaged constraints decouple (their rows are a damped decay); the free
+    /// joints solve the normal system over them; engaged multipliers follow from the joint step.
     fn solve_step<E: Equations + ?Sized>(
         &mut self,
         equations: &E,
@@ -192,32 +178,16 @@ impl Rosenbrock {
         curvature: bool,
     ) -> bool {
         let n = equations.dof();
-        let m = equations.constraint_count();
         let gain = equations.gain();
         let c = h * gain * equations.alpha();
         let damped = h / (1.0 + h * gain);
         let g = eval.constraint_gradients.as_slice(); // column j = grad g_j, length n
         let Self { lin, normal, hessian, rhs, delta, engaged, .. } = self;
-        let free = &lin.free;
-        let hs = hessian.as_slice();
         let dzs = dz.as_slice();
         let ds = delta.as_mut_slice();
 
-        // Decoupled rows: joints held by the box and disengaged constraints.
-        engaged.clear();
-        for i in 0..n {
-            if !free[i] {
-                ds[i] = damped * dzs[i];
-            }
-        }
-        for j in 0..m {
-            if lin.engaged[j] {
-                engaged.push(j);
-            } else {
-                ds[n + j] = damped * dzs[n + j];
-            }
-        }
-        let all_free = free.iter().all(|&f| f);
+        decouple(lin, n, dzs, ds, damped, engaged);
+        let all_free = lin.free.iter().all(|&f| f);
         if all_free && engaged.is_empty() && !curvature {
             // Nothing held, nothing engaged, Gauss-Newton Hessian: a solve of the task's size does.
             match eval.rows() {
@@ -226,74 +196,59 @@ impl Rosenbrock {
                 _ => {} // other heights: the general solve below, with `hessian` built for it
             }
         }
-        // Normal matrix over the free joints, I + c H + c^2 G_E^T G_E (identity rows and columns
-        // for held joints), and its right-hand side
-        // h F_F - c H_FB dx_B - c G_NF^T dy_N - c G_EF^T (h F_E + c G_EB dx_B).
-        let ns = normal.as_mut_slice();
-        let rs = rhs.as_mut_slice();
-        if all_free {
-            for (out, &value) in ns.iter_mut().zip(hs) {
-                *out = c * value;
-            }
-        } else {
-            for col in 0..n {
-                for row in 0..n {
-                    ns[col * n + row] = if free[row] && free[col] { c * hs[col * n + row] } else { 0.0 };
-                }
-            }
-        }
-        for i in 0..n {
-            ns[i * n + i] += 1.0;
-        }
-        for row in 0..n {
-            rs[row] = if free[row] { h * dzs[row] } else { ds[row] };
-        }
-        if !all_free {
-            for col in (0..n).filter(|&col| !free[col]) {
-                for row in (0..n).filter(|&row| free[row]) {
-                    rs[row] -= c * hs[col * n + row] * ds[col];
-                }
-            }
-        }
-        for j in 0..m {
-            let gj = &g[j * n..(j + 1) * n];
-            if lin.engaged[j] {
-                let mut held = h * dzs[n + j];
-                for col in (0..n).filter(|&col| !free[col]) {
-                    held += c * gj[col] * ds[col];
-                }
-                for row in (0..n).filter(|&row| free[row]) {
-                    rs[row] -= c * gj[row] * held;
-                }
-            } else if ds[n + j] != 0.0 {
-                for row in (0..n).filter(|&row| free[row]) {
-                    rs[row] -= c * gj[row] * ds[n + j];
-                }
-            }
-        }
-        for &j in engaged.iter() {
-            let gj = &g[j * n..(j + 1) * n];
-            let c2 = c * c;
-            for col in (0..n).filter(|&col| free[col]) {
-                for row in (0..n).filter(|&row| free[row]) {
-                    ns[col * n + row] += c2 * gj[row] * gj[col];
-                }
-            }
-        }
+        let system = NormalSystem { free: &lin.free, engaged: &lin.engaged, n, h, c, g };
+        let (ns, rs) = (normal.as_mut_slice(), rhs.as_mut_slice());
+        system.assemble(hessian.as_slice(), dzs, ds, engaged, all_free, ns, rs);
         if !ldlt_solve_in_place(ns, rs, n) {
             return false;
         }
         ds[..n].copy_from_slice(rs);
-        // Engaged constraints: dy_E = h F_E + c G_E dx.
-        for &j in engaged.iter() {
-            let gj = &g[j * n..(j + 1) * n];
-            let mut value = h * dzs[n + j];
-            for i in 0..n {
-                value += c * gj[i] * ds[i];
-            }
-            ds[n + j] = value;
-        }
+        system.engaged_multipliers(dzs, ds, engaged);
         ds.iter().all(|v| v.is_finite())
+    }
+
+    /// One trial step of size `h` from `z` (whose right-hand side is in `dz`): solves it, projects
+    /// the trial state into the box and evaluates it into `self.trial`, `self.trial_dz`,
+    /// `self.trial_lin` and `eval`. Returns the trial's residual and merit, both infinite when the
+    /// step could not be solved (`eval` then still describes `z`).
+    fn attempt<E: Equations + ?Sized>(
+        &mut self,
+        equations: &E,
+        eval: &mut Evaluation,
+        z: &DVector<Real>,
+        dz: &DVector<Real>,
+        h: Real,
+        stats: &mut Statistics,
+    ) -> (Real, Real) {
+        stats.jacobian_evals += 1;
+        let curvature = stats.rejected >= CURVATURE_AFTER_REJECTIONS && eval.position_error() > CURVATURE_ERROR;
+        let reduced = !curvature
+            && has_reduced_step(eval.rows())
+            && self.lin.free.iter().all(|&f| f)
+            && !self.lin.engaged.iter().any(|&e| e);
+        // The Hessian model depends on the state only: a rejected step reuses it.
+        if !reduced && self.hessian_model != Some(curvature) {
+            self.build_hessian(equations, eval, curvature);
+            self.hessian_model = Some(curvature);
+        }
+        let mut solved = self.solve_step(equations, eval, dz, h, curvature);
+        if !solved && curvature {
+            // The curvature made the model indefinite at this step size: fall back to Gauss-Newton.
+            self.build_hessian(equations, eval, false);
+            self.hessian_model = Some(false);
+            solved = self.solve_step(equations, eval, dz, h, false);
+        }
+        if !solved {
+            return (Real::INFINITY, Real::INFINITY);
+        }
+        self.trial.copy_from(z);
+        self.trial += &self.delta;
+        equations.project(&mut self.trial);
+        // Evaluate at the trial point: `eval` now describes it, not `z`.
+        equations.evaluate(eval, &self.trial);
+        equations.rhs_from(eval, &self.trial, &mut self.trial_dz, Some(&mut self.trial_lin));
+        stats.rhs_evals += 1;
+        (equations.residual(&self.trial_dz), equations.merit(eval))
     }
 }
 
@@ -336,16 +291,8 @@ impl Integrator for Rosenbrock {
         }
         let mut residual = equations.residual(dz);
         let mut merit = equations.merit(eval);
-        let mut scaled = self.last_scaled_step.unwrap_or_else(|| {
-            let e2 = 2.0 * eval.cost();
-            if e2 > 0.0 {
-                (INITIAL_STEP_SCALE / e2).clamp(MIN_INITIAL_SCALED_STEP, MAX_SCALED_STEP)
-            } else {
-                MAX_SCALED_STEP
-            }
-        });
-        // Which Hessian model `self.hessian` holds for the current state, if any.
-        let mut hessian_model: Option<bool> = None;
+        let mut scaled = self.last_scaled_step.unwrap_or_else(|| initial_scaled_step(eval));
+        self.hessian_model = None;
         let mut best_residual = residual;
         let mut since_best = 0;
         loop {
@@ -360,42 +307,14 @@ impl Integrator for Rosenbrock {
                 stats.rhs_evals += 1;
                 return StopReason::Stalled { step: h };
             }
-            stats.jacobian_evals += 1;
-            let curvature = stats.rejected >= CURVATURE_AFTER_REJECTIONS && eval.position_error() > CURVATURE_ERROR;
-            let reduced = !curvature
-                && has_reduced_step(eval.rows())
-                && self.lin.free.iter().all(|&f| f)
-                && !self.lin.engaged.iter().any(|&e| e);
-            // The Hessian model depends on the state only: a rejected step reuses it.
-            if !reduced && hessian_model != Some(curvature) {
-                self.build_hessian(equations, eval, curvature);
-                hessian_model = Some(curvature);
-            }
-            let mut solved = self.solve_step(equations, eval, dz, h, curvature);
-            if !solved && curvature {
-                // The curvature made the model indefinite at this step size: fall back to Gauss-Newton.
-                self.build_hessian(equations, eval, false);
-                hessian_model = Some(false);
-                solved = self.solve_step(equations, eval, dz, h, false);
-            }
-            if solved {
-                self.trial.copy_from(z);
-                self.trial += &self.delta;
-                equations.project(&mut self.trial);
-                // Evaluate at the trial point: `eval` now describes it, not `z`.
-                equations.evaluate(eval, &self.trial);
-                equations.rhs_from(eval, &self.trial, &mut self.trial_dz, Some(&mut self.trial_lin));
-                stats.rhs_evals += 1;
-            }
-            let trial_residual = if solved { equations.residual(&self.trial_dz) } else { Real::INFINITY };
-            let trial_merit = if solved { equations.merit(eval) } else { Real::INFINITY };
+            let (trial_residual, trial_merit) = self.attempt(equations, eval, z, dz, h, stats);
             if trial_residual < residual || trial_merit < merit {
                 stats.steps += 1;
                 std::mem::swap(z, &mut self.trial);
                 dz.copy_from(&self.trial_dz);
                 // The active sets at the accepted state, for the next linearisation.
                 std::mem::swap(&mut self.lin, &mut self.trial_lin);
-                hessian_model = None;
+                self.hessian_model = None;
                 residual = trial_residual;
                 merit = trial_merit;
                 if residual < best_residual {
@@ -418,6 +337,125 @@ impl Integrator for Rosenbrock {
                     return reason;
                 }
             }
+        }
+    }
+}
+
+/// The first step of a cold run (scaled, `c`): [`INITIAL_STEP_SCALE`] `/ |e|^2`, clamped.
+fn initial_scaled_step(eval: &Evaluation) -> Real {
+    let e2 = 2.0 * eval.cost();
+    if e2 > 0.0 { (INITIAL_STEP_SCALE / e2).clamp(MIN_INITIAL_SCALED_STEP, MAX_SCALED_STEP) } else { MAX_SCALED_STEP }
+}
+
+/// The decoupled rows of a step: a held joint's and a disengaged multiplier's `delta` is the
+/// damped decay `damped F`. Lists the engaged constraints in `engaged`.
+fn decouple(lin: &Linearization, n: usize, dzs: &[Real], ds: &mut [Real], damped: Real, engaged: &mut Vec<usize>) {
+    engaged.clear();
+    for i in 0..n {
+        if !lin.free[i] {
+            ds[i] = damped * dzs[i];
+        }
+    }
+    for (j, &on) in lin.engaged.iter().enumerate() {
+        if on {
+            engaged.push(j);
+        } else {
+            ds[n + j] = damped * dzs[n + j];
+        }
+    }
+}
+
+/// The normal system of a step over the free joints: the active sets, the sizes and the scales.
+struct NormalSystem<'a> {
+    free: &'a [bool],
+    engaged: &'a [bool],
+    n: usize,
+    h: Real,
+    c: Real,
+    /// Constraint gradients, column `j` = `grad g_j` (length `n`).
+    g: &'a [Real],
+}
+
+impl NormalSystem<'_> {
+    /// Fills the normal matrix over the free joints, `I + c H + c^2 G_E^T G_E` (identity rows and
+    /// columns for held joints), into `ns`, and its right-hand side
+    /// `h F_F - c H_FB dx_B - c G_NF^T dy_N - c G_EF^T (h F_E + c G_EB dx_B)` into `rs`, given the
+    /// decoupled rows already in `ds`.
+    #[allow(clippy::too_many_arguments)]
+    #[inline]
+    fn assemble(
+        &self,
+        hs: &[Real],
+        dzs: &[Real],
+        ds: &[Real],
+        engaged: &[usize],
+        all_free: bool,
+        ns: &mut [Real],
+        rs: &mut [Real],
+    ) {
+        let Self { free, n, h, c, g, .. } = *self;
+        if all_free {
+            for (out, &value) in ns.iter_mut().zip(hs) {
+                *out = c * value;
+            }
+        } else {
+            for col in 0..n {
+                for row in 0..n {
+                    ns[col * n + row] = if free[row] && free[col] { c * hs[col * n + row] } else { 0.0 };
+                }
+            }
+        }
+        for i in 0..n {
+            ns[i * n + i] += 1.0;
+        }
+        for row in 0..n {
+            rs[row] = if free[row] { h * dzs[row] } else { ds[row] };
+        }
+        if !all_free {
+            for col in (0..n).filter(|&col| !free[col]) {
+                for row in (0..n).filter(|&row| free[row]) {
+                    rs[row] -= c * hs[col * n + row] * ds[col];
+                }
+            }
+        }
+        for j in 0..self.engaged.len() {
+            let gj = &g[j * n..(j + 1) * n];
+            if self.engaged[j] {
+                let mut held = h * dzs[n + j];
+                for col in (0..n).filter(|&col| !free[col]) {
+                    held += c * gj[col] * ds[col];
+                }
+                for row in (0..n).filter(|&row| free[row]) {
+                    rs[row] -= c * gj[row] * held;
+                }
+            } else if ds[n + j] != 0.0 {
+                for row in (0..n).filter(|&row| free[row]) {
+                    rs[row] -= c * gj[row] * ds[n + j];
+                }
+            }
+        }
+        for &j in engaged.iter() {
+            let gj = &g[j * n..(j + 1) * n];
+            let c2 = c * c;
+            for col in (0..n).filter(|&col| free[col]) {
+                for row in (0..n).filter(|&row| free[row]) {
+                    ns[col * n + row] += c2 * gj[row] * gj[col];
+                }
+            }
+        }
+    }
+
+    /// The engaged multipliers' step from the joint step in `ds`: `dy_E = h F_E + c G_E dx`.
+    #[inline]
+    fn engaged_multipliers(&self, dzs: &[Real], ds: &mut [Real], engaged: &[usize]) {
+        let (n, h, c) = (self.n, self.h, self.c);
+        for &j in engaged {
+            let gj = &self.g[j * n..(j + 1) * n];
+            let mut value = h * dzs[n + j];
+            for i in 0..n {
+                value += c * gj[i] * ds[i];
+            }
+            ds[n + j] = value;
         }
     }
 }
