@@ -312,3 +312,26 @@ fn cold_solves_from_one_seed_reach_random_reachable_targets() {
     assert!(reached >= 995, "only {reached} of 1000 cold solves reached their target");
     assert!(evals[500] <= 15, "median {} evaluations per cold solve", evals[500]);
 }
+
+#[test]
+fn an_attempt_a_restart_follows_gives_up_early_and_the_last_does_not() {
+    // An unreachable target: every attempt ends short of it. With 4 restarts the first 4 give up
+    // after 25 steps (still metres away), so the 5 attempts cost at most 4 x 26 steps more than
+    // the last one alone, which runs to its equilibrium as a solve without restarts does.
+    let robot = Robot::pa10();
+    let target = Point3::new(2.0, 0.5, 1.0);
+    let q0 = deg([0.0, 30.0, 0.0, 60.0, 0.0, 45.0, 0.0]);
+    let restarted = SolverSettings { restarts: 4, ..Default::default() };
+    let solution = Solver::new(robot.clone(), Vec::new(), restarted).unwrap().solve(target, &q0).unwrap();
+    assert_eq!(solution.attempts, 5);
+    assert_eq!(solution.status, Status::TargetNotReached, "{solution:?}");
+    // The last attempt is a plain solve from the 4th restart's start.
+    let alone = Solver::new(robot.clone(), Vec::new(), SolverSettings::default()).unwrap();
+    let mut start = vec![0.0; 7];
+    rnnik::tracking::restart_start(&robot, 0, 4, &mut start);
+    let last = alone.solve(target, &start).unwrap();
+    let steps = |s: &rnnik::Solution| s.stats.steps + s.stats.rejected;
+    println!("5 attempts: {} steps; the last alone: {}", steps(&solution), steps(&last));
+    assert!(steps(&solution) <= steps(&last) + 4 * 26, "{} vs {}", steps(&solution), steps(&last));
+    assert!(steps(&solution) > steps(&last) + 4 * 20, "the exploratory attempts ran: {}", steps(&solution));
+}

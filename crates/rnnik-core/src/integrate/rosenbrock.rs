@@ -72,6 +72,8 @@ pub struct Rosenbrock {
     hessian_model: Option<bool>,
     /// The step size (scaled, `c`) the last run ended with, reused by the next (warm start).
     last_scaled_step: Option<Real>,
+    /// The run's [`IntegratorSettings::curvature`].
+    curvature_allowed: bool,
 }
 
 impl Default for Rosenbrock {
@@ -94,6 +96,7 @@ impl Rosenbrock {
             trial_dz: DVector::zeros(dof + constraints),
             engaged: Vec::with_capacity(constraints),
             hessian_model: None,
+            curvature_allowed: true,
             last_scaled_step: None,
         }
     }
@@ -124,38 +127,61 @@ impl Rosenbrock {
         }
     }
 
-    /// The step when every joint is free, no constraint is engaged and the Hessian is `J^T J`
-    /// with `J` of `K` rows (3 for a position, 6 for a pose): `dx = (I + c J^T J)^-1 h F_x =
-    /// h F_x - c J^T (I + c J J^T)^-1 J h F_x` (Woodbury), a `K x K` solve instead of a `dof x
-    /// dof` one. Disengaged multipliers decay as in the general case.
-    fn solve_step_reduced<const K: usize>(
+    /// The step when no constraint is engaged and the Hessian is `J^T J` with `J` of `K` rows (3
+    /// for a position, 6 for a pose), the held joints' rows already decoupled in `ds`. Over the
+    /// free joints F, with the held ones B moving by `dx_B`: the right-hand side is
+    /// `r = h F_F - c J_F^T (J_B dx_B)` and `dx_F = (I + c J_F^T J_F)^-1 r =
+    /// r - c J_F^T (I + c J_F J_F^T)^-1 J_F r` (Woodbury), a `K x K` solve instead of a
+    /// `|F| x |F|` one. Disengaged multipliers decay as in the general case.
+    fn solve_step_reduced<const K: usize, const HELD: bool>(
         eval: &Evaluation,
+        free: &[bool],
         dzs: &[Real],
         ds: &mut [Real],
         n: usize,
         (h, c, damped): (Real, Real, Real),
     ) -> bool {
         let (jac, stride) = eval.task_jacobian_columns(); // column i: the first K of `stride` values
+        // What the held joints' decay moves the task by (nothing when every joint is free).
+        let mut held = SVector::<Real, K>::zeros();
+        let is_free = |i: usize| !HELD || free[i];
+        if HELD {
+            for i in (0..n).filter(|&i| !free[i]) {
+                held += SVector::<Real, K>::from_column_slice(&jac[stride * i..stride * i + K]) * ds[i];
+            }
+        }
         let mut jjt = SMatrix::<Real, K, K>::identity();
         let mut t = SVector::<Real, K>::zeros();
-        for (i, &f) in dzs[..n].iter().enumerate() {
+        for i in 0..n {
+            if !is_free(i) {
+                continue;
+            }
             let column = &jac[stride * i..stride * i + K];
+            let r = if !HELD {
+                h * dzs[i]
+            } else {
+                let moved: Real = (0..K).map(|a| column[a] * held[a]).sum();
+                h * dzs[i] - c * moved
+            };
+            ds[i] = r;
             // The upper triangle only (the matrix is symmetric; the solve reads no more).
             for a in 0..K {
                 let ca = c * column[a];
                 for b in a..K {
                     jjt[(a, b)] += ca * column[b];
                 }
-                t[a] += column[a] * (h * f);
+                t[a] += column[a] * r;
             }
         }
         // Column-major with the upper triangle filled: row-major with the lower one, as read.
         if !ldlt_solve_in_place(jjt.as_mut_slice(), t.as_mut_slice(), K) {
             return false;
         }
-        let (jac, s) = (&eval.task_jacobian, t);
-        for (i, (d, &f)) in ds[..n].iter_mut().zip(&dzs[..n]).enumerate() {
-            *d = h * f - c * jac.fixed_view::<K, 1>(0, i).dot(&s);
+        let jac = &eval.task_jacobian;
+        for (i, d) in ds[..n].iter_mut().enumerate() {
+            if is_free(i) {
+                *d -= c * jac.fixed_view::<K, 1>(0, i).dot(&t);
+            }
         }
         for j in n..ds.len() {
             ds[j] = damped * dzs[j];
@@ -188,11 +214,14 @@ impl Rosenbrock {
 
         decouple(lin, n, dzs, ds, damped, engaged);
         let all_free = lin.free.iter().all(|&f| f);
-        if all_free && engaged.is_empty() && !curvature {
-            // Nothing held, nothing engaged, Gauss-Newton Hessian: a solve of the task's size does.
-            match eval.rows() {
-                3 => return Self::solve_step_reduced::<3>(eval, dzs, ds, n, (h, c, damped)),
-                6 => return Self::solve_step_reduced::<6>(eval, dzs, ds, n, (h, c, damped)),
+        if engaged.is_empty() && !curvature {
+            // Nothing engaged, Gauss-Newton Hessian: a solve of the task's size does.
+            let (free, scales) = (&lin.free, (h, c, damped));
+            match (eval.rows(), all_free) {
+                (3, true) => return Self::solve_step_reduced::<3, false>(eval, free, dzs, ds, n, scales),
+                (3, false) => return Self::solve_step_reduced::<3, true>(eval, free, dzs, ds, n, scales),
+                (6, true) => return Self::solve_step_reduced::<6, false>(eval, free, dzs, ds, n, scales),
+                (6, false) => return Self::solve_step_reduced::<6, true>(eval, free, dzs, ds, n, scales),
                 _ => {} // other heights: the general solve below, with `hessian` built for it
             }
         }
@@ -221,11 +250,10 @@ impl Rosenbrock {
         stats: &mut Statistics,
     ) -> (Real, Real) {
         stats.jacobian_evals += 1;
-        let curvature = stats.rejected >= CURVATURE_AFTER_REJECTIONS && eval.position_error() > CURVATURE_ERROR;
-        let reduced = !curvature
-            && has_reduced_step(eval.rows())
-            && self.lin.free.iter().all(|&f| f)
-            && !self.lin.engaged.iter().any(|&e| e);
+        let curvature = self.curvature_allowed
+            && stats.rejected >= CURVATURE_AFTER_REJECTIONS
+            && eval.position_error() > CURVATURE_ERROR;
+        let reduced = !curvature && has_reduced_step(eval.rows()) && !self.lin.engaged.iter().any(|&e| e);
         // The Hessian model depends on the state only: a rejected step reuses it.
         if !reduced && self.hessian_model != Some(curvature) {
             self.build_hessian(equations, eval, curvature);
@@ -293,6 +321,7 @@ impl Integrator for Rosenbrock {
         let mut merit = equations.merit(eval);
         let mut scaled = self.last_scaled_step.unwrap_or_else(|| initial_scaled_step(eval));
         self.hessian_model = None;
+        self.curvature_allowed = settings.curvature;
         let mut best_residual = residual;
         let mut since_best = 0;
         loop {

@@ -133,6 +133,16 @@ pub struct IntegratorSettings {
     pub atol: Real,
     /// Smallest step size before the run counts as stalled (network time, s).
     pub min_step: Real,
+    /// Whether Rosenbrock's Hessian model may add the position task's curvature after repeated
+    /// rejections far from the target (see `integrate/rosenbrock.rs`): it is what lets a run
+    /// settle where the error cannot vanish, at the price of a full solve per step. A cold
+    /// solve's attempts that a restart follows go without it.
+    #[serde(default = "curvature_default")]
+    pub curvature: bool,
+}
+
+fn curvature_default() -> bool {
+    true
 }
 
 impl Default for IntegratorSettings {
@@ -147,6 +157,7 @@ impl Default for IntegratorSettings {
             rtol: 1e-12,
             atol: 1e-13,
             min_step: 1e-14,
+            curvature: true,
         }
     }
 }

@@ -43,6 +43,28 @@ pub struct Tolerances<'a> {
     pub settings: &'a IntegratorSettings,
     /// Checked every [`CHECK_EVERY`] steps, when given.
     pub cancel: Option<&'a CancelToken>,
+    /// Steps (accepted and rejected) after which the run stops at [`StopReason::StepCap`]: the
+    /// settings' `max_steps`, or less for an attempt a restart may follow.
+    pub max_steps: usize,
+    /// Steps after which a run still farther than `give_up_error` (m) from the target stops at
+    /// [`StopReason::StepCap`]: an attempt a restart follows gives up where a fresh start is
+    /// cheaper than its own continuation.
+    pub give_up_after: usize,
+    /// See `give_up_after` (m).
+    pub give_up_error: Real,
+}
+
+impl<'a> Tolerances<'a> {
+    /// The stop test of `settings`, with its own step cap.
+    pub fn new(settings: &'a IntegratorSettings, cancel: Option<&'a CancelToken>) -> Self {
+        Self {
+            settings,
+            cancel,
+            max_steps: settings.max_steps,
+            give_up_after: usize::MAX,
+            give_up_error: Real::INFINITY,
+        }
+    }
 }
 
 impl StopTest for Tolerances<'_> {
@@ -67,6 +89,9 @@ impl StopTest for Tolerances<'_> {
             let ratio = eval.conditioning();
             return Some(if ratio < SINGULAR_RATIO { StopReason::Singular { ratio } } else { StopReason::Equilibrium });
         }
+        if stats.steps + stats.rejected >= self.give_up_after && eval.position_error() > self.give_up_error {
+            return Some(StopReason::StepCap);
+        }
         self.rejected(stats)
     }
 
@@ -79,7 +104,7 @@ impl StopTest for Tolerances<'_> {
         {
             return Some(StopReason::Cancelled);
         }
-        if taken >= self.settings.max_steps {
+        if taken >= self.max_steps {
             Some(StopReason::StepCap)
         } else if stats.rhs_evals >= self.settings.max_rhs_evals {
             Some(StopReason::EvaluationCap)
@@ -147,7 +172,7 @@ mod tests {
             integrator.reset();
             z.copy_from_slice(&q0);
             let mut stats = Statistics::default();
-            let tolerances = Tolerances { settings: &settings, cancel: None };
+            let tolerances = Tolerances::new(&settings, None);
             let reason = integrator.integrate(&network, &mut eval, &mut z, &mut dz, &settings, &tolerances, &mut stats);
             assert_eq!(reason, StopReason::Converged, "{kind:?}");
             assert!(stats.steps > 2 && eval.position_error() <= settings.position_tol, "{kind:?}: {stats:?}");

@@ -672,7 +672,7 @@ mod tests {
             let mut eval = problem.evaluation();
             let (mut z, mut dz) = (DVector::from_column_slice(&start), DVector::zeros(7));
             let mut stats = Statistics::default();
-            let stop = Tolerances { settings: &settings, cancel: None };
+            let stop = Tolerances::new(&settings, None);
             let reason = integrator.integrate(&network, &mut eval, &mut z, &mut dz, &settings, &stop, &mut stats);
             assert_eq!(reason, StopReason::Converged, "{kind:?}: {stats:?}");
             assert!(eval.position_error() <= 1e-9 && (z[2] - 0.3).abs() <= 1e-9, "{kind:?}: joint 2 at {}", z[2]);

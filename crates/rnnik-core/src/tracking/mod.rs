@@ -13,6 +13,7 @@ mod workspace;
 
 pub use diagnostics::{DIAGNOSTIC_FIELDS, DiagnosticField, DiagnosticKind, DiagnosticValue, Diagnostics};
 pub use parallel::{MAX_THREADS, thread_count};
+pub use restarts::restart_start;
 pub use settings::{MAX_RESTARTS, SolverSettings};
 pub use solution::Solution;
 pub use solver::Solver;

@@ -9,7 +9,7 @@ use crate::model::Robot;
 /// Writes restart start `k` (k >= 1) for `robot` and `seed` into `out` (length `dof`): point `k`
 /// of the shifted Halton sequence mapped into each joint's limits (a continuous joint's into
 /// [-pi, pi]; a side without a limit is taken 2 pi from the other).
-pub(crate) fn restart_start(robot: &Robot, seed: u64, k: usize, out: &mut [Real]) {
+pub fn restart_start(robot: &Robot, seed: u64, k: usize, out: &mut [Real]) {
     for (j, (joint, slot)) in robot.joints().iter().zip(out.iter_mut()).enumerate() {
         // Every prime is a base; joints past them reuse one, their own shift keeps them apart.
         let shift = unit(seed ^ splitmix64(j as u64 + 1));
