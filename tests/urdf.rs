@@ -388,7 +388,11 @@ fn ur5_like_loads_with_six_joints_and_its_zero_pose() {
     let robot = load("ur5_like.urdf", None, "tool0");
     assert_eq!(robot.dof(), 6);
     assert_eq!(robot.name(), "ur5_like");
-    assert_eq!(load("ur5_like.urdf", Some("base_link"), "tool0"), robot);
+    // From `base_link` the chain is the same; only the link list differs (no `world` link).
+    let from_base = load("ur5_like.urdf", Some("base_link"), "tool0");
+    assert_eq!((from_base.joints(), from_base.tip(), from_base.segments()), (robot.joints(), robot.tip(), robot.segments()));
+    assert_eq!(robot.links()[0].name, "world");
+    assert_eq!(from_base.links()[0].name, "base_link");
     let p = tip_pose(&robot, &[0.0; 6]).translation.vector;
     assert!((p - Vector3::new(0.81725, 0.19145, -0.005491)).amax() < 1e-12, "{p}");
     // Every joint origin is distinct and mobile except the first, which sits on the base axis.

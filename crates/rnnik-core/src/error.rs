@@ -139,6 +139,93 @@ pub enum ModelError {
         /// Whether no joint at all connects it (rather than it being the root of a tree).
         isolated: bool,
     },
+    /// One joint limit is out of its range (set through [`crate::Robot::with_limits`], or read
+    /// back from bytes).
+    #[error("joint `{joint}`: {field} = {} {requirement}", readable(*.value))]
+    InvalidJointLimit {
+        /// The joint's name.
+        joint: String,
+        /// `lower`, `upper`, `velocity` or `acceleration`.
+        field: &'static str,
+        /// The value given (rad, m, rad/s, m/s, rad/s^2 or m/s^2).
+        value: Real,
+        /// What it must satisfy.
+        requirement: &'static str,
+    },
+    /// A per-joint array of limits has the wrong length.
+    #[error("`{field}` has {got} values, the robot has {expected} joints")]
+    LimitsSize {
+        /// `lower`, `upper`, `velocity` or `acceleration`.
+        field: &'static str,
+        /// The length given.
+        got: usize,
+        /// The robot's dof.
+        expected: usize,
+    },
+    /// A locked joint is not one that can be locked, or its value is outside its limits.
+    #[error("locked joint `{joint}` = {value}: {reason}")]
+    LockedJoint {
+        /// The joint's name.
+        joint: String,
+        /// The value asked for (rad or m).
+        value: Real,
+        /// Why it cannot be locked there.
+        reason: String,
+    },
+    /// A `<collision>` element (or a shape given for a link) that cannot be made a body shape.
+    #[error("{file}: link `{link}`, {field}: {reason}")]
+    LinkGeometry {
+        /// The URDF file (or `<string>` for text).
+        file: String,
+        /// The link.
+        link: String,
+        /// What is at fault: ``collision 0 mesh `meshes/a.stl` ``, `collision 1 scale`, ...
+        field: String,
+        /// Why.
+        reason: String,
+    },
+    /// A shape given for a link body has an invalid field.
+    #[error("link `{link}` body shape {index} ({kind}): `{field}` {reason}")]
+    InvalidBodyShape {
+        /// The link.
+        link: String,
+        /// The shape's index in the link's list.
+        index: usize,
+        /// Its kind.
+        kind: &'static str,
+        /// The field at fault.
+        field: String,
+        /// Why.
+        reason: String,
+    },
+    /// Shapes were given for a link the robot does not have.
+    #[error("unknown link `{link}` for link bodies (the robot's links: {available})")]
+    UnknownBodyLink {
+        /// The name given.
+        link: String,
+        /// The links the robot has, comma separated.
+        available: String,
+    },
+    /// An SRDF file is not well-formed, or a `<disable_collisions>` lacks a link.
+    #[error("SRDF {file}: {reason}")]
+    MalformedSrdf {
+        /// The SRDF file.
+        file: String,
+        /// Why.
+        reason: String,
+    },
+    /// An SRDF names a link the URDF does not have.
+    #[error("SRDF {file} line {line}: unknown link `{link}` (the URDF has: {available})")]
+    UnknownSrdfLink {
+        /// The SRDF file.
+        file: String,
+        /// Line of the element (1-based).
+        line: u32,
+        /// The link named.
+        link: String,
+        /// The URDF's links, comma separated.
+        available: String,
+    },
 }
 
 fn tip_without_chain(tip: &str, isolated: bool) -> String {

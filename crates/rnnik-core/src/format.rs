@@ -22,7 +22,9 @@ use crate::error::InputError;
 const MAGIC: &[u8; 5] = b"rnnik";
 /// Bumped whenever an encoded struct changes; older bytes are refused with a clear message.
 /// Version 2: the diagnostics record gained the swept check's witness (clearance and place).
-pub const VERSION: u16 = 2;
+/// Version 3: a robot gained its link frames, bodies, self-collision exclusions and capsule
+/// fits, and each joint an acceleration limit.
+pub const VERSION: u16 = 3;
 
 thread_local! {
     /// Why the last value decoded on this thread was refused: postcard keeps no message of a

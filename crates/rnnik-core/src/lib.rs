@@ -19,7 +19,10 @@ pub use cancel::CancelToken;
 pub use collision::{Capsule, ConvexHull, Cuboid, Cylinder, HalfSpace, Obstacle, Scene, Shape, Sphere, TriMesh};
 pub use error::{AllocationError, Error, InputError, ModelError, Result, SettingsError};
 pub use integrate::{IntegratorKind, IntegratorSettings, Statistics, StopReason};
-pub use model::{Joint, JointKind, LinkPoint, LinkSegment, Robot};
+pub use model::{
+    BodyShape, CollisionGeometry, CollisionMode, Joint, JointKind, JointLimits, LinkBody, LinkPoint, LinkSegment, Robot,
+    UrdfOptions, UrdfSource,
+};
 pub use problem::{Limit, OrientationWeights, Pair, Target, Task};
 pub use scenarios::{Scenario, paper_circle, paper_circle_pose, paper_rectangle};
 pub use tracking::{

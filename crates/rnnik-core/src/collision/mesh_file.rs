@@ -69,19 +69,37 @@ impl TriMesh {
         if !(scale.is_finite() && scale > 0.0) {
             return Err(ShapeProblem::new("scale", format!("must be finite and > 0, got {scale}")));
         }
-        let extension = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
-        let (vertices, faces) = match extension.as_deref() {
-            Some("stl") => read_stl(path)?,
-            Some("obj") => read_obj(path)?,
-            _ => {
-                return Err(ShapeProblem::new(
-                    "file",
-                    format!("`{}` is neither an .stl nor an .obj file", path.display()),
-                ));
-            }
+        let extension = path.extension().and_then(|e| e.to_str()).unwrap_or_default();
+        if !["stl", "obj"].contains(&extension.to_ascii_lowercase().as_str()) {
+            return Err(ShapeProblem::new("file", format!("`{}` is neither an .stl nor an .obj file", path.display())));
+        }
+        let bytes = read_capped(path).map_err(|e| cannot_read(&path.display(), e))?;
+        Self::from_bytes(&bytes, extension, &path.display().to_string(), pose, solid, scale)
+    }
+
+    /// Reads a mesh from the bytes of an STL or OBJ file (`format` is `"stl"` or `"obj"`,
+    /// case-insensitive), as [`TriMesh::from_file`] reads a file; `name` names it in errors.
+    ///
+    /// # Errors
+    /// As [`TriMesh::from_file`], the file being `name`.
+    pub fn from_bytes(
+        bytes: &[u8],
+        format: &str,
+        name: &str,
+        pose: Isometry3<Real>,
+        solid: bool,
+        scale: Real,
+    ) -> Result<Self, ShapeProblem> {
+        if !(scale.is_finite() && scale > 0.0) {
+            return Err(ShapeProblem::new("scale", format!("must be finite and > 0, got {scale}")));
+        }
+        let (vertices, faces) = match format.to_ascii_lowercase().as_str() {
+            "stl" => read_stl(bytes, name)?,
+            "obj" => read_obj(bytes, name)?,
+            _ => return Err(ShapeProblem::new("file", format!("`{name}` is neither an .stl nor an .obj file"))),
         };
         if faces.is_empty() {
-            return Err(ShapeProblem::new("file", format!("`{}` holds no triangle", path.display())));
+            return Err(ShapeProblem::new("file", format!("`{name}` holds no triangle")));
         }
         let vertices = vertices.into_iter().map(|p| p * scale).collect();
         Ok(TriMesh::new(vertices, faces, pose, solid))
@@ -90,17 +108,16 @@ impl TriMesh {
 
 type Mesh = (Vec<Point3<Real>>, Vec<[u32; 3]>);
 
-fn cannot_read(path: &Path, reason: impl std::fmt::Display) -> ShapeProblem {
-    ShapeProblem::new("file", format!("cannot read `{}`: {reason}", path.display()))
+fn cannot_read(name: &dyn std::fmt::Display, reason: impl std::fmt::Display) -> ShapeProblem {
+    ShapeProblem::new("file", format!("cannot read `{name}`: {reason}"))
 }
 
-fn index(path: &Path, i: usize) -> Result<u32, ShapeProblem> {
-    u32::try_from(i).map_err(|_| cannot_read(path, "more than 2^32 vertices"))
+fn index(path: &str, i: usize) -> Result<u32, ShapeProblem> {
+    u32::try_from(i).map_err(|_| cannot_read(&path, "more than 2^32 vertices"))
 }
 
-fn read_stl(path: &Path) -> Result<Mesh, ShapeProblem> {
-    let bytes = read_capped(path).map_err(|e| cannot_read(path, e))?;
-    let mesh = stl_io::read_stl(&mut std::io::Cursor::new(bytes)).map_err(|e| cannot_read(path, e))?;
+fn read_stl(bytes: &[u8], path: &str) -> Result<Mesh, ShapeProblem> {
+    let mesh = stl_io::read_stl(&mut std::io::Cursor::new(bytes)).map_err(|e| cannot_read(&path, e))?;
     let vertices = mesh.vertices.iter().map(|v| Point3::new(v[0] as Real, v[1] as Real, v[2] as Real)).collect();
     let faces = mesh
         .faces
@@ -110,13 +127,12 @@ fn read_stl(path: &Path) -> Result<Mesh, ShapeProblem> {
     Ok((vertices, faces))
 }
 
-fn read_obj(path: &Path) -> Result<Mesh, ShapeProblem> {
+fn read_obj(mut bytes: &[u8], path: &str) -> Result<Mesh, ShapeProblem> {
     let options = tobj::LoadOptions { single_index: true, triangulate: true, ..tobj::LoadOptions::default() };
-    let bytes = read_capped(path).map_err(|e| cannot_read(path, e))?;
     // Materials are not used; a loader that opens nothing keeps `mtllib` from reading other files.
     let no_materials = |_: &Path| Err(tobj::LoadError::OpenFileFailed);
     let (models, _materials) =
-        tobj::load_obj_buf(&mut bytes.as_slice(), &options, no_materials).map_err(|e| cannot_read(path, e))?;
+        tobj::load_obj_buf(&mut bytes, &options, no_materials).map_err(|e| cannot_read(&path, e))?;
     let mut vertices = Vec::new();
     let mut faces = Vec::new();
     for model in models {

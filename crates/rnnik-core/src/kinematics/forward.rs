@@ -4,7 +4,7 @@ use nalgebra::{IsometryMatrix3, Matrix3, Point3, Rotation3, Vector3};
 
 use super::data::KinematicsData;
 use crate::Real;
-use crate::model::{JointKind, LinkPoint, Robot};
+use crate::model::{JointKind, LinkBody, LinkPoint, Robot};
 
 /// Computes every joint frame and the tip (tool) pose for configuration `q` (length `dof`, rad or
 /// m) into `data`, in the world frame (the base frame unless the robot was placed with
@@ -65,5 +65,15 @@ pub fn point_position(data: &KinematicsData, point: &LinkPoint) -> Point3<Real> 
     match point.carried_by {
         0 => data.base * local,
         k => data.moving_frames[k - 1] * local,
+    }
+}
+
+/// The frame (world from link) of a link body after [`forward_kinematics`]: its carrying
+/// joint's moving frame (the base for a fixed body) composed with the body's offset.
+#[inline]
+pub fn body_frame(data: &KinematicsData, body: &LinkBody) -> IsometryMatrix3<Real> {
+    match body.carried_by {
+        0 => data.base * body.offset,
+        k => data.moving_frames[k - 1] * body.offset,
     }
 }

@@ -7,7 +7,7 @@ mod jacobian;
 mod segments;
 
 pub use data::KinematicsData;
-pub use forward::{forward_kinematics, point_position};
+pub use forward::{body_frame, forward_kinematics, point_position};
 pub use jacobian::{
     add_point_hessian_along, add_point_jacobian_transpose, for_each_linear_column, jacobian, point_jacobian,
 };

@@ -36,6 +36,9 @@ pub struct Joint {
     pub upper: Real,
     /// Speed limit (rad/s or m/s), `inf` when the joint has none.
     pub velocity: Real,
+    /// Acceleration limit (rad/s^2 or m/s^2), `inf` when the joint has none (the default: URDF
+    /// carries none; set it with [`Robot::with_limits`](super::Robot::with_limits)).
+    pub acceleration: Real,
 }
 
 impl Joint {
@@ -52,7 +55,8 @@ impl Joint {
         }
     }
 
-    /// Checks the joint's numbers: finite origin and axis, lower <= upper, velocity > 0.
+    /// Checks the joint's numbers: finite origin and axis, lower <= upper, velocity > 0,
+    /// acceleration > 0 (`inf` for none).
     pub fn validate(&self) -> Result<(), ModelError> {
         let origin_finite = self.origin.translation.vector.iter().all(|v| v.is_finite())
             && self.origin.rotation.matrix().iter().all(|v| v.is_finite());
@@ -83,6 +87,14 @@ impl Joint {
                 lower: self.lower,
                 upper: self.upper,
                 velocity: self.velocity,
+            });
+        }
+        if !(self.acceleration > 0.0) {
+            return Err(ModelError::InvalidJointLimit {
+                joint: self.name.clone(),
+                field: "acceleration",
+                value: self.acceleration,
+                requirement: "must be > 0 (inf for no limit)",
             });
         }
         Ok(())

@@ -54,6 +54,7 @@ impl Robot {
                 lower: -range,
                 upper: range,
                 velocity: row.speed,
+                acceleration: Real::INFINITY,
             });
             origin = dh_fixed(row);
         }

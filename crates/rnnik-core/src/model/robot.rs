@@ -2,6 +2,9 @@
 
 use nalgebra::IsometryMatrix3;
 
+use std::collections::BTreeMap;
+
+use super::bodies::{BodyShape, CapsuleFit, CollisionGeometry, ExcludedPair, ExclusionReason, LinkBody, LinkFrame};
 use super::joint::{Joint, JointKind};
 use super::links::LinkSegment;
 use crate::Real;
@@ -33,6 +36,32 @@ pub struct Robot {
     pub(crate) tool: IsometryMatrix3<Real>,
     /// Last joint's moving frame to the tool: `tip * tool`, kept for forward kinematics.
     pub(crate) tcp: IsometryMatrix3<Real>,
+    /// Every link on the chain, base first, with its frame.
+    pub(crate) links: Vec<LinkFrame>,
+    /// Bodies of the links some joint moves, base to tip.
+    pub(crate) bodies: Vec<LinkBody>,
+    /// Bodies of the links no joint moves (placed in the base frame).
+    pub(crate) fixed_bodies: Vec<LinkBody>,
+    /// Where the bodies came from.
+    pub(crate) geometry: CollisionGeometry,
+    /// Link pairs excluded from self-collision, with the reason.
+    pub(crate) excluded: Vec<ExcludedPair>,
+    /// How well each fitted capsule fits (empty unless the bodies are fitted capsules).
+    pub(crate) capsule_fits: Vec<CapsuleFit>,
+}
+
+/// New limits for some of a robot's joints ([`Robot::with_limits`]): each given field holds one
+/// value per joint, base to tip; a field left `None` keeps the robot's values.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct JointLimits {
+    /// Lower position limits (rad or m), finite.
+    pub lower: Option<Vec<Real>>,
+    /// Upper position limits (rad or m), finite, each > its lower limit.
+    pub upper: Option<Vec<Real>>,
+    /// Speed limits (rad/s or m/s), > 0 (`inf` for none).
+    pub velocity: Option<Vec<Real>>,
+    /// Acceleration limits (rad/s^2 or m/s^2), > 0 (`inf` for none).
+    pub acceleration: Option<Vec<Real>>,
 }
 
 /// The serialised form of a [`Robot`]: its parts, validated again when read back.
@@ -45,6 +74,11 @@ struct RobotParts {
     base_column: Option<LinkSegment>,
     base: IsometryMatrix3<Real>,
     tool: IsometryMatrix3<Real>,
+    links: Vec<LinkFrame>,
+    bodies: Vec<LinkBody>,
+    geometry: CollisionGeometry,
+    excluded: Vec<ExcludedPair>,
+    capsule_fits: Vec<CapsuleFit>,
 }
 
 impl From<Robot> for RobotParts {
@@ -57,6 +91,11 @@ impl From<Robot> for RobotParts {
             base_column: r.base_column,
             base: r.base,
             tool: r.tool,
+            links: r.links,
+            bodies: r.fixed_bodies.into_iter().chain(r.bodies).collect(),
+            geometry: r.geometry,
+            excluded: r.excluded,
+            capsule_fits: r.capsule_fits,
         }
     }
 }
@@ -71,6 +110,11 @@ impl TryFrom<RobotParts> for Robot {
             if let Some(column) = p.base_column {
                 robot.set_base_column(column)?;
             }
+            robot.set_links(p.links)?;
+            let bodies = p.bodies.into_iter().map(|b| (b.link, b.shapes)).collect();
+            robot.set_bodies(bodies, p.geometry)?;
+            robot.set_excluded(p.excluded)?;
+            robot.capsule_fits = p.capsule_fits;
             Ok(robot)
         };
         build().map_err(crate::format::refuse)
@@ -174,7 +218,28 @@ impl Robot {
             placed: false,
             tool: identity,
             tcp: tip,
+            links: Vec::new(),
+            bodies: Vec::new(),
+            fixed_bodies: Vec::new(),
+            geometry: CollisionGeometry::Segments,
+            excluded: Vec::new(),
+            capsule_fits: Vec::new(),
         };
+        // Without link names of its own, the chain's links are the base and each joint's moving
+        // frame, and the links a joint joins are adjacent.
+        let count = robot.joints.len();
+        robot.links = (0..=count)
+            .map(|k| LinkFrame {
+                name: if k == 0 { "base".to_string() } else { format!("link{k}") },
+                carried_by: k,
+                offset: identity,
+            })
+            .collect();
+        robot.excluded = robot
+            .links
+            .windows(2)
+            .map(|w| ExcludedPair { a: w[0].name.clone(), b: w[1].name.clone(), reason: ExclusionReason::Adjacent })
+            .collect();
         // The chain is complete without its segments, and they are derived from its kinematics.
         (robot.segments, robot.base_column) = crate::kinematics::derive_segments(&robot, names);
         Ok(robot)
@@ -405,6 +470,200 @@ impl Robot {
                 });
             }
         }
+        Ok(())
+    }
+}
+
+/// The link geometry: link frames, bodies, self-collision exclusions, limits.
+impl Robot {
+    /// Every link on the chain, base first, with the frame it is fixed to.
+    pub fn links(&self) -> &[LinkFrame] {
+        &self.links
+    }
+
+    /// The bodies of the links some joint moves, base to tip (empty with
+    /// [`CollisionGeometry::Segments`]).
+    pub fn bodies(&self) -> &[LinkBody] {
+        &self.bodies
+    }
+
+    /// The bodies of the links no joint moves (the base link, links before the first free
+    /// joint, links on locked joints before it), each with `carried_by == 0` and its offset from
+    /// the base frame: they never move.
+    pub fn fixed_bodies(&self) -> &[LinkBody] {
+        &self.fixed_bodies
+    }
+
+    /// Which source the bodies came from.
+    pub fn collision_geometry(&self) -> CollisionGeometry {
+        self.geometry
+    }
+
+    /// The link pairs excluded from self-collision, each with its reason: links a joint joins
+    /// (`adjacent`), then pairs an SRDF's `<disable_collisions>` names (`srdf: <reason>`).
+    pub fn excluded_pairs(&self) -> &[ExcludedPair] {
+        &self.excluded
+    }
+
+    /// For bodies fitted as capsules ([`CollisionGeometry::Capsules`]), how each capsule fits
+    /// its `<collision>` element; empty otherwise.
+    pub fn capsule_fits(&self) -> &[CapsuleFit] {
+        &self.capsule_fits
+    }
+
+    /// Acceleration limits (rad/s^2 or m/s^2, `inf` for none).
+    pub fn acceleration_limits(&self) -> impl ExactSizeIterator<Item = Real> + '_ {
+        self.joints.iter().map(|j| j.acceleration)
+    }
+
+    /// This robot with `bodies` as its link bodies (link name -> shapes in that link's frame),
+    /// replacing every body it had: links not named get none. The geometry becomes
+    /// [`CollisionGeometry::User`] and the capsule fits are cleared.
+    ///
+    /// # Errors
+    /// [`ModelError::UnknownBodyLink`] for a link not on the chain (listing the links), or
+    /// [`ModelError::InvalidBodyShape`] for a shape with an invalid field.
+    pub fn with_link_bodies(mut self, bodies: BTreeMap<String, Vec<BodyShape>>) -> Result<Self, ModelError> {
+        self.set_bodies(bodies.into_iter().collect(), CollisionGeometry::User)?;
+        self.capsule_fits.clear();
+        Ok(self)
+    }
+
+    /// This robot with some of its joint limits replaced (see [`JointLimits`]). A continuous
+    /// joint may be given a finite range this way.
+    ///
+    /// # Errors
+    /// [`ModelError::LimitsSize`] for an array whose length is not `dof`, and
+    /// [`ModelError::InvalidJointLimit`] naming the joint and field for a non-finite position
+    /// limit, a lower limit not below the upper one, or a speed or acceleration not > 0.
+    pub fn with_limits(mut self, limits: &JointLimits) -> Result<Self, ModelError> {
+        let dof = self.dof();
+        let fields = [
+            ("lower", &limits.lower),
+            ("upper", &limits.upper),
+            ("velocity", &limits.velocity),
+            ("acceleration", &limits.acceleration),
+        ];
+        for (field, values) in fields {
+            if let Some(values) = values.as_ref().filter(|v| v.len() != dof) {
+                return Err(ModelError::LimitsSize { field, got: values.len(), expected: dof });
+            }
+        }
+        for (i, joint) in self.joints.iter_mut().enumerate() {
+            let pick = |v: &Option<Vec<Real>>, current: Real| v.as_ref().map_or(current, |v| v[i]);
+            let lower = pick(&limits.lower, joint.lower);
+            let upper = pick(&limits.upper, joint.upper);
+            let velocity = pick(&limits.velocity, joint.velocity);
+            let acceleration = pick(&limits.acceleration, joint.acceleration);
+            let invalid = |field, value, requirement| ModelError::InvalidJointLimit {
+                joint: joint.name.clone(),
+                field,
+                value,
+                requirement,
+            };
+            for (field, value, given) in [("lower", lower, &limits.lower), ("upper", upper, &limits.upper)] {
+                if given.is_some() && !value.is_finite() {
+                    return Err(invalid(field, value, "must be finite"));
+                }
+            }
+            if (limits.lower.is_some() || limits.upper.is_some()) && !(lower < upper) {
+                let field = if limits.lower.is_some() { "lower" } else { "upper" };
+                let value = if limits.lower.is_some() { lower } else { upper };
+                return Err(invalid(field, value, "must be below the upper limit"));
+            }
+            if !(velocity > 0.0) {
+                return Err(invalid("velocity", velocity, "must be > 0 (inf for no limit)"));
+            }
+            if !(acceleration > 0.0) {
+                return Err(invalid("acceleration", acceleration, "must be > 0 (inf for no limit)"));
+            }
+            (joint.lower, joint.upper, joint.velocity, joint.acceleration) = (lower, upper, velocity, acceleration);
+        }
+        Ok(self)
+    }
+
+    /// Every body placed in the world frame at configuration `q`: (link name, its shapes), the
+    /// fixed bodies first, then the moving ones base to tip. For drawing and checks; the solver
+    /// places shapes from the joint frames it has ([`crate::kinematics::body_frame`]).
+    ///
+    /// # Errors
+    /// [`InputError::SizeMismatch`] or [`InputError::NonFinite`] for a bad `q`.
+    pub fn link_bodies(&self, q: &[Real]) -> Result<Vec<(String, Vec<crate::collision::Shape>)>, InputError> {
+        crate::error::check_finite("q", q, self.dof())?;
+        let mut data = crate::kinematics::KinematicsData::new(self);
+        crate::kinematics::forward_kinematics(self, &mut data, q);
+        Ok(self
+            .fixed_bodies
+            .iter()
+            .chain(&self.bodies)
+            .map(|body| {
+                let frame = crate::kinematics::body_frame(&data, body);
+                (body.link.clone(), body.shapes.iter().map(|s| s.placed(&frame)).collect())
+            })
+            .collect())
+    }
+
+    /// Every link name, comma separated (for messages).
+    fn link_frame_names(&self) -> String {
+        self.links.iter().map(|l| l.name.as_str()).collect::<Vec<_>>().join(", ")
+    }
+
+    /// Replaces the link frames (when loading a URDF or rebuilding a robot from its parts).
+    pub(crate) fn set_links(&mut self, links: Vec<LinkFrame>) -> Result<(), ModelError> {
+        for link in &links {
+            if link.carried_by > self.dof() {
+                return Err(ModelError::InvalidGeometry {
+                    joint: link.name.clone(),
+                    field: "origin",
+                    reason: format!("the link is carried by {} joints, the chain has {}", link.carried_by, self.dof()),
+                });
+            }
+            check_placement(&link.name, &link.offset)?;
+        }
+        self.links = links;
+        Ok(())
+    }
+
+    /// Replaces the bodies by `bodies` (link name -> shapes in its frame), from `geometry`.
+    pub(crate) fn set_bodies(
+        &mut self,
+        bodies: Vec<(String, Vec<BodyShape>)>,
+        geometry: CollisionGeometry,
+    ) -> Result<(), ModelError> {
+        let mut placed = Vec::with_capacity(bodies.len());
+        for (link, shapes) in bodies {
+            let Some(frame) = self.links.iter().find(|l| l.name == link) else {
+                return Err(ModelError::UnknownBodyLink { link, available: self.link_frame_names() });
+            };
+            for (index, shape) in shapes.iter().enumerate() {
+                shape.check().map_err(|p| ModelError::InvalidBodyShape {
+                    link: link.clone(),
+                    index,
+                    kind: shape.kind(),
+                    field: p.field,
+                    reason: p.reason,
+                })?;
+            }
+            placed.push(LinkBody::new(frame, shapes));
+        }
+        // Base to tip, in the order of the links.
+        let rank = |b: &LinkBody| self.links.iter().position(|l| l.name == b.link);
+        placed.sort_by_key(rank);
+        let (fixed, moving) = placed.into_iter().partition(|b| b.carried_by == 0);
+        (self.fixed_bodies, self.bodies, self.geometry) = (fixed, moving, geometry);
+        Ok(())
+    }
+
+    /// Replaces the self-collision exclusions, each naming two links of the chain.
+    pub(crate) fn set_excluded(&mut self, excluded: Vec<ExcludedPair>) -> Result<(), ModelError> {
+        for pair in &excluded {
+            for name in [&pair.a, &pair.b] {
+                if !self.links.iter().any(|l| &l.name == name) {
+                    return Err(ModelError::UnknownBodyLink { link: name.clone(), available: self.link_frame_names() });
+                }
+            }
+        }
+        self.excluded = excluded;
         Ok(())
     }
 }
