@@ -390,7 +390,10 @@ fn ur5_like_loads_with_six_joints_and_its_zero_pose() {
     assert_eq!(robot.name(), "ur5_like");
     // From `base_link` the chain is the same; only the link list differs (no `world` link).
     let from_base = load("ur5_like.urdf", Some("base_link"), "tool0");
-    assert_eq!((from_base.joints(), from_base.tip(), from_base.segments()), (robot.joints(), robot.tip(), robot.segments()));
+    assert_eq!(
+        (from_base.joints(), from_base.tip(), from_base.segments()),
+        (robot.joints(), robot.tip(), robot.segments())
+    );
     assert_eq!(robot.links()[0].name, "world");
     assert_eq!(from_base.links()[0].name, "base_link");
     let p = tip_pose(&robot, &[0.0; 6]).translation.vector;

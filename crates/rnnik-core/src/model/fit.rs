@@ -205,7 +205,8 @@ fn circumcircle(a: &Point2<Real>, b: &Point2<Real>, c: &Point2<Real>) -> (Point2
     let scale = ab.norm_squared().max(ac.norm_squared());
     if det.abs() <= 1e-14 * scale {
         let pairs = [(a, b), (a, c), (b, c)];
-        let (p, q) = pairs.iter().fold(pairs[0], |m, &(p, q)| if (p - q).norm() > (m.0 - m.1).norm() { (p, q) } else { m });
+        let (p, q) =
+            pairs.iter().fold(pairs[0], |m, &(p, q)| if (p - q).norm() > (m.0 - m.1).norm() { (p, q) } else { m });
         let centre = nalgebra::center(p, q);
         return (centre, (p - centre).norm());
     }
@@ -241,7 +242,8 @@ mod tests {
 
     #[test]
     fn points_in_a_ball_give_a_sphere() {
-        let points: Vec<Point3<Real>> = spiral().map(|d| Point3::from(d * 0.3)).chain(spiral().map(|d| Point3::from(-d * 0.3))).collect();
+        let points: Vec<Point3<Real>> =
+            spiral().map(|d| Point3::from(d * 0.3)).chain(spiral().map(|d| Point3::from(-d * 0.3))).collect();
         let c = fit_capsule(&points);
         assert!((c.b - c.a).norm() < 0.02 && (c.radius - 0.3).abs() < 0.01, "{c:?}");
         assert!(points.iter().all(|p| distance_to_axis(&c, p) <= c.radius + 1e-12));

@@ -491,8 +491,12 @@ fn held_motion(
 /// A joint's own motion for value `q` (as [`Joint::motion`]).
 fn joint_motion(kind: JointKind, axis: &Unit<Vector3<Real>>, q: Real) -> IsometryMatrix3<Real> {
     match kind {
-        JointKind::Revolute => IsometryMatrix3::from_parts(Translation3::identity(), Rotation3::from_axis_angle(axis, q)),
-        JointKind::Prismatic => IsometryMatrix3::from_parts(Translation3::from(axis.into_inner() * q), Rotation3::identity()),
+        JointKind::Revolute => {
+            IsometryMatrix3::from_parts(Translation3::identity(), Rotation3::from_axis_angle(axis, q))
+        }
+        JointKind::Prismatic => {
+            IsometryMatrix3::from_parts(Translation3::from(axis.into_inner() * q), Rotation3::identity())
+        }
     }
 }
 

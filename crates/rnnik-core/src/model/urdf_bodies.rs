@@ -90,7 +90,11 @@ fn element(
     let origin = origin(&collision.origin).ok_or_else(|| fail("origin".into(), "xyz and rpy must be finite".into()))?;
     let pose = to_isometry(&origin);
     let positive = |what: &str, v: Real| {
-        if v.is_finite() && v > 0.0 { Ok(v) } else { Err(fail(what.into(), format!("must be finite and > 0, got {v}"))) }
+        if v.is_finite() && v > 0.0 {
+            Ok(v)
+        } else {
+            Err(fail(what.into(), format!("must be finite and > 0, got {v}")))
+        }
     };
     let primitive = match &collision.geometry {
         urdf_rs::Geometry::Box { size } => {
@@ -106,11 +110,16 @@ fn element(
         urdf_rs::Geometry::Capsule { radius, length } => {
             let half = positive("capsule length", *length)? / 2.0;
             let r = positive("capsule radius", *radius)?;
-            BodyShape::Capsule(Capsule { a: origin * Point3::new(0.0, 0.0, -half), b: origin * Point3::new(0.0, 0.0, half), radius: r })
+            BodyShape::Capsule(Capsule {
+                a: origin * Point3::new(0.0, 0.0, -half),
+                b: origin * Point3::new(0.0, 0.0, half),
+                radius: r,
+            })
         }
-        urdf_rs::Geometry::Sphere { radius } => {
-            BodyShape::Sphere(Sphere { center: Point3::from(origin.translation.vector), radius: positive("sphere radius", *radius)? })
-        }
+        urdf_rs::Geometry::Sphere { radius } => BodyShape::Sphere(Sphere {
+            center: Point3::from(origin.translation.vector),
+            radius: positive("sphere radius", *radius)?,
+        }),
         urdf_rs::Geometry::Mesh { filename, scale } => {
             let scale = scale.map_or([1.0; 3], |s| s.0);
             if let Some(bad) = scale.iter().find(|s| !(s.is_finite() && **s > 0.0)) {
@@ -127,7 +136,10 @@ fn element(
                 CollisionMode::Capsules => {
                     let in_link: Vec<Point3<Real>> = hull.iter().map(|p| origin * p).collect();
                     let capsule = fit_capsule(&in_link);
-                    Element { shape: BodyShape::Capsule(capsule), volumes: Some((capsule_volume(&capsule), hull_volume(&hull, &faces))) }
+                    Element {
+                        shape: BodyShape::Capsule(capsule),
+                        volumes: Some((capsule_volume(&capsule), hull_volume(&hull, &faces))),
+                    }
                 }
                 _ => Element { shape: BodyShape::ConvexHull(ConvexHull::new(hull, pose)), volumes: None },
             });
@@ -146,7 +158,10 @@ fn element(
                 })
                 .collect();
             let capsule = fit_capsule(&corners);
-            Element { shape: BodyShape::Capsule(capsule), volumes: Some((capsule_volume(&capsule), 8.0 * h.x * h.y * h.z)) }
+            Element {
+                shape: BodyShape::Capsule(capsule),
+                volumes: Some((capsule_volume(&capsule), 8.0 * h.x * h.y * h.z)),
+            }
         }
         BodyShape::Cylinder(c) => {
             let capsule = cylinder_capsule(&c, &origin);
@@ -205,7 +220,9 @@ fn mesh_vertices(filename: &str, meshes: &MeshSource<'_>, fail: Fail<'_>) -> Res
         MeshSource::Embedded(files) => {
             let relative = filename.strip_prefix("package://").unwrap_or(filename);
             match files.iter().find(|(name, _)| *name == relative) {
-                Some((name, bytes)) => read(TriMesh::from_bytes(bytes, &format, name, Isometry3::identity(), false, 1.0)),
+                Some((name, bytes)) => {
+                    read(TriMesh::from_bytes(bytes, &format, name, Isometry3::identity(), false, 1.0))
+                }
                 None => Err(fail(field(), "is not among the shipped meshes".into())),
             }
         }
@@ -215,7 +232,8 @@ fn mesh_vertices(filename: &str, meshes: &MeshSource<'_>, fail: Fail<'_>) -> Res
                 Some(path) => read(TriMesh::from_file(path, Isometry3::identity(), false, 1.0)),
                 None => {
                     let tried: Vec<String> = candidates.iter().map(|c| format!("`{}`", c.display())).collect();
-                    let tried = if tried.is_empty() { "none (no folder to look in)".to_string() } else { tried.join(", ") };
+                    let tried =
+                        if tried.is_empty() { "none (no folder to look in)".to_string() } else { tried.join(", ") };
                     Err(fail(field(), format!("no such file; tried {tried}")))
                 }
             }
@@ -249,8 +267,9 @@ mod tests {
     #[test]
     fn package_names_try_both_spellings_in_every_folder_then_the_urdf_folder() {
         let got = candidates("package://pkg/meshes/a.stl", Some(Path::new("/u")), &[PathBuf::from("/p")]);
-        let want: Vec<PathBuf> =
-            ["/p/pkg/meshes/a.stl", "/p/meshes/a.stl", "/u/pkg/meshes/a.stl", "/u/meshes/a.stl"].map(PathBuf::from).into();
+        let want: Vec<PathBuf> = ["/p/pkg/meshes/a.stl", "/p/meshes/a.stl", "/u/pkg/meshes/a.stl", "/u/meshes/a.stl"]
+            .map(PathBuf::from)
+            .into();
         assert_eq!(got, want);
         assert_eq!(candidates("m/a.obj", Some(Path::new("/u")), &[]), vec![PathBuf::from("/u/m/a.obj")]);
         assert_eq!(candidates("file:///abs/a.obj", None, &[]), vec![PathBuf::from("/abs/a.obj")]);
@@ -258,7 +277,8 @@ mod tests {
 
     #[test]
     fn the_cylinder_capsule_contains_its_rims() {
-        let origin = IsometryMatrix3::from_parts(Translation3::new(0.1, 0.0, 0.0), Rotation3::from_euler_angles(0.3, 0.0, 0.0));
+        let origin =
+            IsometryMatrix3::from_parts(Translation3::new(0.1, 0.0, 0.0), Rotation3::from_euler_angles(0.3, 0.0, 0.0));
         for (r, h) in [(0.05, 0.2), (0.2, 0.01)] {
             let c = cylinder_capsule(&Cylinder::new(r, h, to_isometry(&origin)), &origin);
             for k in 0..360 {
