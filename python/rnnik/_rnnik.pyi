@@ -68,6 +68,8 @@ INTEGRATORS: tuple[str, ...]
 """The integrator names ``Solver`` accepts."""
 __version__: str
 
+_CollisionMode = Literal["segments", "hulls", "capsules"]
+
 class RnnikError(Exception):
     """Root of every error rnnik raises."""
 
@@ -108,24 +110,59 @@ class Robot:
             Robot: the PA-10.
         """
     @staticmethod
-    def from_urdf(path: Union[str, os.PathLike[str]], tip_link: str, base_link: Optional[str] = None) -> Robot:
+    def from_urdf(
+        path: Union[str, os.PathLike[str]],
+        tip_link: str,
+        base_link: Optional[str] = None,
+        *,
+        collision: _CollisionMode = "segments",
+        package_dirs: Optional[Iterable[Union[str, os.PathLike[str]]]] = None,
+        locked: Optional[dict[str, float]] = None,
+        srdf: Union[str, os.PathLike[str], None] = None,
+    ) -> Robot:
         """Loads the serial chain from `base_link` to `tip_link` of a URDF file.
 
-        Only the joints on the path from the base link to the tip link count; branches off it
-        (gripper fingers, mimic joints) are ignored and fixed joints are folded in.
+        Only the joints on the path from the base link to the tip link count; fixed and locked
+        joints are folded in. Branches off the path (gripper fingers, mimic joints) add no joint;
+        with link bodies their links are held still (at their locked value, else 0 clamped into
+        their limits) and their `<collision>` elements join the body of the chain link they hang
+        from.
 
         Args:
             path (str | os.PathLike): the URDF file.
             tip_link (str): the link whose frame is the tip (flange) frame.
             base_link (str | None): the link whose frame is the world frame; None takes the
                 root of the tree.
+            collision (str): the link geometry: `"segments"` (segments between joint origins,
+                `<collision>` not read), `"hulls"` (primitives, meshes as convex hulls) or
+                `"capsules"` (one capsule fitted around each element).
+            package_dirs (Sequence[str | os.PathLike] | None): folders where `package://pkg/rest`
+                meshes are looked for (as `<dir>/pkg/rest` and `<dir>/rest`), before the URDF's
+                folder.
+            locked (dict[str, float] | None): joints held at a value (rad or m).
+            srdf (str | os.PathLike | None): an SRDF whose `<disable_collisions>` pairs are
+                excluded from self-collision.
 
         Returns:
             Robot: the chain.
 
         Raises:
             UrdfError: the file cannot be read or parsed, a link is unknown, a joint on the chain
-                is unsupported or lacks limits.
+                is unsupported or lacks limits, a mesh cannot be found or read, a locked joint is
+                not on the tree or held outside its limits, the SRDF is malformed or names an
+                unknown link.
+        """
+    @staticmethod
+    def panda(collision: _CollisionMode = "hulls") -> Robot:
+        """The Franka Emika Panda, shipped with its collision meshes: 7 revolute joints from
+        `panda_link0` to `panda_grasptarget` (between the fingertips, 0.105 m beyond the hand),
+        fingers held open at 0.04 m and folded into `panda_hand`'s body.
+
+        Args:
+            collision (str): `"segments"`, `"hulls"` or `"capsules"`.
+
+        Returns:
+            Robot: the Panda.
         """
     @staticmethod
     def from_urdf_string(xml: str, tip_link: str, base_link: Optional[str] = None) -> Robot:
@@ -221,6 +258,78 @@ class Robot:
 
         Raises:
             ModelError: the radius is negative or not finite, or the robot has no such link.
+        """
+    @property
+    def acceleration_limits(self) -> _FloatArray:
+        """Acceleration limits, shape (dof,), rad/s^2 or m/s^2 (`inf` where a joint has none)."""
+    def with_limits(
+        self,
+        lower: Optional[npt.ArrayLike] = None,
+        upper: Optional[npt.ArrayLike] = None,
+        velocity: Optional[npt.ArrayLike] = None,
+        acceleration: Optional[npt.ArrayLike] = None,
+    ) -> Robot:
+        """A copy of this robot with some joint limits replaced; each given array has one value per
+        joint (a continuous joint may be given a range this way).
+
+        Args:
+            lower (array_like | None): lower position limits, shape (dof,), rad or m, finite.
+            upper (array_like | None): upper position limits, shape (dof,), each above its lower.
+            velocity (array_like | None): speed limits, shape (dof,), rad/s or m/s, > 0 (inf for
+                none).
+            acceleration (array_like | None): acceleration limits, shape (dof,), rad/s^2 or
+                m/s^2, > 0 (inf for none).
+
+        Returns:
+            Robot: the copy.
+
+        Raises:
+            ModelError: an array of the wrong length, or a value out of its range (naming the
+                joint and the field).
+        """
+    @property
+    def chain_links(self) -> list[str]:
+        """The links of the chain, base first (list of str): the names `with_link_bodies` takes."""
+    @property
+    def collision_geometry(self) -> Literal["segments", "hulls", "capsules", "user"]:
+        """Where the link bodies came from (str): `"segments"` (no bodies), `"hulls"`,
+        `"capsules"` or `"user"`."""
+    @property
+    def excluded_pairs(self) -> list[tuple[str, str, str]]:
+        """The link pairs excluded from self-collision, each `(link_a, link_b, reason)` with reason
+        `"adjacent"` (a joint joins them) or `"srdf: <reason>"` (list of tuple)."""
+    @property
+    def capsule_fit_report(self) -> list[dict[str, Any]]:
+        """For bodies fitted as capsules, one dict per `<collision>` element: `link` (the body),
+        `source_link` (the URDF link of the element), `element` (its index there),
+        `capsule_volume` and `hull_volume` (m^3) and `ratio` (capsule over hull, >= 1). Empty
+        for other geometry."""
+    def with_link_bodies(self, bodies: dict[str, Iterable[Obstacle]]) -> Robot:
+        """A copy of this robot whose link bodies are `bodies`, replacing all it had (links not
+        named get none); `collision_geometry` becomes `"user"`.
+
+        Args:
+            bodies (dict[str, Sequence[Obstacle]]): link name (one of `chain_links`) -> shapes
+                (`Sphere`, `Capsule`, `Box`, `Cylinder`, `ConvexHull`) whose coordinates and
+                poses are read in that link's frame, m.
+
+        Returns:
+            Robot: the copy.
+
+        Raises:
+            ModelError: an unknown link (the message lists the links), or a shape that cannot
+                be a body (a half-space, a mesh) or has an invalid field.
+        """
+    def link_bodies(self, q: npt.ArrayLike) -> list[tuple[str, list[Obstacle]]]:
+        """Every link body placed in the world frame at one configuration, for drawing and checks.
+
+        Args:
+            q (array_like): joint values, shape (dof,), rad or m.
+
+        Returns:
+            list[tuple[str, list[Obstacle]]]: per body (fixed bodies first, then base to tip)
+            its link name and its shapes as obstacles in the world frame, each named after the
+            link.
         """
     def with_tool(self, transform: npt.ArrayLike) -> Robot:
         """A copy of this robot with a tool (TCP) frame after the flange: `fk`, `fk_pose`,

@@ -1,16 +1,18 @@
 //! `rnnik.Robot`: the immutable robot model, its kinematics and its pickled form.
 
+use std::collections::BTreeMap;
 use std::path::PathBuf;
 
 use nalgebra::IsometryMatrix3;
 use pyo3::prelude::*;
-use pyo3::types::{PyBytes, PyTuple, PyType};
+use pyo3::types::{PyBytes, PyDict, PyTuple, PyType};
 
 use rnnik_core::kinematics::{KinematicsData, forward_kinematics, jacobian, point_position};
-use rnnik_core::{JointKind, Robot};
+use rnnik_core::{BodyShape, CollisionMode, JointKind, JointLimits, Obstacle, Robot, UrdfOptions, UrdfSource};
 
 use crate::convert;
-use crate::errors::{BindingError, guarded};
+use crate::errors::{ArgumentError, BindingError, guarded};
+use crate::obstacles;
 use crate::targets;
 
 /// A serial robot arm: movable joints from the base to the tip (flange), and the link segments
@@ -86,31 +88,77 @@ impl PyRobot {
 
     /// Loads the serial chain from `base_link` to `tip_link` of a URDF file.
     ///
-    /// Only the joints on the path from the base link to the tip link count; branches off it
-    /// (gripper fingers, mimic joints) are ignored and fixed joints are folded in.
+    /// Only the joints on the path from the base link to the tip link count; fixed and locked
+    /// joints are folded in. Branches off the path (gripper fingers, mimic joints) add no joint;
+    /// with link bodies their links are held still (at their locked value, else 0 clamped into
+    /// their limits) and their `<collision>` elements join the body of the chain link they hang
+    /// from.
     ///
     /// Args:
     ///     path (str | os.PathLike): the URDF file.
     ///     tip_link (str): the link whose frame is the tip (flange) frame.
     ///     base_link (str | None): the link whose frame is the world frame; None takes the
     ///         root of the tree.
+    ///     collision (str): the link geometry: `"segments"` (segments between joint origins,
+    ///         `<collision>` not read), `"hulls"` (primitives, meshes as convex hulls) or
+    ///         `"capsules"` (one capsule fitted around each element).
+    ///     package_dirs (Sequence[str | os.PathLike] | None): folders where `package://pkg/rest`
+    ///         meshes are looked for (as `<dir>/pkg/rest` and `<dir>/rest`), before the URDF's
+    ///         folder.
+    ///     locked (dict[str, float] | None): joints held at a value (rad or m).
+    ///     srdf (str | os.PathLike | None): an SRDF whose `<disable_collisions>` pairs are
+    ///         excluded from self-collision.
     ///
     /// Returns:
     ///     Robot: the chain.
     ///
     /// Raises:
     ///     UrdfError: the file cannot be read or parsed, a link is unknown, a joint on the chain
-    ///         is unsupported or lacks limits.
+    ///         is unsupported or lacks limits, a mesh cannot be found or read, a locked joint is
+    ///         not on the tree or held outside its limits, the SRDF is malformed or names an
+    ///         unknown link.
     #[staticmethod]
-    #[pyo3(signature = (path, tip_link, base_link = None))]
+    #[pyo3(signature = (path, tip_link, base_link = None, *, collision = "segments", package_dirs = None, locked = None, srdf = None))]
     fn from_urdf(
+        py: Python<'_>,
         #[pyo3(from_py_with = convert::argument::path)] path: PathBuf,
         #[pyo3(from_py_with = convert::argument::tip_link)] tip_link: String,
         #[pyo3(from_py_with = convert::argument::base_link)] base_link: Option<String>,
+        collision: &str,
+        package_dirs: Option<Vec<PathBuf>>,
+        locked: Option<BTreeMap<String, f64>>,
+        srdf: Option<PathBuf>,
     ) -> PyResult<Self> {
-        let robot =
-            guarded(|| Robot::from_urdf_file(&path, base_link.as_deref(), &tip_link).map_err(BindingError::Urdf))?;
+        let collision: CollisionMode = collision.parse().map_err(BindingError::from)?;
+        let options = UrdfOptions {
+            base_link,
+            tip_link,
+            collision,
+            package_dirs: package_dirs.unwrap_or_default(),
+            locked: locked.unwrap_or_default(),
+            srdf,
+        };
+        // Hulls and capsule fits take milliseconds per mesh.
+        let robot = py.detach(|| {
+            guarded(|| Robot::from_urdf_with(UrdfSource::File(&path), &options).map_err(BindingError::Urdf))
+        })?;
         Ok(Self { inner: robot })
+    }
+
+    /// The Franka Emika Panda, shipped with its collision meshes: 7 revolute joints from
+    /// `panda_link0` to `panda_grasptarget` (between the fingertips, 0.105 m beyond the hand),
+    /// fingers held open at 0.04 m and folded into `panda_hand`'s body.
+    ///
+    /// Args:
+    ///     collision (str): `"segments"`, `"hulls"` or `"capsules"`.
+    ///
+    /// Returns:
+    ///     Robot: the Panda.
+    #[staticmethod]
+    #[pyo3(signature = (collision = "hulls"))]
+    fn panda(collision: &str) -> PyResult<Self> {
+        let collision: CollisionMode = collision.parse().map_err(BindingError::from)?;
+        Ok(Self { inner: Robot::panda(collision) })
     }
 
     /// Loads the serial chain from `base_link` to `tip_link` of a URDF document.
@@ -349,6 +397,162 @@ impl PyRobot {
     #[getter]
     fn base<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, numpy::PyArrayDyn<f64>>> {
         targets::pose_array(py, self.inner.base())
+    }
+
+    /// Acceleration limits, shape (dof,), rad/s^2 or m/s^2 (`inf` where a joint has none).
+    #[getter]
+    fn acceleration_limits<'py>(&self, py: Python<'py>) -> Bound<'py, numpy::PyArray1<f64>> {
+        convert::array1(py, &self.inner.acceleration_limits().collect::<Vec<_>>())
+    }
+
+    /// A copy of this robot with some joint limits replaced; each given array has one value per
+    /// joint (a continuous joint may be given a range this way).
+    ///
+    /// Args:
+    ///     lower (array_like | None): lower position limits, shape (dof,), rad or m, finite.
+    ///     upper (array_like | None): upper position limits, shape (dof,), each above its lower.
+    ///     velocity (array_like | None): speed limits, shape (dof,), rad/s or m/s, > 0 (inf for
+    ///         none).
+    ///     acceleration (array_like | None): acceleration limits, shape (dof,), rad/s^2 or
+    ///         m/s^2, > 0 (inf for none).
+    ///
+    /// Returns:
+    ///     Robot: the copy.
+    ///
+    /// Raises:
+    ///     ModelError: an array of the wrong length, or a value out of its range (naming the
+    ///         joint and the field).
+    #[pyo3(signature = (lower = None, upper = None, velocity = None, acceleration = None))]
+    fn with_limits(
+        &self,
+        lower: Option<&Bound<'_, PyAny>>,
+        upper: Option<&Bound<'_, PyAny>>,
+        velocity: Option<&Bound<'_, PyAny>>,
+        acceleration: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Self> {
+        let read = |v: Option<&Bound<'_, PyAny>>, name: &'static str| -> PyResult<Option<Vec<f64>>> {
+            let Some(v) = v.filter(|v| !v.is_none()) else { return Ok(None) };
+            let floats = convert::any_floats(v, name)?;
+            if floats.shape.len() != 1 {
+                return Err(ArgumentError::Shape { name, expected: "(dof,)".into(), got: floats.shape }.into());
+            }
+            Ok(Some(floats.values))
+        };
+        let limits = JointLimits {
+            lower: read(lower, "lower")?,
+            upper: read(upper, "upper")?,
+            velocity: read(velocity, "velocity")?,
+            acceleration: read(acceleration, "acceleration")?,
+        };
+        let robot = self.inner.clone().with_limits(&limits).map_err(BindingError::from)?;
+        Ok(Self { inner: robot })
+    }
+
+    /// The links of the chain, base first (list of str): the names `with_link_bodies` takes.
+    #[getter]
+    fn chain_links(&self) -> Vec<String> {
+        self.inner.links().iter().map(|l| l.name.clone()).collect()
+    }
+
+    /// Where the link bodies came from (str): `"segments"` (no bodies), `"hulls"`,
+    /// `"capsules"` or `"user"`.
+    #[getter]
+    fn collision_geometry(&self) -> &'static str {
+        self.inner.collision_geometry().as_str()
+    }
+
+    /// The link pairs excluded from self-collision, each `(link_a, link_b, reason)` with reason
+    /// `"adjacent"` (a joint joins them) or `"srdf: <reason>"` (list of tuple).
+    #[getter]
+    fn excluded_pairs(&self) -> Vec<(String, String, String)> {
+        self.inner.excluded_pairs().iter().map(|p| (p.a.clone(), p.b.clone(), p.reason.to_string())).collect()
+    }
+
+    /// For bodies fitted as capsules, one dict per `<collision>` element: `link` (the body),
+    /// `source_link` (the URDF link of the element), `element` (its index there),
+    /// `capsule_volume` and `hull_volume` (m^3) and `ratio` (capsule over hull, >= 1). Empty
+    /// for other geometry.
+    #[getter]
+    fn capsule_fit_report<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
+        self.inner
+            .capsule_fits()
+            .iter()
+            .map(|f| {
+                let d = PyDict::new(py);
+                d.set_item("link", &f.link)?;
+                d.set_item("source_link", &f.source_link)?;
+                d.set_item("element", f.element)?;
+                d.set_item("capsule_volume", f.capsule_volume)?;
+                d.set_item("hull_volume", f.hull_volume)?;
+                d.set_item("ratio", f.ratio())?;
+                Ok(d)
+            })
+            .collect()
+    }
+
+    /// A copy of this robot whose link bodies are `bodies`, replacing all it had (links not
+    /// named get none); `collision_geometry` becomes `"user"`.
+    ///
+    /// Args:
+    ///     bodies (dict[str, Sequence[Obstacle]]): link name (one of `chain_links`) -> shapes
+    ///         (`Sphere`, `Capsule`, `Box`, `Cylinder`, `ConvexHull`) whose coordinates and
+    ///         poses are read in that link's frame, m.
+    ///
+    /// Returns:
+    ///     Robot: the copy.
+    ///
+    /// Raises:
+    ///     ModelError: an unknown link (the message lists the links), or a shape that cannot
+    ///         be a body (a half-space, a mesh) or has an invalid field.
+    #[pyo3(signature = (bodies))]
+    fn with_link_bodies(&self, bodies: BTreeMap<String, Bound<'_, PyAny>>) -> PyResult<Self> {
+        let mut shapes = BTreeMap::new();
+        for (link, items) in bodies {
+            let obstacles = obstacles::from_python(&items, "bodies")?;
+            let mut list = Vec::with_capacity(obstacles.len());
+            for (index, obstacle) in obstacles.iter().enumerate() {
+                let shape = BodyShape::from_shape(obstacle.shape()).ok_or_else(|| ArgumentError::Invalid {
+                    name: "bodies",
+                    reason: format!(
+                        "link `{link}` shape {index} is a {}: a body takes spheres, capsules, boxes, cylinders and convex hulls",
+                        obstacle.kind()
+                    ),
+                })?;
+                list.push(shape);
+            }
+            shapes.insert(link, list);
+        }
+        let robot = self.inner.clone().with_link_bodies(shapes).map_err(BindingError::from)?;
+        Ok(Self { inner: robot })
+    }
+
+    /// Every link body placed in the world frame at one configuration, for drawing and checks.
+    ///
+    /// Args:
+    ///     q (array_like): joint values, shape (dof,), rad or m.
+    ///
+    /// Returns:
+    ///     list[tuple[str, list[Obstacle]]]: per body (fixed bodies first, then base to tip)
+    ///     its link name and its shapes as obstacles in the world frame, each named after the
+    ///     link.
+    #[pyo3(signature = (q))]
+    fn link_bodies<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'_, PyAny>,
+    ) -> PyResult<Vec<(String, Vec<Bound<'py, PyAny>>)>> {
+        let q = convert::vector(q, "q", self.inner.dof())?;
+        let placed = self.inner.link_bodies(&q).map_err(BindingError::from)?;
+        placed
+            .into_iter()
+            .map(|(link, shapes)| {
+                let objects = shapes
+                    .into_iter()
+                    .map(|s| obstacles::to_python(py, &Obstacle::new(s).with_name(link.clone())))
+                    .collect::<PyResult<Vec<_>>>()?;
+                Ok((link, objects))
+            })
+            .collect()
     }
 
     fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
