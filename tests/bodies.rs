@@ -1,6 +1,8 @@
 //! Link bodies: from the URDF's `<collision>` elements (hulls, fitted capsules), from the user,
 //! locked joints, SRDF exclusions, joint limits, and the shipped Panda and iiwa.
 
+#![allow(clippy::unwrap_used)]
+
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
@@ -138,6 +140,7 @@ fn panda_capsules_contain_every_vertex_and_report_their_volume_ratios() {
 /// The Panda's grasp target by hand from the URDF's numbers.
 fn panda_grasp_target(q: &[f64; 7]) -> IsometryMatrix3<f64> {
     // The URDF's rounded quarter turn, not pi/2.
+    #[allow(clippy::approx_constant)]
     let h = 1.57079632679;
     let origins = [
         tf([0.0, 0.0, 0.333], [0.0; 3]),

@@ -118,6 +118,7 @@ impl PyRobot {
     ///         not on the tree or held outside its limits, the SRDF is malformed or names an
     ///         unknown link.
     #[staticmethod]
+    #[allow(clippy::too_many_arguments)]
     #[pyo3(signature = (path, tip_link, base_link = None, *, collision = "segments", package_dirs = None, locked = None, srdf = None))]
     fn from_urdf(
         py: Python<'_>,

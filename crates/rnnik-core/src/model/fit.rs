@@ -18,11 +18,14 @@ const SPIRAL_DIRECTIONS: usize = 240;
 /// Rounds of the local refinement around the best direction (each halves the step).
 const REFINE_ROUNDS: usize = 24;
 
+/// A convex hull's vertices and outward triangles.
+pub(crate) type Hull = (Vec<Point3<Real>>, Vec<[u32; 3]>);
+
 /// The convex hull of `points`: its vertices and its triangles (outward, counter-clockwise).
 ///
 /// # Errors
 /// Why no hull exists (fewer than 4 points, all on a plane), as a sentence fragment.
-pub(crate) fn convex_hull(points: &[Point3<Real>]) -> Result<(Vec<Point3<Real>>, Vec<[u32; 3]>), String> {
+pub(crate) fn convex_hull(points: &[Point3<Real>]) -> Result<Hull, String> {
     use parry3d_f64::math::Vector;
     let input: Vec<Vector> = points.iter().map(|p| Vector::new(p.x, p.y, p.z)).collect();
     let (vertices, faces) = parry3d_f64::transformation::try_convex_hull(&input)

@@ -89,7 +89,7 @@ impl Joint {
                 velocity: self.velocity,
             });
         }
-        if !(self.acceleration > 0.0) {
+        if self.acceleration.is_nan() || self.acceleration <= 0.0 {
             return Err(ModelError::InvalidJointLimit {
                 joint: self.name.clone(),
                 field: "acceleration",

@@ -566,15 +566,17 @@ impl Robot {
                     return Err(invalid(field, value, "must be finite"));
                 }
             }
-            if (limits.lower.is_some() || limits.upper.is_some()) && !(lower < upper) {
+            if (limits.lower.is_some() || limits.upper.is_some())
+                && (lower.is_nan() || upper.is_nan() || lower >= upper)
+            {
                 let field = if limits.lower.is_some() { "lower" } else { "upper" };
                 let value = if limits.lower.is_some() { lower } else { upper };
                 return Err(invalid(field, value, "must be below the upper limit"));
             }
-            if !(velocity > 0.0) {
+            if velocity.is_nan() || velocity <= 0.0 {
                 return Err(invalid("velocity", velocity, "must be > 0 (inf for no limit)"));
             }
-            if !(acceleration > 0.0) {
+            if acceleration.is_nan() || acceleration <= 0.0 {
                 return Err(invalid("acceleration", acceleration, "must be > 0 (inf for no limit)"));
             }
             (joint.lower, joint.upper, joint.velocity, joint.acceleration) = (lower, upper, velocity, acceleration);

@@ -28,6 +28,9 @@ struct Element {
     volumes: Option<(Real, Real)>,
 }
 
+/// Chain link name -> its shapes, in its frame.
+type Bodies = Vec<(String, Vec<BodyShape>)>;
+
 /// The bodies (chain link name -> shapes in its frame) and, for capsules, the fit reports.
 pub(crate) fn read(
     urdf: &urdf_rs::Robot,
@@ -35,7 +38,7 @@ pub(crate) fn read(
     meshes: &MeshSource<'_>,
     tree: &Tree,
     mode: CollisionMode,
-) -> Result<(Vec<(String, Vec<BodyShape>)>, Vec<CapsuleFit>), ModelError> {
+) -> Result<(Bodies, Vec<CapsuleFit>), ModelError> {
     let mut bodies: Vec<(String, Vec<BodyShape>)> = tree.chain.iter().map(|l| (l.name.clone(), Vec::new())).collect();
     let mut fits = Vec::new();
     for placed in &tree.placed {
