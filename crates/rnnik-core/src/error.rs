@@ -300,6 +300,28 @@ pub enum SettingsError {
         /// What it must satisfy.
         requirement: &'static str,
     },
+    /// A per-joint setting has the wrong number of values.
+    #[error("setting `{field}` has {got} values for {expected} joints: one per joint")]
+    WrongLength {
+        /// The field's name.
+        field: &'static str,
+        /// How many values it has.
+        got: usize,
+        /// The robot's degrees of freedom.
+        expected: usize,
+    },
+    /// One value of a per-joint setting is out of range.
+    #[error("setting `{field}[{index}]` = {value} is invalid: {requirement}")]
+    InvalidEntry {
+        /// The field's name.
+        field: &'static str,
+        /// The joint's index.
+        index: usize,
+        /// Its value.
+        value: Real,
+        /// What it must satisfy.
+        requirement: &'static str,
+    },
     /// An integrator name is not known.
     #[error("unknown integrator `{name}` (known: {known})")]
     UnknownIntegrator {

@@ -56,6 +56,13 @@ use crate::targets;
 ///         link-obstacle pair at every waypoint (two (N, m) arrays, 16 m bytes a waypoint);
 ///         False keeps only each waypoint's smallest clearance (the arrays have 0 columns), so
 ///         huge scenes tracked along long paths fit in memory. Solves are the same either way.
+///     acceleration_limits (array_like | None): every joint's acceleration limit, shape (dof,),
+///         rad/s^2 or m/s^2, each > 0 (inf frees a joint). A track with `dt` then keeps
+///         `|q_k - 2 q_(k-1) + q_(k-2)| <= a dt^2` from its second waypoint on (the start is
+///         `q_(-1)`; the first waypoint has no acceleration bound: the start's velocity is not
+///         known). A waypoint whose limits cannot all be met (an acceleration that cannot stop a
+///         joint before its position limit) gets the status `"infeasible"` with the stop reason
+///         `"limits_infeasible"`. None: no acceleration limits.
 ///
 /// Raises:
 ///     SettingsError: a setting is out of range or the integrator is unknown.
@@ -200,6 +207,23 @@ mod setting {
         }
         Ok(Some(pairs))
     }
+    /// `None` or a vector of floats; its length and values are the core's to check (a
+    /// `SettingsError` naming the joint).
+    pub(super) fn acceleration_limits(obj: &Bound<'_, PyAny>) -> PyResult<Option<Vec<f64>>> {
+        if obj.is_none() {
+            return Ok(None);
+        }
+        let floats = convert::any_floats(obj, "acceleration_limits")?;
+        if floats.shape.len() != 1 {
+            return Err(crate::errors::ArgumentError::Shape {
+                name: "acceleration_limits",
+                expected: "(dof,)".into(),
+                got: floats.shape,
+            }
+            .into());
+        }
+        Ok(Some(floats.values))
+    }
     /// `None` (one per core) or a count in `1..=MAX_THREADS`.
     pub(super) fn threads(obj: &Bound<'_, PyAny>) -> PyResult<Option<usize>> {
         if obj.is_none() {
@@ -295,7 +319,8 @@ impl PySolver {
         self_collision = false,
         self_margin = 0.01,
         ignore_pairs = None,
-        swept_check = false
+        swept_check = false,
+        acceleration_limits = None
     ))]
     #[allow(clippy::too_many_arguments)]
     fn new(
@@ -320,6 +345,7 @@ impl PySolver {
         #[pyo3(from_py_with = setting::self_margin)] self_margin: f64,
         #[pyo3(from_py_with = setting::ignore_pairs)] ignore_pairs: Option<Vec<(String, String)>>,
         #[pyo3(from_py_with = setting::swept_check)] swept_check: bool,
+        #[pyo3(from_py_with = setting::acceleration_limits)] acceleration_limits: Option<Vec<f64>>,
     ) -> PyResult<Self> {
         let obstacles = match obstacles {
             Some(o) => obstacles::from_python(o, "obstacles")?,
@@ -350,6 +376,7 @@ impl PySolver {
                 ..IntegratorSettings::default()
             },
             pair_clearances,
+            acceleration_limits,
             ..SolverSettings::default()
         };
         let robot = robot.cast::<PyRobot>().map_err(|_| {
@@ -736,6 +763,13 @@ impl PySolver {
     #[getter]
     fn restarts(&self) -> usize {
         self.solver.settings().restarts
+    }
+
+    /// Every joint's acceleration limit a track keeps (float array (dof,), rad/s^2 or m/s^2),
+    /// or None without acceleration limits.
+    #[getter]
+    fn acceleration_limits<'py>(&self, py: Python<'py>) -> Option<Bound<'py, numpy::PyArray1<f64>>> {
+        self.solver.acceleration_limits().map(|a| convert::array1(py, a))
     }
 
     /// Seed of the restart sequence (int).

@@ -53,11 +53,20 @@ pub enum StopReason {
     /// The call was cancelled (its [`crate::CancelToken`]); the solver turns this into
     /// [`crate::Error::Cancelled`], never into a result.
     Cancelled,
+    /// The waypoint's limits admit no configuration: at joint `joint` one limit's interval
+    /// misses the intersection of those before it (an acceleration box beyond the joint or
+    /// speed box, say). The box pinned that joint at the nearest end and the run went on; the
+    /// solver reports this instead of the integrator's reason, with the status `infeasible`.
+    LimitsInfeasible {
+        /// The first joint (index) whose limits do not meet; `usize::MAX` when parsed from a
+        /// name, which does not carry it.
+        joint: usize,
+    },
 }
 
 impl StopReason {
     /// A short name: `converged`, `equilibrium`, `singular`, `step_cap`, `evaluation_cap`,
-    /// `stalled`, `cancelled`.
+    /// `stalled`, `cancelled`, `limits_infeasible`.
     pub fn as_str(&self) -> &'static str {
         match self {
             StopReason::Converged => "converged",
@@ -67,6 +76,7 @@ impl StopReason {
             StopReason::EvaluationCap => "evaluation_cap",
             StopReason::Stalled { .. } => "stalled",
             StopReason::Cancelled => "cancelled",
+            StopReason::LimitsInfeasible { .. } => "limits_infeasible",
         }
     }
 }
@@ -91,11 +101,12 @@ impl std::str::FromStr for StopReason {
             "evaluation_cap" => StopReason::EvaluationCap,
             "stalled" => StopReason::Stalled { step: Real::NAN },
             "cancelled" => StopReason::Cancelled,
+            "limits_infeasible" => StopReason::LimitsInfeasible { joint: usize::MAX },
             _ => {
                 return Err(crate::error::InputError::UnknownName {
                     name: "stop_reason",
                     value: name.to_string(),
-                    known: "converged, equilibrium, singular, step_cap, evaluation_cap, stalled, cancelled",
+                    known: "converged, equilibrium, singular, step_cap, evaluation_cap, stalled, cancelled, limits_infeasible",
                 });
             }
         })

@@ -12,6 +12,9 @@ pub struct Bounds {
     pub lower: DVector<Real>,
     /// Upper bounds, length `dof`.
     pub upper: DVector<Real>,
+    /// The first joint where an interval missed the box since [`Bounds::unbounded`]: its limits
+    /// admit no value there, and the joint was pinned at the nearest end.
+    pub missed: Option<usize>,
 }
 
 impl Bounds {
@@ -20,6 +23,7 @@ impl Bounds {
         Self {
             lower: DVector::from_iterator(robot.dof(), robot.lower()),
             upper: DVector::from_iterator(robot.dof(), robot.upper()),
+            missed: None,
         }
     }
 
@@ -27,14 +31,18 @@ impl Bounds {
     pub fn unbounded(&mut self) {
         self.lower.as_mut_slice().fill(Real::NEG_INFINITY);
         self.upper.as_mut_slice().fill(Real::INFINITY);
+        self.missed = None;
     }
 
     /// Intersects joint `joint`'s interval with `[lower, upper]`. An interval disjoint from the
     /// box pins the joint at the box's end nearest to it, so the box is never empty (the limit
-    /// that cannot be met is then broken least); a NaN end is ignored.
+    /// that cannot be met is then broken least) and is recorded in [`Bounds::missed`]; a NaN
+    /// end is ignored.
     #[inline]
     pub fn intersect(&mut self, joint: usize, lower: Real, upper: Real) {
-        meet(&mut self.lower[joint], &mut self.upper[joint], lower, upper);
+        if !meet(&mut self.lower[joint], &mut self.upper[joint], lower, upper) {
+            self.missed.get_or_insert(joint);
+        }
     }
 
     /// [`Bounds::intersect`] for every joint in order, with the intervals `[lower, upper]` of
@@ -42,8 +50,10 @@ impl Bounds {
     #[inline]
     pub fn intersect_each(&mut self, intervals: impl IntoIterator<Item = (Real, Real)>) {
         let slots = self.lower.as_mut_slice().iter_mut().zip(self.upper.as_mut_slice());
-        for ((lo, hi), (lower, upper)) in slots.zip(intervals) {
-            meet(lo, hi, lower, upper);
+        for (i, ((lo, hi), (lower, upper))) in slots.zip(intervals).enumerate() {
+            if !meet(lo, hi, lower, upper) {
+                self.missed.get_or_insert(i);
+            }
         }
     }
 
@@ -65,18 +75,22 @@ impl Bounds {
     }
 }
 
-/// `[lo, hi] <- [lo, hi] & [lower, upper]`, pinned at the nearest end when they are disjoint.
+/// `[lo, hi] <- [lo, hi] & [lower, upper]`, pinned at the nearest end when they are disjoint;
+/// returns whether they met.
 #[inline(always)]
-pub(super) fn meet(lo: &mut Real, hi: &mut Real, lower: Real, upper: Real) {
+pub(super) fn meet(lo: &mut Real, hi: &mut Real, lower: Real, upper: Real) -> bool {
     // Comparisons rather than `max` and `min`: the same values (the box's ends are never NaN)
     // and a NaN end loses both comparisons, so it is ignored.
     let a = if lower > *lo { lower } else { *lo };
     let b = if upper < *hi { upper } else { *hi };
     if a <= b {
         (*lo, *hi) = (a, b);
-    } else if upper < *lo {
+        return true;
+    }
+    if upper < *lo {
         *hi = *lo;
     } else {
         *lo = *hi;
     }
+    false
 }

@@ -164,7 +164,7 @@ macro_rules! with_diagnostic_fields {
             status: &'static str = |d| d.status.as_str(), "",
                 "The outcome: `\"converged\"`, `\"target_not_reached\"`, `\"step_cap\"`, `\"stalled\"` or `\"infeasible\"`; only `\"converged\"` is success.";
             stop_reason: &'static str = |d| d.stop.as_str(), "",
-                "Why the integrator stopped (the last attempt's reason): `\"converged\"`, `\"equilibrium\"`, `\"singular\"`, `\"step_cap\"`, `\"evaluation_cap\"`, `\"stalled\"` or `\"cancelled\"`.";
+                "Why the integrator stopped (the last attempt's reason): `\"converged\"`, `\"equilibrium\"`, `\"singular\"`, `\"step_cap\"`, `\"evaluation_cap\"`, `\"stalled\"` or `\"cancelled\"`; or `\"limits_infeasible\"` when the waypoint's limits admit no configuration (an acceleration limit that cannot stop a joint before its position limit).";
             position_error: f64 = |d| d.position_error, "m",
                 "Distance from the tool to the target position, m.";
             orientation_error: f64 = |d| d.orientation_error, "rad",

@@ -9,7 +9,7 @@ use crate::problem::OrientationWeights;
 pub const MAX_RESTARTS: usize = 10_000;
 
 /// Everything that tunes a [`Solver`](super::Solver). Plain data with a `Default`.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SolverSettings {
     /// Network gain `lambda` (1/s of network time).
     pub gain: Real,
@@ -46,6 +46,13 @@ pub struct SolverSettings {
     /// smallest clearance in each waypoint's report. Solves and their results are the same
     /// either way; off, huge scenes tracked along long paths fit in memory.
     pub pair_clearances: bool,
+    /// Every joint's acceleration limit (rad/s^2 or m/s^2, one per joint, each > 0; `inf` frees
+    /// a joint), held by a track with a time step from its second waypoint on:
+    /// `|q_k - 2 q_(k-1) + q_(k-2)| <= a dt^2`, the start counting as `q_(-1)`. The first
+    /// waypoint has no acceleration bound (the start's velocity is not known, so it is not
+    /// assumed to be at rest). `None`: no acceleration limits.
+    #[serde(default)]
+    pub acceleration_limits: Option<Vec<Real>>,
 }
 
 impl Default for SolverSettings {
@@ -64,6 +71,7 @@ impl Default for SolverSettings {
             swept_check: false,
             integrator: IntegratorSettings::default(),
             pair_clearances: true,
+            acceleration_limits: None,
         }
     }
 }
@@ -113,6 +121,34 @@ impl SolverSettings {
                 requirement: "must be at most 10000",
             });
         }
+        if let Some(limits) = &self.acceleration_limits {
+            for (index, &value) in limits.iter().enumerate() {
+                // `!(value > 0.0)` also refuses NaN.
+                if !(value > 0.0) {
+                    return Err(SettingsError::InvalidEntry {
+                        field: "acceleration_limits",
+                        index,
+                        value,
+                        requirement: "must be > 0 (rad/s^2 or m/s^2; inf for none)",
+                    });
+                }
+            }
+        }
         self.integrator.validate()
+    }
+
+    /// [`SolverSettings::validate`], and the per-joint settings' lengths against `dof`.
+    ///
+    /// # Errors
+    /// The first bad field, as [`SolverSettings::validate`]; [`SettingsError::WrongLength`] for
+    /// a per-joint setting without one value per joint.
+    pub fn validate_for(&self, dof: usize) -> Result<(), SettingsError> {
+        self.validate()?;
+        if let Some(limits) = &self.acceleration_limits
+            && limits.len() != dof
+        {
+            return Err(SettingsError::WrongLength { field: "acceleration_limits", got: limits.len(), expected: dof });
+        }
+        Ok(())
     }
 }

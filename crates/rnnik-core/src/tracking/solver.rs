@@ -92,7 +92,7 @@ impl Solver {
         settings: SolverSettings,
         ignore_pairs: Vec<(String, String)>,
     ) -> Result<Self> {
-        settings.validate()?;
+        settings.validate_for(robot.dof())?;
         // A pair is named by its two bodies: an obstacle named like a link would make them ambiguous.
         let bodies = robot.segments().iter().map(|s| s.name.as_str()).chain([crate::model::BASE_COLUMN]);
         check_obstacle_names(&obstacles, bodies)?;
@@ -138,6 +138,13 @@ impl Solver {
     /// The settings.
     pub fn settings(&self) -> &SolverSettings {
         &self.settings
+    }
+
+    /// Every joint's acceleration limit a track holds (rad/s^2 or m/s^2), when it holds any:
+    /// [`SolverSettings::acceleration_limits`]. The one place where a default from the robot
+    /// model would be taken when the setting is `None`.
+    pub fn acceleration_limits(&self) -> Option<&[Real]> {
+        self.settings.acceleration_limits.as_deref()
     }
 
     /// A fresh workspace for this solver (allocate once per thread, reuse for every solve).
@@ -230,7 +237,10 @@ impl Solver {
     /// Tracks `waypoints` (world frame) from `q0`: every waypoint is solved, the first included,
     /// each warm-started from the previous solution (`q0` for the first), never restarted (a jump
     /// would break the speed limits). With `dt` (s between waypoints) the box also holds the speed
-    /// limits: `|q_k - q_{k-1}| <= v_max dt`.
+    /// limits, `|q_k - q_{k-1}| <= v_max dt`, and with [`SolverSettings::acceleration_limits`]
+    /// the acceleration limits from the second waypoint on, `|q_k - 2 q_{k-1} + q_{k-2}| <= a
+    /// dt^2` (the start is `q_{-1}`). A waypoint whose limits do not meet gets the status
+    /// `infeasible` with the stop reason [`StopReason::LimitsInfeasible`] naming the joint.
     ///
     /// # Errors
     /// [`InputError`] for a non-finite waypoint, a bad start or `dt <= 0`.
@@ -294,6 +304,7 @@ impl Solver {
                 previous: Some(&workspace.previous),
                 before_previous: (k > 0).then_some(&workspace.before_previous[..]),
                 dt,
+                acceleration: self.acceleration_limits(),
             };
             self.problem.fill_box(&path, &mut workspace.bounds);
             let target: Target = (*waypoint).into();
@@ -459,6 +470,10 @@ impl Solver {
             if ratio < CAPPED_SINGULAR_RATIO {
                 stop = StopReason::Singular { ratio };
             }
+        }
+        // Limits that admit nothing are the cause whatever the network did in the pinned box.
+        if let Some(joint) = bounds.missed {
+            stop = StopReason::LimitsInfeasible { joint };
         }
         let n = self.problem.dof();
         out.q.copy_from_slice(&z.as_slice()[..n]);

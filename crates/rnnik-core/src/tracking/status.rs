@@ -14,7 +14,8 @@ pub enum Status {
     StepCap,
     /// The integrator could not make progress.
     Stalled,
-    /// A constraint is still violated at the end.
+    /// A constraint is still violated at the end, or the waypoint's limits admit no
+    /// configuration (stop reason `limits_infeasible`).
     Infeasible,
 }
 
@@ -37,7 +38,7 @@ impl Status {
     /// The status of a run that stopped for `stop` with the largest constraint value
     /// `max_violation` (m) against the allowance `constraint_tol` (m).
     pub fn classify(stop: StopReason, max_violation: f64, constraint_tol: f64) -> Self {
-        if max_violation > constraint_tol {
+        if max_violation > constraint_tol || matches!(stop, StopReason::LimitsInfeasible { .. }) {
             return Status::Infeasible;
         }
         match stop {
@@ -45,6 +46,7 @@ impl Status {
             StopReason::Equilibrium | StopReason::Singular { .. } => Status::TargetNotReached,
             StopReason::StepCap | StopReason::EvaluationCap => Status::StepCap,
             StopReason::Stalled { .. } | StopReason::Cancelled => Status::Stalled,
+            StopReason::LimitsInfeasible { .. } => Status::Infeasible,
         }
     }
 

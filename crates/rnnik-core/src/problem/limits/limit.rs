@@ -18,12 +18,15 @@ pub struct PathSoFar<'a> {
     pub before_previous: Option<&'a [Real]>,
     /// Time between waypoints (s), when the track has one.
     pub dt: Option<Real>,
+    /// Every joint's acceleration limit (rad/s^2 or m/s^2, `dof` values, `inf` for none), when
+    /// the track has them.
+    pub acceleration: Option<&'a [Real]>,
 }
 
 impl<'a> PathSoFar<'a> {
     /// A cold solve's path: nothing done yet.
     pub fn start(robot: &'a Robot) -> Self {
-        Self { robot, previous: None, before_previous: None, dt: None }
+        Self { robot, previous: None, before_previous: None, dt: None, acceleration: None }
     }
 }
 

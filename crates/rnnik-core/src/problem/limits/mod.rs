@@ -1,6 +1,7 @@
 //! The limits whose intersection is a waypoint's box Omega: each gives an interval per joint
 //! from the path so far (mink's limits).
 
+mod acceleration_box;
 mod joint_box;
 mod limit;
 mod speed_box;
@@ -11,13 +12,14 @@ use super::Bounds;
 use super::bounds::meet;
 use crate::Real;
 
+pub use acceleration_box::AccelerationBox;
 pub use joint_box::JointBox;
 pub use limit::{Limit, PathSoFar};
 pub use speed_box::SpeedBox;
 
 /// A problem's limits, intersected in this order: the one place a limit is registered.
 pub(crate) fn standard() -> Limits {
-    Limits::new(vec![Arc::new(JointBox), Arc::new(SpeedBox)])
+    Limits::new(vec![Arc::new(JointBox), Arc::new(SpeedBox), Arc::new(AccelerationBox)])
 }
 
 /// Makes `bounds` the intersection of the intervals of `limits`, in order, for the next
@@ -34,15 +36,17 @@ pub(crate) fn intersect_all(limits: &[Arc<dyn Limit>], path: &PathSoFar<'_>, bou
 #[derive(Debug, Clone)]
 pub(crate) struct Limits {
     list: Vec<Arc<dyn Limit>>,
-    /// Whether `list` is the built-in pair, joint box then speed box, recognised once: its box
-    /// is made in one pass over the joints (every waypoint's box), any other list limit by limit.
+    /// Whether `list` is the built-in one, joint box, speed box, acceleration box, recognised
+    /// once: its box is made in one pass over the joints (every waypoint's box), any other list
+    /// limit by limit.
     standard: bool,
 }
 
 impl Limits {
     /// The limits of `list`, in this order.
     pub(crate) fn new(list: Vec<Arc<dyn Limit>>) -> Self {
-        let standard = matches!(list.as_slice(), [first, second] if is::<JointBox>(first) && is::<SpeedBox>(second));
+        let standard = matches!(list.as_slice(), [joint, speed, acceleration]
+            if is::<JointBox>(joint) && is::<SpeedBox>(speed) && is::<AccelerationBox>(acceleration));
         Self { list, standard }
     }
 
@@ -58,17 +62,33 @@ impl Limits {
             return intersect_all(&self.list, path, bounds);
         }
         let speed = path.previous.zip(path.dt);
+        let acceleration = match (path.previous, path.before_previous, path.dt, path.acceleration) {
+            (Some(p), Some(pp), Some(dt), Some(a)) => Some((p, pp, dt * dt, a)),
+            _ => None,
+        };
+        let mut missed = None;
         let slots = bounds.lower.as_mut_slice().iter_mut().zip(bounds.upper.as_mut_slice());
         for (i, ((lo, hi), joint)) in slots.zip(path.robot.joints()).enumerate() {
             (*lo, *hi) = (Real::NEG_INFINITY, Real::INFINITY);
-            meet(lo, hi, joint.lower, joint.upper);
+            let mut met = meet(lo, hi, joint.lower, joint.upper);
             if let Some((previous, dt)) = speed
                 && let Some(&p) = previous.get(i)
             {
                 let reach = joint.velocity * dt;
-                meet(lo, hi, p - reach, p + reach);
+                met &= meet(lo, hi, p - reach, p + reach);
+            }
+            if let Some((p, pp, dt2, a)) = acceleration
+                && let (Some(&p), Some(&pp), Some(&a)) = (p.get(i), pp.get(i), a.get(i))
+            {
+                // The same operations as `AccelerationBox`, so the one pass gives its values.
+                let (coast, reach) = (2.0 * p - pp, a * dt2);
+                met &= meet(lo, hi, coast - reach, coast + reach);
+            }
+            if !met && missed.is_none() {
+                missed = Some(i);
             }
         }
+        bounds.missed = missed;
     }
 }
 
@@ -88,32 +108,10 @@ impl PartialEq for Limits {
 mod tests {
     use std::sync::Arc;
 
-    use super::{JointBox, Limit, PathSoFar, SpeedBox, intersect_all, standard};
+    use super::{AccelerationBox, JointBox, Limit, PathSoFar, SpeedBox, intersect_all, standard};
     use crate::Real;
     use crate::model::Robot;
     use crate::problem::Bounds;
-
-    /// What an acceleration box would be (DESIGN section 10): `|q - 2 p + pp| <= a dt^2` per
-    /// joint, from the previous two configurations; here with one acceleration for every joint.
-    #[derive(Debug)]
-    struct AccelerationBox {
-        acceleration: Real,
-    }
-
-    impl Limit for AccelerationBox {
-        fn name(&self) -> &'static str {
-            "acceleration_box"
-        }
-
-        fn intersect(&self, path: &PathSoFar<'_>, bounds: &mut Bounds) {
-            let (Some(p), Some(pp), Some(dt)) = (path.previous, path.before_previous, path.dt) else { return };
-            let reach = self.acceleration * dt * dt;
-            for (i, (&p, &pp)) in p.iter().zip(pp).enumerate() {
-                let coast = 2.0 * p - pp;
-                bounds.intersect(i, coast - reach, coast + reach);
-            }
-        }
-    }
 
     #[test]
     fn the_standard_limits_give_the_joint_box_cold_and_the_speed_box_along_a_track() {
@@ -132,7 +130,13 @@ mod tests {
         assert_eq!(bounds, Bounds::joint_limits(&robot));
         let previous: Vec<Real> = robot.joints().iter().map(|j| 0.9 * j.upper + 0.1 * j.lower).collect();
         let dt = 0.05;
-        let path = PathSoFar { robot: &robot, previous: Some(&previous), before_previous: None, dt: Some(dt) };
+        let path = PathSoFar {
+            robot: &robot,
+            previous: Some(&previous),
+            before_previous: None,
+            dt: Some(dt),
+            acceleration: None,
+        };
         both(&path, &mut bounds);
         for (i, (joint, &p)) in robot.joints().iter().zip(&previous).enumerate() {
             assert_eq!(bounds.lower[i], joint.lower.max(p - joint.velocity * dt));
@@ -142,18 +146,55 @@ mod tests {
         let path = PathSoFar { dt: None, ..path };
         both(&path, &mut bounds);
         assert_eq!(bounds, Bounds::joint_limits(&robot));
+        // With the configuration before the previous one and acceleration limits (one of them
+        // inf), the one pass still gives what the limits give one by one.
+        let before: Vec<Real> = previous.iter().map(|p| p - 0.01).collect();
+        let mut acceleration = vec![3.0; 7];
+        acceleration[4] = Real::INFINITY;
+        let path =
+            PathSoFar { dt: Some(dt), before_previous: Some(&before), acceleration: Some(&acceleration), ..path };
+        both(&path, &mut bounds);
+        assert_eq!(bounds.missed, None);
+        let speed = Bounds { missed: None, ..bounds.clone() };
+        for (i, (joint, &p)) in robot.joints().iter().zip(&previous).enumerate() {
+            let coast = 2.0 * p - before[i];
+            let reach = acceleration[i] * (dt * dt);
+            let (lo, hi) = (joint.lower.max(p - joint.velocity * dt), joint.upper.min(p + joint.velocity * dt));
+            assert_eq!(speed.lower[i], lo.max(coast - reach), "joint {i}");
+            assert_eq!(speed.upper[i], hi.min(coast + reach), "joint {i}");
+        }
+        // Moving fast towards joint 0's upper limit: no acceleration within the limit stops it
+        // in time, and the box says where.
+        let mut fast = previous.clone();
+        fast[0] = robot.joints()[0].upper - 1e-3;
+        let mut before = fast.clone();
+        before[0] -= 0.9 * robot.joints()[0].velocity * dt;
+        let path = PathSoFar { previous: Some(&fast), before_previous: Some(&before), ..path };
+        both(&path, &mut bounds);
+        assert_eq!(bounds.missed, Some(0));
+        assert_eq!((bounds.lower[0], bounds.upper[0]), (robot.joints()[0].upper, robot.joints()[0].upper));
+        // Cold again: nothing missed.
+        both(&PathSoFar::start(&robot), &mut bounds);
+        assert_eq!(bounds.missed, None);
     }
 
     #[test]
     fn a_new_limit_is_one_type_and_one_entry_in_the_list() {
         let robot = Robot::pa10();
-        let limits: Vec<Arc<dyn Limit>> =
-            vec![Arc::new(JointBox), Arc::new(SpeedBox), Arc::new(AccelerationBox { acceleration: 2.0 })];
+        let limits: Vec<Arc<dyn Limit>> = vec![Arc::new(JointBox), Arc::new(SpeedBox), Arc::new(AccelerationBox)];
         let before = vec![0.0; 7];
         let previous = vec![0.01; 7];
+        let acceleration = vec![2.0; 7];
         let dt = 0.1;
-        let path = PathSoFar { robot: &robot, previous: Some(&previous), before_previous: Some(&before), dt: Some(dt) };
-        assert!(!super::Limits::new(limits.clone()).standard);
+        let path = PathSoFar {
+            robot: &robot,
+            previous: Some(&previous),
+            before_previous: Some(&before),
+            dt: Some(dt),
+            acceleration: Some(&acceleration),
+        };
+        assert!(super::Limits::new(limits.clone()).standard);
+        assert!(!super::Limits::new(limits[..2].to_vec()).standard);
         let mut bounds = Bounds::joint_limits(&robot);
         intersect_all(&limits, &path, &mut bounds);
         for i in 0..7 {
@@ -176,6 +217,7 @@ mod tests {
         let (lower, upper) = (bounds.lower[0], bounds.upper[0]);
         bounds.intersect(0, upper + 1.0, upper + 2.0);
         assert_eq!((bounds.lower[0], bounds.upper[0]), (upper, upper));
+        assert_eq!(bounds.missed, Some(0));
         let mut bounds = Bounds::joint_limits(&robot);
         bounds.intersect(0, lower - 2.0, lower - 1.0);
         assert_eq!((bounds.lower[0], bounds.upper[0]), (lower, lower));
