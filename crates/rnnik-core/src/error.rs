@@ -332,6 +332,97 @@ pub enum SettingsError {
     },
 }
 
+/// A joint path that cannot be retimed, or a timed trajectory that cannot be read.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum TimingError {
+    /// A per-joint input has the wrong number of values.
+    #[error("`{name}` has {got} values where {expected} are needed")]
+    WrongLength {
+        /// The input's name.
+        name: &'static str,
+        /// How many values it has.
+        got: usize,
+        /// How many it needs.
+        expected: usize,
+    },
+    /// A position is NaN or infinite.
+    #[error("`{name}` is not finite at row {row}, joint {joint}")]
+    NotFinite {
+        /// The input's name.
+        name: &'static str,
+        /// The waypoint.
+        row: usize,
+        /// The joint.
+        joint: usize,
+    },
+    /// The path has fewer than two distinct configurations: there is nothing to time.
+    #[error("a path to retime needs at least 2 distinct configurations, this one has {distinct}")]
+    TooFewPoints {
+        /// How many distinct configurations it has.
+        distinct: usize,
+    },
+    /// The path parameters given do not increase from 0.
+    #[error("path parameter {index} = {value} must be finite and above the one before (the first 0)")]
+    NotIncreasing {
+        /// Its index.
+        index: usize,
+        /// Its value.
+        value: Real,
+    },
+    /// A velocity or acceleration limit is not > 0.
+    #[error("`{name}[{joint}]` = {value} must be > 0 (inf for none): a zero limit admits no motion")]
+    InvalidLimit {
+        /// `velocity_limits` or `acceleration_limits`.
+        name: &'static str,
+        /// The joint.
+        joint: usize,
+        /// Its value.
+        value: Real,
+    },
+    /// Every limit is infinite: the motion would take no time.
+    #[error("every velocity and acceleration limit is inf: the path would take no time")]
+    Unbounded,
+    /// A count beyond its cap.
+    #[error("{got} {what} is more than the {max} allowed")]
+    TooLong {
+        /// What was counted.
+        what: &'static str,
+        /// How many.
+        got: usize,
+        /// The cap.
+        max: usize,
+    },
+    /// A grid of fewer than 2 or too many points.
+    #[error("a grid of {got} points: it needs 2 to {max}")]
+    GridPoints {
+        /// The points asked for (or made).
+        got: usize,
+        /// The cap.
+        max: usize,
+    },
+    /// The limits admit no motion along the path from the grid point at `s`.
+    #[error("the limits admit no motion along the path at s = {s}")]
+    NoMotion {
+        /// Where (path parameter).
+        s: Real,
+    },
+    /// A joint name that the CSV format cannot carry.
+    #[error("joint name `{name}` cannot be a CSV column (empty, or with a comma, quote or line break)")]
+    BadName {
+        /// The name.
+        name: String,
+    },
+    /// A CSV text that is not a timed trajectory.
+    #[error("CSV line {line}: {reason}")]
+    Csv {
+        /// The line (1 the header).
+        line: usize,
+        /// What is wrong.
+        reason: String,
+    },
+}
+
 /// A result buffer could not be allocated: the memory asked for is not to be had.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("cannot allocate {bytes} bytes for {what}")]
@@ -361,6 +452,9 @@ pub enum Error {
     /// A result too large for the memory available.
     #[error(transparent)]
     Allocation(#[from] AllocationError),
+    /// A path that cannot be retimed.
+    #[error(transparent)]
+    Timing(#[from] TimingError),
 }
 
 /// `value` as `Display` writes it, but in exponent form when that would run to many digits

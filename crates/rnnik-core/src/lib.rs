@@ -11,13 +11,14 @@ pub mod model;
 pub mod network;
 pub mod problem;
 pub mod scenarios;
+pub mod timing;
 pub mod tracking;
 
 pub use math::Real;
 
 pub use cancel::CancelToken;
 pub use collision::{Capsule, ConvexHull, Cuboid, Cylinder, HalfSpace, Obstacle, Scene, Shape, Sphere, TriMesh};
-pub use error::{AllocationError, Error, InputError, ModelError, Result, SettingsError};
+pub use error::{AllocationError, Error, InputError, ModelError, Result, SettingsError, TimingError};
 pub use integrate::{IntegratorKind, IntegratorSettings, Statistics, StopReason};
 pub use model::{Joint, JointKind, LinkPoint, LinkSegment, Robot};
 pub use problem::{Limit, OrientationWeights, Pair, Target, Task};

@@ -5,7 +5,8 @@ use nalgebra::DMatrix;
 use super::diagnostics::Diagnostics;
 use super::status::Status;
 use crate::Real;
-use crate::error::{AllocationError, InputError};
+use crate::error::{AllocationError, InputError, TimingError};
+use crate::timing::{Retimed, TimedTrajectory, TimingLimits, default_joint_names};
 
 /// A tracked path: row `k` of `q` is the solution at waypoint `k`, reached at time `(k + 1) dt`.
 ///
@@ -180,6 +181,26 @@ impl Trajectory {
     /// The statuses, in order.
     pub fn statuses(&self) -> impl Iterator<Item = Status> + '_ {
         self.waypoints.iter().map(|w| w.status)
+    }
+
+    /// The joint path `q` (the waypoints' solutions, row 0 first; a track's start is not part
+    /// of it) retimed time-optimally under per-joint `velocity_limits` and
+    /// `acceleration_limits` (rad/s and rad/s^2, or m/s and m/s^2; each > 0, `inf` for none),
+    /// starting and ending at rest: see [`Retimed::new`](crate::timing::Retimed::new). Joints
+    /// are named `joint_1`, ...; rename them through [`TimedTrajectory::joint_names`].
+    ///
+    /// # Errors
+    /// [`TimingError`]: a wrong number of limits, a limit not > 0, a path of fewer than 2
+    /// distinct configurations, a non-finite value.
+    pub fn retime(
+        &self,
+        velocity_limits: &[Real],
+        acceleration_limits: &[Real],
+    ) -> Result<TimedTrajectory, TimingError> {
+        let dof = self.q.ncols();
+        let rows: Vec<Real> = self.q.row_iter().flat_map(|r| r.iter().copied().collect::<Vec<_>>()).collect();
+        let limits = TimingLimits { velocity: velocity_limits.to_vec(), acceleration: acceleration_limits.to_vec() };
+        Ok(Retimed::new(&rows, dof, default_joint_names(dof), &limits, None)?.trajectory)
     }
 
     /// Encodes the trajectory in rnnik's format ([`crate::format`]).
