@@ -48,6 +48,7 @@ from rnnik._rnnik import (
     Solution,
     Solver,
     Sphere,
+    TimedTrajectory,
     Trajectory,
     TriMesh,
     UrdfError,
@@ -55,6 +56,7 @@ from rnnik._rnnik import (
     _set_progress_factory,
     load_scene,
     pose,
+    retime,
 )
 from rnnik.reach import reach
 
@@ -81,6 +83,7 @@ __all__ = [
     "Solution",
     "Solver",
     "Sphere",
+    "TimedTrajectory",
     "Trajectory",
     "TriMesh",
     "UrdfError",
@@ -88,5 +91,6 @@ __all__ = [
     "load_scene",
     "pose",
     "reach",
+    "retime",
     "scenarios",
 ]

@@ -202,6 +202,7 @@ impl From<BindingError> for PyErr {
     fn from(e: BindingError) -> Self {
         match e {
             BindingError::Core(Error::Input(e)) => raise(Kind::Input, e.to_string()),
+            BindingError::Core(Error::Timing(e)) => raise(Kind::Input, e.to_string()),
             BindingError::Core(Error::Settings(e)) => raise(Kind::Settings, e.to_string()),
             BindingError::Core(Error::Model(e)) => raise(Kind::Model, e.to_string()),
             BindingError::Core(Error::Allocation(e)) => PyMemoryError::new_err(e.to_string()),

@@ -14,6 +14,7 @@ mod robot;
 mod scenarios;
 mod solver;
 mod targets;
+mod timing;
 
 use pyo3::prelude::*;
 
@@ -37,6 +38,8 @@ fn _rnnik(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<solver::PySolver>()?;
     m.add_class::<results::PySolution>()?;
     m.add_class::<results::PyTrajectory>()?;
+    m.add_class::<timing::PyTimedTrajectory>()?;
+    m.add_function(wrap_pyfunction!(timing::retime, m)?)?;
     m.add_function(wrap_pyfunction!(scenarios::_paper_scenario, m)?)?;
     m.add_function(wrap_pyfunction!(scenarios::_scenario_metrics, m)?)?;
     m.add_function(wrap_pyfunction!(targets::pose, m)?)?;

@@ -236,6 +236,37 @@ rnnik_core::with_diagnostic_fields!(trajectory_methods {
         )
     }
 
+    /// The path `q` (row 0 first; the track's start is not part of it) timed time-optimally
+    /// under per-joint velocity and acceleration limits (TOPP-RA), starting and ending at rest:
+    /// a C2 cubic spline through the rows over their joint-space arc length, on a grid of
+    /// max(1000, 4 N) points with every waypoint on it. At the waypoints the limits hold to
+    /// 1e-6 relative; between them, to the grid's discretisation error (about 1e-3).
+    ///
+    /// Args:
+    ///     velocity_limits (array_like | None): shape (dof,), rad/s or m/s, each > 0 (inf for
+    ///         none); None: `robot.velocity_limits` (then `robot` is needed).
+    ///     acceleration_limits (array_like): shape (dof,), rad/s^2 or m/s^2, each > 0 (inf for
+    ///         none); needed (robots carry no acceleration limits).
+    ///     robot (Robot | None): the arm tracked, for its velocity limits and joint names (else
+    ///         the joints are `joint_1`, ...).
+    ///
+    /// Returns:
+    ///     TimedTrajectory: times, positions, velocities and accelerations per waypoint.
+    ///
+    /// Raises:
+    ///     InputError: a missing or wrong-shaped limit, a limit not > 0, a path of fewer than 2
+    ///         distinct configurations, or a robot of another dof.
+    #[pyo3(signature = (velocity_limits=None, acceleration_limits=None, robot=None))]
+    fn retime(
+        &self,
+        py: Python<'_>,
+        velocity_limits: Option<&Bound<'_, PyAny>>,
+        acceleration_limits: Option<&Bound<'_, PyAny>>,
+        robot: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<crate::timing::PyTimedTrajectory> {
+        crate::timing::retime_trajectory(py, &self.inner, velocity_limits, acceleration_limits, robot)
+    }
+
     /// Writes the trajectory to a file in rnnik's own binary format (exact: every float bit for
     /// bit), to be read back with `Trajectory.load`.
     ///
