@@ -14,7 +14,9 @@ import numpy.typing as npt
 from typing_extensions import disjoint_base
 
 _Status = Literal["converged", "target_not_reached", "step_cap", "stalled", "infeasible"]
-_StopReason = Literal["converged", "equilibrium", "singular", "step_cap", "evaluation_cap", "stalled", "cancelled"]
+_StopReason = Literal[
+    "converged", "equilibrium", "singular", "step_cap", "evaluation_cap", "stalled", "cancelled", "limits_infeasible"
+]
 _SweptStatus = Literal["clear", "contact", "undecided", "off"]
 _IntegratorName = Literal["rosenbrock", "dopri5"]
 _FloatArray = npt.NDArray[np.float64]
@@ -27,10 +29,10 @@ __all__ = [
     "ConvexHull",
     "Cylinder",
     "DIAGNOSTIC_FIELDS",
-    "METRIC_KEYS",
     "HalfSpace",
     "INTEGRATORS",
     "InputError",
+    "METRIC_KEYS",
     "ModelError",
     "Obstacle",
     "PA10_URDF",
@@ -42,15 +44,17 @@ __all__ = [
     "Solution",
     "Solver",
     "Sphere",
-    "TriMesh",
+    "TimedTrajectory",
     "Trajectory",
+    "TriMesh",
     "UrdfError",
+    "load_scene",
+    "pose",
+    "retime",
     "__version__",
     "_paper_scenario",
     "_scenario_metrics",
     "_set_progress_factory",
-    "pose",
-    "load_scene",
 ]
 
 PA10_URDF: str
@@ -594,7 +598,9 @@ class Solution:
     @property
     def stop_reason(self) -> _StopReason:
         """Why the integrator stopped (the last attempt's reason): `"converged"`, `"equilibrium"`,
-        `"singular"`, `"step_cap"`, `"evaluation_cap"`, `"stalled"` or `"cancelled"`."""
+        `"singular"`, `"step_cap"`, `"evaluation_cap"`, `"stalled"` or `"cancelled"`; or
+        `"limits_infeasible"` when the waypoint's limits admit no configuration (an acceleration
+        limit that cannot stop a joint before its position limit)."""
     @property
     def position_error(self) -> float:
         """Distance from the tool to the target position, m."""
@@ -707,7 +713,9 @@ class Trajectory:
     @property
     def stop_reason(self) -> list[_StopReason]:
         """Why the integrator stopped (the last attempt's reason): `"converged"`, `"equilibrium"`,
-        `"singular"`, `"step_cap"`, `"evaluation_cap"`, `"stalled"` or `"cancelled"`.
+        `"singular"`, `"step_cap"`, `"evaluation_cap"`, `"stalled"` or `"cancelled"`; or
+        `"limits_infeasible"` when the waypoint's limits admit no configuration (an acceleration
+        limit that cannot stop a joint before its position limit).
 
         One value per waypoint: shape (N,) (a list of N for names).
         """
@@ -862,6 +870,33 @@ class Trajectory:
     @property
     def all_converged(self) -> bool:
         """Whether every waypoint converged (bool)."""
+    def retime(
+        self,
+        velocity_limits: Optional[npt.ArrayLike] = None,
+        acceleration_limits: Optional[npt.ArrayLike] = None,
+        robot: Optional[Robot] = None,
+    ) -> TimedTrajectory:
+        """The path `q` (row 0 first; the track's start is not part of it) timed time-optimally
+        under per-joint velocity and acceleration limits (TOPP-RA), starting and ending at rest:
+        a C2 cubic spline through the rows over their joint-space arc length, on a grid of
+        max(1000, 4 N) points with every waypoint on it. At the waypoints the limits hold to
+        1e-6 relative; between them, to the grid's discretisation error (about 1e-3).
+
+        Args:
+            velocity_limits (array_like | None): shape (dof,), rad/s or m/s, each > 0 (inf for
+                none); None: `robot.velocity_limits` (then `robot` is needed).
+            acceleration_limits (array_like): shape (dof,), rad/s^2 or m/s^2, each > 0 (inf for
+                none); needed (robots carry no acceleration limits).
+            robot (Robot | None): the arm tracked, for its velocity limits and joint names (else
+                the joints are `joint_1`, ...).
+
+        Returns:
+            TimedTrajectory: times, positions, velocities and accelerations per waypoint.
+
+        Raises:
+            InputError: a missing or wrong-shaped limit, a limit not > 0, a path of fewer than 2
+                distinct configurations, or a robot of another dof.
+        """
     def save(self, path: Union[str, os.PathLike[str]]) -> None:
         """Writes the trajectory to a file in rnnik's own binary format (exact: every float bit for
         bit), to be read back with `Trajectory.load`.
@@ -889,6 +924,75 @@ class Trajectory:
     def __reduce__(self) -> tuple[Any, ...]: ...
     @classmethod
     def _from_bytes(cls, data: bytes) -> Trajectory: ...
+
+@final
+class TimedTrajectory:
+    """A joint path with times: positions, velocities and accelerations at every waypoint, time
+    from 0 (s), starting and ending at rest. Made by `Trajectory.retime`.
+
+    Units: rad, rad/s, rad/s^2 (m, m/s, m/s^2 for prismatic joints), s.
+    """
+
+    @property
+    def joint_names(self) -> list[str]:
+        """The joints' names (list of str), one per column: the robot's, or `joint_1`, ... when
+        retimed without one."""
+    @property
+    def times(self) -> _FloatArray:
+        """Time of every waypoint, shape (N,), s, from 0."""
+    @property
+    def positions(self) -> _FloatArray:
+        """Joint positions, shape (N, dof), rad or m (the path's own waypoints)."""
+    @property
+    def velocities(self) -> _FloatArray:
+        """Joint velocities, shape (N, dof), rad/s or m/s."""
+    @property
+    def accelerations(self) -> _FloatArray:
+        """Joint accelerations, shape (N, dof), rad/s^2 or m/s^2."""
+    @property
+    def duration(self) -> float:
+        """Total duration (float), s."""
+    def to_joint_trajectory(self) -> dict[str, Any]:
+        """The trajectory in the shape of ROS `trajectory_msgs/JointTrajectory` (ROS 2 field
+        names), JSON-serialisable: `header` (zero stamp, empty frame), `joint_names`, and
+        `points`, each with `positions`, `velocities`, `accelerations`, `effort` (empty),
+        `time_from_start` (`{"sec": int, "nanosec": int}`) and `time_from_start_sec` (float, s).
+
+        Returns:
+            dict: the message.
+        """
+    def to_json(self) -> str:
+        """`to_joint_trajectory()` as JSON text.
+
+        Returns:
+            str: the JSON.
+        """
+    def to_csv(self, path: Union[str, os.PathLike[str]]) -> None:
+        """Writes the trajectory as CSV: the header `time,<name>...,v_<name>...,a_<name>...`
+        (positions, velocities, accelerations, one column per joint each), then one line per
+        waypoint; every number reads back exactly (`TimedTrajectory.from_csv`).
+
+        Args:
+            path (str | os.PathLike): the file to write.
+
+        Raises:
+            InputError: a joint name holds a comma, a quote or a line break, or the file cannot
+                be written.
+        """
+    @staticmethod
+    def from_csv(path: Union[str, os.PathLike[str]]) -> TimedTrajectory:
+        """Reads a CSV file written by `to_csv`.
+
+        Args:
+            path (str | os.PathLike): the file.
+
+        Returns:
+            TimedTrajectory: the trajectory written.
+
+        Raises:
+            InputError: the file cannot be read or is not such a CSV (the message names the line).
+        """
+    def __len__(self) -> int: ...
 
 @final
 class Solver:
@@ -928,6 +1032,13 @@ class Solver:
             link-obstacle pair at every waypoint (two (N, m) arrays, 16 m bytes a waypoint);
             False keeps only each waypoint's smallest clearance (the arrays have 0 columns), so
             huge scenes tracked along long paths fit in memory. Solves are the same either way.
+        acceleration_limits (array_like | None): every joint's acceleration limit, shape (dof,),
+            rad/s^2 or m/s^2, each > 0 (inf frees a joint). A track with `dt` then keeps
+            `|q_k - 2 q_(k-1) + q_(k-2)| <= a dt^2` from its second waypoint on (the start is
+            `q_(-1)`; the first waypoint has no acceleration bound: the start's velocity is not
+            known). A waypoint whose limits cannot all be met (an acceleration that cannot stop a
+            joint before its position limit) gets the status `"infeasible"` with the stop reason
+            `"limits_infeasible"`. None: no acceleration limits.
 
     Raises:
         SettingsError: a setting is out of range or the integrator is unknown.
@@ -961,6 +1072,7 @@ class Solver:
         self_margin: float = 0.01,
         ignore_pairs: Optional[Iterable[tuple[str, str]]] = None,
         swept_check: bool = False,
+        acceleration_limits: Optional[npt.ArrayLike] = None,
     ) -> Solver: ...
     def solve(self, target: npt.ArrayLike, q0: npt.ArrayLike) -> Solution:
         """Solves for one tool target from `q0`, with the joint limits as the box (and restarts,
@@ -1139,6 +1251,10 @@ class Solver:
     def restarts(self) -> int:
         """Restarts of a cold solve (int)."""
     @property
+    def acceleration_limits(self) -> Optional[_FloatArray]:
+        """Every joint's acceleration limit a track keeps (float array (dof,), rad/s^2 or m/s^2),
+        or None without acceleration limits."""
+    @property
     def seed(self) -> int:
         """Seed of the restart sequence (int)."""
     def __reduce__(self) -> tuple[Any, ...]: ...
@@ -1180,6 +1296,29 @@ def _set_progress_factory(factory: Optional[Callable[[int, str, bool], Any]]) ->
     ``factory(total, label, True)``, it returns an object with ``update(done)`` and ``close()``
     (``rnnik.progress.ProgressBar``, which ``import rnnik`` registers). None removes it, and
     then no bar is drawn."""
+
+def retime(
+    q: npt.ArrayLike,
+    velocity_limits: npt.ArrayLike,
+    acceleration_limits: npt.ArrayLike,
+    joint_names: Optional[list[str]] = None,
+) -> TimedTrajectory:
+    """Times any joint path time-optimally under per-joint velocity and acceleration limits
+    (TOPP-RA), as `Trajectory.retime` does.
+
+    Args:
+        q (array_like): the path, shape (N, dof), rad or m, at least 2 distinct rows.
+        velocity_limits (array_like): shape (dof,), rad/s or m/s, each > 0 (inf for none).
+        acceleration_limits (array_like): shape (dof,), rad/s^2 or m/s^2, each > 0 (inf for none).
+        joint_names (Sequence[str] | None): one per joint (None: `joint_1`, ...).
+
+    Returns:
+        TimedTrajectory: times, positions, velocities and accelerations per row.
+
+    Raises:
+        InputError: a wrong shape, a non-finite value, a limit not > 0, or fewer than 2
+            distinct rows.
+    """
 
 def pose(
     position: npt.ArrayLike,
