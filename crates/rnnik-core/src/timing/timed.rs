@@ -43,11 +43,11 @@ pub fn default_joint_names(dof: usize) -> Vec<String> {
 impl Retimed {
     /// Retimes the joint path `positions` (`rows x dof`, row-major, rad or m) time-optimally
     /// under `limits` (see [`Parametrization::compute`]) and samples it at the waypoints: the
-    /// time at each waypoint's `s`, the velocity `q'(s) sdot` and the acceleration `q'(s) sddot
-    /// + q''(s) sdot^2`. The path parameter is the cumulative joint-space chord length and the
-    /// grid has `grid_points` points (`None`: [`default_grid_points`]), every waypoint among
-    /// them, so each sample is at a grid point, where the limits hold. The motion starts and
-    /// ends at rest.
+    /// time at each waypoint's `s`, the velocity `q'(s) sdot` and the acceleration
+    /// `q'(s) sddot + q''(s) sdot^2`. The path parameter is the cumulative joint-space chord
+    /// length and the grid has `grid_points` points (`None`: [`default_grid_points`]), every
+    /// waypoint among them, so each sample is at a grid point, where the limits hold. The
+    /// motion starts and ends at rest.
     ///
     /// # Errors
     /// [`JointSpline::new`]'s and [`Parametrization::compute`]'s errors;
@@ -111,7 +111,7 @@ fn nearest(grid: &[Real], s: Real) -> usize {
 }
 
 /// `builtin_interfaces/Duration`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 pub struct Duration {
     /// Whole seconds.
     pub sec: i32,
@@ -137,12 +137,6 @@ pub struct Header {
     pub stamp: Duration,
     /// Empty.
     pub frame_id: String,
-}
-
-impl Default for Duration {
-    fn default() -> Self {
-        Self { sec: 0, nanosec: 0 }
-    }
 }
 
 /// `trajectory_msgs/JointTrajectoryPoint`, plus `time_from_start_sec`, the same time as a float

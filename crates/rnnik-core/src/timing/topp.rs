@@ -29,7 +29,7 @@ impl TimingLimits {
             if values.len() != dof {
                 return Err(TimingError::WrongLength { name, got: values.len(), expected: dof });
             }
-            if let Some((joint, &value)) = values.iter().enumerate().find(|(_, v)| !(**v > 0.0)) {
+            if let Some((joint, &value)) = values.iter().enumerate().find(|(_, v)| v.is_nan() || **v <= 0.0) {
                 return Err(TimingError::InvalidLimit { name, joint, value });
             }
         }
@@ -373,7 +373,7 @@ mod tests {
     #[test]
     fn every_sample_keeps_the_limits_starts_and_ends_at_rest() {
         let q = wavy(40, 0.3);
-        let v = [1.0, 1.0, 2.0, 2.0, 6.28, 6.28, 6.28];
+        let v = [1.0, 1.0, 2.0, 2.0, 6.3, 6.3, 6.3];
         let a = [2.0, 2.0, 4.0, 4.0, 10.0, 10.0, 10.0];
         let lims = TimingLimits { velocity: v.to_vec(), acceleration: a.to_vec() };
         let r = Retimed::new(&q, 7, default_joint_names(7), &lims, None).unwrap();

@@ -123,8 +123,7 @@ impl SolverSettings {
         }
         if let Some(limits) = &self.acceleration_limits {
             for (index, &value) in limits.iter().enumerate() {
-                // `!(value > 0.0)` also refuses NaN.
-                if !(value > 0.0) {
+                if value.is_nan() || value <= 0.0 {
                     return Err(SettingsError::InvalidEntry {
                         field: "acceleration_limits",
                         index,
