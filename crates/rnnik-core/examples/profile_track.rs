@@ -2,7 +2,8 @@
 //!
 //! Options: `--free` drops the obstacle; `--pose` tracks the pose circle (`circle_pose`) instead;
 //! `--cold-pose` instead solves 200 random reachable poses cold from one seed with 16 restarts,
-//! 50 times over, and prints the median solve time, the attempts and how many converged.
+//! 50 times over, and prints the median solve time, the attempts and how many converged;
+//! `--acceleration A` gives every joint the acceleration limit `A` (rad/s^2).
 use rnnik_core::kinematics::{KinematicsData, forward_kinematics};
 use rnnik_core::scenarios::{paper_circle, paper_circle_pose};
 use rnnik_core::{Robot, Solver, SolverSettings, Target, Trajectory};
@@ -18,7 +19,10 @@ fn main() {
     let sc = if has("--pose") { paper_circle_pose() } else { paper_circle() };
     let targets = sc.targets();
     let obstacles = if free { vec![] } else { sc.obstacles.clone() };
-    let solver = Solver::new(sc.robot.clone(), obstacles, SolverSettings::default()).unwrap_or_else(|e| panic!("{e}"));
+    let acceleration =
+        args.iter().position(|a| a == "--acceleration").and_then(|i| args.get(i + 1)?.parse::<f64>().ok());
+    let settings = SolverSettings { acceleration_limits: acceleration.map(|a| vec![a; 7]), ..Default::default() };
+    let solver = Solver::new(sc.robot.clone(), obstacles, settings).unwrap_or_else(|e| panic!("{e}"));
     let mut ws = solver.workspace();
     let mut t = Trajectory::with_capacity(0, 0, 0);
     for _ in 0..50 {
