@@ -111,3 +111,24 @@ fn acceleration_limits_are_validated_per_joint() {
     }
     assert!(make(vec![f64::INFINITY; 7]).is_ok());
 }
+
+#[test]
+fn the_robots_own_acceleration_limits_are_held_without_the_setting() {
+    let sc = paper_circle();
+    let targets = sc.targets();
+    let free = Solver::new(sc.robot.clone(), sc.obstacles.clone(), sc.settings().unwrap()).unwrap();
+    assert_eq!(free.acceleration_limits(), None);
+    let seen = accelerations(&sc.q0, &free.track(&targets, &sc.q0, Some(sc.dt)).unwrap().q, sc.dt);
+    let limits: Vec<f64> = seen.iter().map(|a| 0.5 * a).collect();
+    let limited_robot = sc
+        .robot
+        .clone()
+        .with_limits(&rnnik::JointLimits { acceleration: Some(limits.clone()), ..Default::default() })
+        .unwrap();
+    let solver = Solver::new(limited_robot, sc.obstacles.clone(), sc.settings().unwrap()).unwrap();
+    assert_eq!(solver.acceleration_limits(), Some(&limits[..]));
+    let held = accelerations(&sc.q0, &solver.track(&targets, &sc.q0, Some(sc.dt)).unwrap().q, sc.dt);
+    for i in 0..7 {
+        assert!(held[i] <= limits[i] * (1.0 + 1e-9), "joint {i}: {} > {}", held[i], limits[i]);
+    }
+}

@@ -994,10 +994,10 @@ class Trajectory:
         Args:
             velocity_limits (array_like | None): shape (dof,), rad/s or m/s, each > 0 (inf for
                 none); None: `robot.velocity_limits` (then `robot` is needed).
-            acceleration_limits (array_like): shape (dof,), rad/s^2 or m/s^2, each > 0 (inf for
-                none); needed (robots carry no acceleration limits).
-            robot (Robot | None): the arm tracked, for its velocity limits and joint names (else
-                the joints are `joint_1`, ...).
+            acceleration_limits (array_like | None): shape (dof,), rad/s^2 or m/s^2, each > 0 (inf
+                for none); None: `robot.acceleration_limits`, when the robot has a finite one.
+            robot (Robot | None): the arm tracked, for its velocity and acceleration limits and
+                joint names (else the joints are `joint_1`, ...).
 
         Returns:
             TimedTrajectory: times, positions, velocities and accelerations per waypoint.

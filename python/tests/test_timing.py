@@ -114,6 +114,9 @@ def test_a_tracked_trajectory_retimes_with_the_robots_limits_and_names() -> None
         track.retime(acceleration_limits=np.full(7, 5.0))
     with pytest.raises(rnnik.InputError, match="acceleration_limits"):
         track.retime(robot=sc.robot)
+    # A robot with acceleration limits gives them.
+    limited = sc.robot.with_limits(acceleration=np.full(7, 5.0))
+    np.testing.assert_array_equal(track.retime(robot=limited).times, timed.times)
 
 
 def test_bad_input_is_an_input_error_naming_it() -> None:

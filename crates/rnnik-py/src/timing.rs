@@ -69,10 +69,17 @@ pub(crate) fn retime_trajectory(
         (None, Some(model)) => model.velocity_limits().collect(),
         (None, None) => return Err(missing("velocity_limits", "is needed when no robot is given (robot=...)")),
     };
-    // The robot model keeps no acceleration limits yet: this is where they would stand in.
-    let acceleration = match acceleration_limits.filter(|v| !v.is_none()) {
-        Some(a) => limits(a, "acceleration_limits", dof)?,
-        None => return Err(missing("acceleration_limits", "is needed (rad/s^2 per joint; inf for none)")),
+    let acceleration = match (acceleration_limits.filter(|v| !v.is_none()), model) {
+        (Some(a), _) => limits(a, "acceleration_limits", dof)?,
+        (None, Some(model)) if model.acceleration_limits().any(f64::is_finite) => {
+            model.acceleration_limits().collect()
+        }
+        (None, _) => {
+            return Err(missing(
+                "acceleration_limits",
+                "is needed unless the robot has acceleration limits (robot.with_limits(acceleration=...)): rad/s^2 per joint, inf for none",
+            ));
+        }
     };
     let names = match model {
         Some(model) => model.joint_names().map(str::to_string).collect(),

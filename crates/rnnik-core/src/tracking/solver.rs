@@ -40,6 +40,9 @@ pub struct Solver {
     /// Per-joint motion bounds and per-pair joint ranges of the swept check.
     reach: Vec<Real>,
     ranges: Vec<(usize, usize, usize)>,
+    /// The robot's acceleration limits, when the settings give none and the robot has a finite
+    /// one ([`Solver::acceleration_limits`]).
+    robot_acceleration: Option<Vec<Real>>,
 }
 
 /// The serialised form of a [`Solver`]: what it was built from, checked again when read back.
@@ -104,7 +107,10 @@ impl Solver {
         }
         let reach = joint_reach(problem.robot());
         let ranges = pair_ranges(&problem);
-        Ok(Self { problem, settings, reach, ranges })
+        let robot = problem.robot();
+        let robot_acceleration =
+            robot.acceleration_limits().any(Real::is_finite).then(|| robot.acceleration_limits().collect());
+        Ok(Self { problem, settings, reach, ranges, robot_acceleration })
     }
 
     /// Encodes the solver (robot, obstacles, settings) in rnnik's format ([`crate::format`]).
@@ -141,10 +147,10 @@ impl Solver {
     }
 
     /// Every joint's acceleration limit a track holds (rad/s^2 or m/s^2), when it holds any:
-    /// [`SolverSettings::acceleration_limits`]. The one place where a default from the robot
-    /// model would be taken when the setting is `None`.
+    /// [`SolverSettings::acceleration_limits`], else the robot's own
+    /// ([`Robot::with_limits`](crate::Robot::with_limits)) when any of them is finite.
     pub fn acceleration_limits(&self) -> Option<&[Real]> {
-        self.settings.acceleration_limits.as_deref()
+        self.settings.acceleration_limits.as_deref().or(self.robot_acceleration.as_deref())
     }
 
     /// A fresh workspace for this solver (allocate once per thread, reuse for every solve).
@@ -298,48 +304,12 @@ impl Solver {
         // The per-waypoint solution lives in the workspace, so tracking allocates nothing per call.
         let mut solution = std::mem::replace(&mut workspace.solution, Solution::new(0, 0));
         self.prepare(workspace, &mut solution);
-        workspace.integrator.reset();
-        workspace.z.as_mut_slice()[..n].copy_from_slice(q0);
-        workspace.z.as_mut_slice()[n..].fill(0.0);
-        workspace.previous.copy_from_slice(q0);
+        self.start_track(workspace, q0);
         for (k, waypoint) in waypoints.iter().enumerate() {
-            if workspace.cancel.as_ref().is_some_and(CancelToken::is_cancelled) {
-                workspace.solution = solution;
-                return Err(Error::Cancelled);
-            }
-            let started = Instant::now();
-            let path = PathSoFar {
-                robot: self.robot(),
-                previous: Some(&workspace.previous),
-                before_previous: (k > 0).then_some(&workspace.before_previous[..]),
-                dt,
-                acceleration: self.acceleration_limits(),
-            };
-            self.problem.fill_box(&path, &mut workspace.bounds);
-            let target: Target = (*waypoint).into();
-            if let Err(e) = self.run(workspace, &Goal::from(&target), &mut solution, false) {
+            if let Err(e) = self.track_waypoint(workspace, k, &(*waypoint).into(), dt, &mut solution) {
                 workspace.solution = solution;
                 return Err(e);
             }
-            if let Some(cancel) = &workspace.cancel {
-                cancel.add_done();
-            }
-            solution.diagnostics.attempts = 1;
-            // The solve's own time: the swept check below is certification, not solving.
-            solution.diagnostics.solve_time = started.elapsed().as_secs_f64();
-            if self.settings.swept_check {
-                let report = certify(
-                    &self.problem,
-                    &self.reach,
-                    &self.ranges,
-                    &mut workspace.swept,
-                    &workspace.previous,
-                    solution.q.as_slice(),
-                );
-                solution.diagnostics.record_swept(&report);
-            }
-            std::mem::swap(&mut workspace.previous, &mut workspace.before_previous);
-            workspace.previous.copy_from_slice(solution.q.as_slice());
             out.q.row_mut(k).tr_copy_from(&solution.q);
             if m > 0 {
                 out.multipliers.row_mut(k).tr_copy_from(&solution.multipliers);
@@ -348,6 +318,81 @@ impl Solver {
             out.waypoints.push(solution.diagnostics);
         }
         workspace.solution = solution;
+        Ok(())
+    }
+
+    /// One cold attempt at `target` from `q0` (checked), exploratory (it gives up early, as a
+    /// restart would follow), into `out`.
+    ///
+    /// # Errors
+    /// [`Error::Cancelled`].
+    pub(crate) fn cold_attempt(
+        &self,
+        workspace: &mut Workspace,
+        target: &Target,
+        q0: &[Real],
+        out: &mut Solution,
+    ) -> Result<()> {
+        self.prepare(workspace, out);
+        self.attempt(workspace, &Goal::from(target), q0, out, true)
+    }
+
+    /// Puts a track's start `q0` (checked) into `workspace`: the state, the previous
+    /// configuration, no step size carried over.
+    pub(crate) fn start_track(&self, workspace: &mut Workspace, q0: &[Real]) {
+        let n = self.problem.dof();
+        workspace.integrator.reset();
+        workspace.z.as_mut_slice()[..n].copy_from_slice(q0);
+        workspace.z.as_mut_slice()[n..].fill(0.0);
+        workspace.previous.copy_from_slice(q0);
+    }
+
+    /// Solves waypoint `k` of a track (started by [`Solver::start_track`], warm from the waypoint
+    /// before) into `solution`, sized for this solver: the box from the path so far, the run,
+    /// the swept check when on; then moves the path on.
+    ///
+    /// # Errors
+    /// [`Error::Cancelled`] when the workspace's token is cancelled.
+    pub(crate) fn track_waypoint(
+        &self,
+        workspace: &mut Workspace,
+        k: usize,
+        target: &Target,
+        dt: Option<Real>,
+        solution: &mut Solution,
+    ) -> Result<()> {
+        if workspace.cancel.as_ref().is_some_and(CancelToken::is_cancelled) {
+            return Err(Error::Cancelled);
+        }
+        let started = Instant::now();
+        let path = PathSoFar {
+            robot: self.robot(),
+            previous: Some(&workspace.previous),
+            before_previous: (k > 0).then_some(&workspace.before_previous[..]),
+            dt,
+            acceleration: self.acceleration_limits(),
+        };
+        self.problem.fill_box(&path, &mut workspace.bounds);
+        self.run(workspace, &Goal::from(target), solution, false)?;
+        if let Some(cancel) = &workspace.cancel {
+            cancel.add_done();
+        }
+        solution.diagnostics.attempts = 1;
+        // The solve's own time: the swept check below is certification, not solving.
+        solution.diagnostics.solve_time = started.elapsed().as_secs_f64();
+        if self.settings.swept_check {
+            let report = certify(
+                &self.problem,
+                &self.reach,
+                &self.ranges,
+                &mut workspace.swept,
+                &workspace.previous,
+                solution.q.as_slice(),
+            );
+            solution.diagnostics.record_swept(&report);
+        }
+        std::mem::swap(&mut workspace.previous, &mut workspace.before_previous);
+        workspace.previous.copy_from_slice(solution.q.as_slice());
         Ok(())
     }
 
