@@ -21,13 +21,14 @@ pub use collision::{Capsule, ConvexHull, Cuboid, Cylinder, HalfSpace, Obstacle, 
 pub use error::{AllocationError, Error, InputError, ModelError, Result, SettingsError, TimingError};
 pub use integrate::{IntegratorKind, IntegratorSettings, Statistics, StopReason};
 pub use model::{
-    BodyShape, CollisionGeometry, CollisionMode, Joint, JointKind, JointLimits, LinkBody, LinkPoint, LinkSegment, Robot,
-    UrdfOptions, UrdfSource,
+    BodyShape, CollisionGeometry, CollisionMode, Joint, JointKind, JointLimits, LinkBody, LinkPoint, LinkSegment,
+    Robot, UrdfOptions, UrdfSource,
 };
 pub use problem::{Limit, OrientationWeights, Pair, Target, Task};
 pub use scenarios::{Scenario, paper_circle, paper_circle_pose, paper_rectangle};
 pub use tracking::{
-    Diagnostics, Solution, Solver, SolverSettings, Status, SweptReport, SweptStatus, Trajectory, Workspace,
+    Diagnostics, Plan, PlanReport, PlanSettings, Solution, Solver, SolverSettings, Status, SweptReport, SweptStatus,
+    Trajectory, Workspace,
 };
 
 /// nalgebra, re-exported so users name the same `Point3` and `DVector` types rnnik uses.

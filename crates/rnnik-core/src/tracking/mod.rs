@@ -2,6 +2,7 @@
 
 mod diagnostics;
 mod parallel;
+mod plan;
 mod restarts;
 mod settings;
 mod solution;
@@ -13,6 +14,7 @@ mod workspace;
 
 pub use diagnostics::{DIAGNOSTIC_FIELDS, DiagnosticField, DiagnosticKind, DiagnosticValue, Diagnostics};
 pub use parallel::{MAX_THREADS, thread_count};
+pub use plan::{BranchOrigin, BranchReport, Plan, PlanReport, PlanSettings};
 pub use restarts::restart_start;
 pub use settings::{MAX_RESTARTS, SolverSettings};
 pub use solution::Solution;
