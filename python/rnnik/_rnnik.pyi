@@ -36,6 +36,7 @@ __all__ = [
     "ModelError",
     "Obstacle",
     "PA10_URDF",
+    "Plan",
     "RnnikError",
     "Robot",
     "STATUSES",
@@ -1035,6 +1036,29 @@ class Trajectory:
     def _from_bytes(cls, data: bytes) -> Trajectory: ...
 
 @final
+class Plan:
+    """A planned path: the trajectory (the chosen path, or the branch that got furthest when none is
+    whole), whether the whole path meets the contract, and what the search tried."""
+
+    @property
+    def trajectory(self) -> Trajectory:
+        """The path: one row per waypoint, with the diagnostics of a final forward pass over it
+        (fewer rows than waypoints when no path was found: the branch that got furthest)."""
+    @property
+    def valid(self) -> bool:
+        """Whether the whole path meets the contract: every waypoint converged within its
+        tolerances with every clearance kept, every joint step within the limit, every motion
+        between waypoints certified clear."""
+    @property
+    def report(self) -> dict[str, Any]:
+        """What the search tried, as a dict: `branches` (a list of dicts with `origin` ("start" or
+        "reseed"), `reseeded_at` (int | None), `died_at` (int | None), `cause` (str | None),
+        `length` (joint path length, rad or m)), `cold_solves`, `recoveries`,
+        `waypoints_solved`, `chosen` (index into `branches` | None), `cost` (the chosen path's
+        length; inf without one) and `reason` (why no path was found | None)."""
+    def __repr__(self) -> str: ...
+
+@final
 class TimedTrajectory:
     """A joint path with times: positions, velocities and accelerations at every waypoint, time
     from 0 (s), starting and ending at rest. Made by `Trajectory.retime`.
@@ -1199,6 +1223,55 @@ class Solver:
         Raises:
             InputError: a wrong shape, a non-finite value, a pose whose rotation is not one, or q0
                 outside the joint limits.
+        """
+    def plan(
+        self,
+        targets: npt.ArrayLike,
+        q0: Optional[npt.ArrayLike] = None,
+        max_joint_step: Union[float, npt.ArrayLike, None] = None,
+        dt: Optional[float] = None,
+        seed: int = 0,
+        branches: int = 8,
+        start_attempts: int = 64,
+        reseeds: int = 16,
+        max_recoveries: int = 16,
+        threads: Optional[int] = None,
+        progress: bool = False,
+    ) -> Plan:
+        """Plans the whole path: joint values for every waypoint within the tolerances, every joint
+        step within `max_joint_step` (or the speed limits times `dt`), every clearance kept and
+        every motion between waypoints certified clear, or an honest report of why none was
+        found.
+
+        The search: distinct IK solutions of waypoint 0 (or `q0`) tracked forward in parallel;
+        where every branch has died, fresh IK solutions at the furthest waypoint reached, tracked
+        backwards to waypoint 0 and then forwards; of the whole branches, the shortest joint path.
+        Deterministic for a seed, bounded by the caps.
+
+        Args:
+            targets (array_like): shape (N, 3), positions (m, world frame), or (N, 4, 4), poses;
+                N >= 2.
+            q0 (array_like | None): where the path starts, shape (dof,); None: anywhere.
+            max_joint_step (float | array_like | None): the largest step of each joint between
+                waypoints, rad or m, > 0 (one value for every joint, or shape (dof,)); None: the
+                speed limits times `dt`.
+            dt (float | None): time between waypoints, s, > 0; needed without `max_joint_step`.
+            seed (int): the seed of the starts.
+            branches (int): the most distinct starts at waypoint 0, >= 1.
+            start_attempts (int): cold solves tried at waypoint 0, >= 1.
+            reseeds (int): fresh IK solutions tried per re-seeding round.
+            max_recoveries (int): re-seeding rounds, at most.
+            threads (int | None): worker threads for the branches; None: one per core.
+            progress (bool): draw a progress bar on stderr (only when stderr is a terminal).
+
+        Returns:
+            Plan: `valid`, `trajectory` and `report`.
+
+        Raises:
+            InputError: fewer than 2 waypoints, a wrong shape, a non-finite value, q0 outside the
+                limits, a step limit that is not > 0, or neither a step limit nor dt.
+            SettingsError: a cap of 0, or threads out of range.
+            KeyboardInterrupt: Ctrl-C during the call.
         """
     def track(
         self, waypoints: npt.ArrayLike, q0: npt.ArrayLike, dt: Optional[float] = None, progress: bool = False

@@ -9,6 +9,7 @@ mod convert;
 mod errors;
 mod interrupt;
 mod obstacles;
+mod plan;
 mod results;
 mod robot;
 mod scenarios;
@@ -38,6 +39,7 @@ fn _rnnik(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<solver::PySolver>()?;
     m.add_class::<results::PySolution>()?;
     m.add_class::<results::PyTrajectory>()?;
+    m.add_class::<plan::PyPlan>()?;
     m.add_class::<timing::PyTimedTrajectory>()?;
     m.add_function(wrap_pyfunction!(timing::retime, m)?)?;
     m.add_function(wrap_pyfunction!(scenarios::_paper_scenario, m)?)?;

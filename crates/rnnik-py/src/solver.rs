@@ -493,6 +493,90 @@ impl PySolver {
         Ok(PyTrajectory { inner: trajectory })
     }
 
+    /// Plans the whole path: joint values for every waypoint within the tolerances, every joint
+    /// step within `max_joint_step` (or the speed limits times `dt`), every clearance kept and
+    /// every motion between waypoints certified clear, or an honest report of why none was
+    /// found.
+    ///
+    /// The search: distinct IK solutions of waypoint 0 (or `q0`) tracked forward in parallel;
+    /// where every branch has died, fresh IK solutions at the furthest waypoint reached, tracked
+    /// backwards to waypoint 0 and then forwards; of the whole branches, the shortest joint path.
+    /// Deterministic for a seed, bounded by the caps.
+    ///
+    /// Args:
+    ///     targets (array_like): shape (N, 3), positions (m, world frame), or (N, 4, 4), poses;
+    ///         N >= 2.
+    ///     q0 (array_like | None): where the path starts, shape (dof,); None: anywhere.
+    ///     max_joint_step (float | array_like | None): the largest step of each joint between
+    ///         waypoints, rad or m, > 0 (one value for every joint, or shape (dof,)); None: the
+    ///         speed limits times `dt`.
+    ///     dt (float | None): time between waypoints, s, > 0; needed without `max_joint_step`.
+    ///     seed (int): the seed of the starts.
+    ///     branches (int): the most distinct starts at waypoint 0, >= 1.
+    ///     start_attempts (int): cold solves tried at waypoint 0, >= 1.
+    ///     reseeds (int): fresh IK solutions tried per re-seeding round.
+    ///     max_recoveries (int): re-seeding rounds, at most.
+    ///     threads (int | None): worker threads for the branches; None: one per core.
+    ///     progress (bool): draw a progress bar on stderr (only when stderr is a terminal).
+    ///
+    /// Returns:
+    ///     Plan: `valid`, `trajectory` and `report`.
+    ///
+    /// Raises:
+    ///     InputError: fewer than 2 waypoints, a wrong shape, a non-finite value, q0 outside the
+    ///         limits, a step limit that is not > 0, or neither a step limit nor dt.
+    ///     SettingsError: a cap of 0, or threads out of range.
+    ///     KeyboardInterrupt: Ctrl-C during the call.
+    #[pyo3(signature = (
+        targets, q0 = None, max_joint_step = None, dt = None, seed = 0, branches = 8, start_attempts = 64,
+        reseeds = 16, max_recoveries = 16, threads = None, progress = false
+    ))]
+    #[allow(clippy::too_many_arguments)]
+    fn plan(
+        &self,
+        py: Python<'_>,
+        targets: &Bound<'_, PyAny>,
+        q0: Option<&Bound<'_, PyAny>>,
+        max_joint_step: Option<&Bound<'_, PyAny>>,
+        dt: Option<f64>,
+        seed: u64,
+        branches: usize,
+        start_attempts: usize,
+        reseeds: usize,
+        max_recoveries: usize,
+        #[pyo3(from_py_with = setting::threads)] threads: Option<usize>,
+        progress: bool,
+    ) -> PyResult<crate::plan::PyPlan> {
+        let targets = targets::targets(targets, "targets")?;
+        let dof = self.solver.robot().dof();
+        let q0 = q0.filter(|q| !q.is_none()).map(|q| convert::vector(q, "q0", dof)).transpose()?;
+        let max_joint_step = match max_joint_step.filter(|s| !s.is_none()) {
+            Some(step) => match step.extract::<f64>() {
+                Ok(value) => Some(vec![value; dof]),
+                Err(_) => Some(convert::vector(step, "max_joint_step", dof)?),
+            },
+            None => None,
+        };
+        let settings = rnnik_core::PlanSettings {
+            max_joint_step,
+            dt,
+            seed,
+            branches,
+            start_attempts,
+            reseeds,
+            max_recoveries,
+            threads,
+            ..Default::default()
+        };
+        let total = targets.len() * (branches + 1);
+        let bar = progress.then_some(interrupt::Progress { total, label: "plan" });
+        let plan = interrupt::run(py, bar, interrupt::Work::Workers, |token| {
+            Ok(self.solver.plan(&targets, q0.as_deref(), &settings, Some(token))?)
+        })?;
+        let trajectory = Py::new(py, PyTrajectory { inner: plan.trajectory })?;
+        Ok(crate::plan::PyPlan { trajectory, valid: plan.valid, report: plan.report })
+    }
+
     /// Solves every target independently (cold, with the solver's restarts), in parallel.
     ///
     /// Results come in input order and equal those of solving one by one, whatever the thread
