@@ -6,7 +6,7 @@ use std::path::Path;
 
 use nalgebra::{Isometry3, Point3};
 
-use super::shape::{ShapeProblem, TriMesh};
+use super::shapes::{ShapeProblem, TriMesh};
 use crate::math::Real;
 
 /// Largest file read as a mesh or a scene (bytes): 256 MiB, several million triangles.

@@ -4,11 +4,8 @@
 use nalgebra::Point3;
 use serde::{Deserialize, Serialize};
 
-use super::parry::{self, Geometry};
 use super::segment::Proximity;
-use super::shape::{
-    Capsule, ConvexHull, Cuboid, Cylinder, HalfSpace, MAX_COORDINATE, MAX_SIZE, Shape, ShapeProblem, Sphere, TriMesh,
-};
+use super::shapes::{Built, MAX_COORDINATE, MAX_SIZE, Shape, ShapeProblem};
 use crate::error::InputError;
 use crate::math::Real;
 
@@ -24,8 +21,8 @@ use crate::math::Real;
 pub struct Obstacle {
     shape: Shape,
     name: Option<String>,
-    /// The parry geometry, or why it could not be built.
-    pub(crate) geometry: Result<Geometry, ShapeProblem>,
+    /// What the shape built once for its queries, or why it could not be built.
+    pub(crate) geometry: Result<Built, ShapeProblem>,
     /// A sphere holding the whole shape (world frame): centre and radius (m); the radius is
     /// infinite for a half-space, whose bound is computed exactly instead.
     pub(crate) bound: (Point3<Real>, Real),
@@ -70,24 +67,6 @@ impl std::fmt::Debug for Obstacle {
     }
 }
 
-macro_rules! from_shape {
-    ($($ty:ident => $variant:ident),*) => {$(
-        impl From<$ty> for Obstacle {
-            fn from(shape: $ty) -> Self {
-                Obstacle::new(Shape::$variant(shape))
-            }
-        }
-        impl From<$ty> for Shape {
-            fn from(shape: $ty) -> Self {
-                Shape::$variant(shape)
-            }
-        }
-    )*};
-}
-
-from_shape!(Sphere => Sphere, Capsule => Capsule, HalfSpace => HalfSpace, Cuboid => Box, Cylinder => Cylinder,
-    ConvexHull => ConvexHull, TriMesh => TriMesh);
-
 impl From<Shape> for Obstacle {
     fn from(shape: Shape) -> Self {
         Obstacle::new(shape)
@@ -98,8 +77,8 @@ impl Obstacle {
     /// An unnamed obstacle of `shape` (a half-space normal is normalised here).
     pub fn new(shape: impl Into<Shape>) -> Self {
         let shape = shape.into().normalised();
-        let geometry = shape.check().and_then(|()| parry::build(&shape));
-        let bound = bounding_sphere(&shape);
+        let geometry = shape.check().and_then(|()| shape.build());
+        let bound = shape.bounding_sphere();
         Self { shape, name: None, geometry, bound }
     }
 
@@ -178,29 +157,6 @@ impl Obstacle {
     }
 }
 
-/// A sphere holding the shape, in the world frame (infinite for a half-space).
-fn bounding_sphere(shape: &Shape) -> (Point3<Real>, Real) {
-    let around = |points: &mut dyn Iterator<Item = Point3<Real>>| -> (Point3<Real>, Real) {
-        let points: Vec<Point3<Real>> = points.collect();
-        let Some(first) = points.first() else { return (Point3::origin(), 0.0) };
-        let (lo, hi) = points.iter().fold((*first, *first), |(lo, hi), p| (lo.inf(p), hi.sup(p)));
-        let center = nalgebra::center(&lo, &hi);
-        let radius = points.iter().map(|p| (p - center).norm()).fold(0.0, Real::max);
-        (center, radius)
-    };
-    match shape {
-        Shape::Sphere(s) => (s.center, s.radius),
-        Shape::Capsule(c) => (nalgebra::center(&c.a, &c.b), 0.5 * (c.b - c.a).norm() + c.radius),
-        Shape::HalfSpace(h) => (h.point, Real::INFINITY),
-        Shape::Box(b) => (Point3::from(b.pose.translation.vector), b.half_extents.norm()),
-        Shape::Cylinder(c) => (Point3::from(c.pose.translation.vector), c.radius.hypot(c.half_height)),
-        Shape::ConvexHull(h) => around(&mut h.points.iter().map(|p| h.pose * p)),
-        Shape::TriMesh(m) => {
-            around(&mut m.faces.iter().flatten().filter_map(|&i| m.vertices.get(i as usize)).map(|p| m.pose * p))
-        }
-    }
-}
-
 /// Checks a link capsule against the scale every shape is held to: end points finite and within
 /// [`MAX_COORDINATE`], radius finite, >= 0 and <= [`MAX_SIZE`] (beyond it parry's queries
 /// overflow, and some of them index out of bounds).
@@ -259,6 +215,7 @@ mod tests {
     use nalgebra::Isometry3;
 
     use super::*;
+    use crate::collision::{Capsule, ConvexHull, Cuboid, Cylinder, HalfSpace, Sphere, TriMesh};
 
     fn every_shape() -> Vec<Obstacle> {
         let tetrahedron =

@@ -1,20 +1,15 @@
-//! The one boundary with parry3d-f64: nalgebra <-> glam conversion, parry shapes built once per
-//! obstacle, and the link-segment queries that parry answers (convex shapes, meshes).
-
-use std::sync::Arc;
+//! The shared boundary with parry3d-f64: nalgebra <-> glam conversion, and the link-segment
+//! queries that parry answers (convex shapes, curved ones, meshes), which the shape files call.
 
 use nalgebra::{Isometry3, Point3, Vector3};
 use parry3d_f64::bounding_volume::BoundingVolume;
 use parry3d_f64::math::{Pose, Rot3, Vector};
 use parry3d_f64::query::details::{contact_support_map_support_map, local_ray_intersection_with_triangle};
 use parry3d_f64::query::{self, ClosestPoints, PointQuery, PointQueryWithLocation, Ray, RayCast};
-use parry3d_f64::shape::{
-    ConvexPolyhedron, Cuboid as ParryCuboid, Cylinder as ParryCylinder, Segment, SupportMap, TriMesh as ParryTriMesh,
-    TriMeshFlags,
-};
+use parry3d_f64::shape::{Segment, SupportMap, TriMesh as ParryTriMesh, TriMeshFlags};
 
 use super::segment::{Proximity, closest_point_on_segment};
-use super::shape::{Shape, ShapeProblem};
+use super::shapes::ShapeProblem;
 use super::shells::shells;
 use crate::math::Real;
 
@@ -58,60 +53,6 @@ pub(crate) fn pose_to_parry(iso: &Isometry3<Real>) -> Pose {
 /// rotation that takes parry's y onto z: shape pose = rnnik pose * this.
 pub(crate) fn cylinder_axis_fix() -> Isometry3<Real> {
     Isometry3::rotation(Vector3::x() * std::f64::consts::FRAC_PI_2)
-}
-
-/// The parry side of an obstacle, built once from its shape.
-#[derive(Clone)]
-pub(crate) enum Geometry {
-    /// Answered by a closed form (sphere, capsule, half-space): nothing to build.
-    ClosedForm,
-    /// A box.
-    Cuboid(ParryCuboid, Pose),
-    /// A cylinder, already turned so that parry's y is the pose's z.
-    Cylinder(ParryCylinder, Pose),
-    /// A convex hull.
-    Hull(Arc<ConvexPolyhedron>, Pose),
-    /// A triangle mesh, and whether it is solid.
-    Mesh(Arc<MeshGeometry>, Pose, bool),
-}
-
-impl std::fmt::Debug for Geometry {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        let name = match self {
-            Geometry::ClosedForm => "ClosedForm",
-            Geometry::Cuboid(..) => "Cuboid",
-            Geometry::Cylinder(..) => "Cylinder",
-            Geometry::Hull(..) => "Hull",
-            Geometry::Mesh(..) => "Mesh",
-        };
-        f.write_str(name)
-    }
-}
-
-/// Builds the parry geometry of a shape whose numbers passed [`Shape::check`].
-///
-/// # Errors
-/// When parry refuses the data (a hull it cannot build, a mesh topology it rejects).
-pub(crate) fn build(shape: &Shape) -> Result<Geometry, ShapeProblem> {
-    Ok(match shape {
-        Shape::Sphere(_) | Shape::Capsule(_) | Shape::HalfSpace(_) => Geometry::ClosedForm,
-        Shape::Box(b) => Geometry::Cuboid(ParryCuboid::new(to_parry(&b.half_extents)), pose_to_parry(&b.pose)),
-        Shape::Cylinder(c) => Geometry::Cylinder(
-            ParryCylinder::new(c.half_height, c.radius),
-            pose_to_parry(&(c.pose * cylinder_axis_fix())),
-        ),
-        Shape::ConvexHull(h) => {
-            let points: Vec<Vector> = h.points.iter().map(|p| to_parry(&p.coords)).collect();
-            let hull = ConvexPolyhedron::from_convex_hull(&points)
-                .ok_or_else(|| ShapeProblem::new("points", "parry could not build their convex hull (degenerate)"))?;
-            Geometry::Hull(Arc::new(hull), pose_to_parry(&h.pose))
-        }
-        Shape::TriMesh(m) => Geometry::Mesh(
-            Arc::new(MeshGeometry::new(&m.vertices, &m.faces, m.solid)?),
-            pose_to_parry(&m.pose),
-            m.solid,
-        ),
-    })
 }
 
 /// Parameter in [0, 1] of the point of `a -> b` nearest `p`.
@@ -222,7 +163,7 @@ impl MeshGeometry {
     ///
     /// # Errors
     /// When parry refuses the topology of the mesh or of one of its shells.
-    fn new(vertices: &[Point3<Real>], faces: &[[u32; 3]], solid: bool) -> Result<Self, ShapeProblem> {
+    pub(crate) fn new(vertices: &[Point3<Real>], faces: &[[u32; 3]], solid: bool) -> Result<Self, ShapeProblem> {
         let parry_mesh = |vertices: &[Point3<Real>], faces: &[[u32; 3]]| {
             let flags = if solid {
                 TriMeshFlags::ORIENTED | TriMeshFlags::MERGE_DUPLICATE_VERTICES

@@ -28,7 +28,7 @@ use serde_json::{Map, Value, json};
 
 use super::mesh_file::read_capped;
 use super::obstacle::Obstacle;
-use super::shape::{Capsule, ConvexHull, Cuboid, Cylinder, HalfSpace, Shape, ShapeProblem, Sphere, TriMesh};
+use super::shapes::{Shape, ShapeProblem};
 use crate::error::InputError;
 use crate::math::{Real, quaternion_wxyz};
 
@@ -36,9 +36,6 @@ use crate::math::{Real, quaternion_wxyz};
 pub const SCENE_FORMAT: &str = "rnnik-scene";
 /// The scene format version this build reads and writes.
 pub const SCENE_VERSION: u64 = 1;
-
-/// The obstacle types a scene may name, in the order of [`Shape`].
-const TYPES: &str = "sphere, capsule, half_space, box, cylinder, convex_hull, trimesh";
 
 /// How a scene's mesh files are found.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -176,14 +173,14 @@ fn found(value: Option<&Value>) -> String {
 }
 
 /// The folder a scene's mesh files are resolved against, and whether they may leave it.
-struct MeshFolder<'a> {
+pub(crate) struct MeshFolder<'a> {
     dir: &'a Path,
     options: SceneOptions,
 }
 
 impl MeshFolder<'_> {
     /// The file `name` names: relative to the folder, and inside it unless allowed elsewhere.
-    fn resolve(&self, name: &str) -> Result<PathBuf, ShapeProblem> {
+    pub(crate) fn resolve(&self, name: &str) -> Result<PathBuf, ShapeProblem> {
         let path = self.dir.join(name);
         if self.options.allow_outside {
             return Ok(path);
@@ -207,32 +204,19 @@ impl MeshFolder<'_> {
     }
 }
 
-fn pose_json(pose: &Isometry3<Real>) -> Value {
+/// A pose as scenes write it: `{"position": [x, y, z], "quat_wxyz": [w, x, y, z]}`.
+pub(crate) fn pose_json(pose: &Isometry3<Real>) -> Value {
     let q = pose.rotation.quaternion();
     json!({"position": pose.translation.vector.as_slice(), "quat_wxyz": [q.w, q.i, q.j, q.k]})
 }
 
-fn points_json(points: &[Point3<Real>]) -> Value {
+/// Points as a list of `[x, y, z]`.
+pub(crate) fn points_json(points: &[Point3<Real>]) -> Value {
     Value::Array(points.iter().map(|p| json!([p.x, p.y, p.z])).collect())
 }
 
 fn write_obstacle(obstacle: &Obstacle) -> Value {
-    let mut value = match obstacle.shape() {
-        Shape::Sphere(s) => json!({"center": s.center.coords.as_slice(), "radius": s.radius}),
-        Shape::Capsule(c) => json!({"a": c.a.coords.as_slice(), "b": c.b.coords.as_slice(), "radius": c.radius}),
-        Shape::HalfSpace(h) => json!({"point": h.point.coords.as_slice(), "normal": h.normal.as_slice()}),
-        Shape::Box(b) => json!({"half_extents": b.half_extents.as_slice(), "pose": pose_json(&b.pose)}),
-        Shape::Cylinder(c) => {
-            json!({"radius": c.radius, "half_height": c.half_height, "pose": pose_json(&c.pose)})
-        }
-        Shape::ConvexHull(h) => json!({"points": points_json(&h.points), "pose": pose_json(&h.pose)}),
-        Shape::TriMesh(m) => json!({
-            "vertices": points_json(&m.vertices),
-            "faces": m.faces.iter().map(|f| f.to_vec()).collect::<Vec<_>>(),
-            "pose": pose_json(&m.pose),
-            "solid": m.solid,
-        }),
-    };
+    let mut value = obstacle.shape().write_json();
     if let Value::Object(map) = &mut value {
         let mut head = Map::new();
         head.insert("type".into(), json!(obstacle.kind()));
@@ -246,12 +230,18 @@ fn write_obstacle(obstacle: &Obstacle) -> Value {
 }
 
 /// The fields of one obstacle object, each read with a message naming it.
-struct Fields<'a> {
+pub(crate) struct Fields<'a> {
     map: &'a Map<String, Value>,
 }
 
 impl Fields<'_> {
-    fn optional<T: DeserializeOwned>(&self, key: &str) -> Result<Option<T>, ShapeProblem> {
+    /// Whether the object has the field `key`.
+    pub(crate) fn contains(&self, key: &str) -> bool {
+        self.map.contains_key(key)
+    }
+
+    /// The field `key` if present and not null.
+    pub(crate) fn optional<T: DeserializeOwned>(&self, key: &str) -> Result<Option<T>, ShapeProblem> {
         match self.map.get(key) {
             None | Some(Value::Null) => Ok(None),
             Some(value) => serde_json::from_value(value.clone())
@@ -260,19 +250,23 @@ impl Fields<'_> {
         }
     }
 
-    fn required<T: DeserializeOwned>(&self, key: &str) -> Result<T, ShapeProblem> {
+    /// The field `key`, which must be present.
+    pub(crate) fn required<T: DeserializeOwned>(&self, key: &str) -> Result<T, ShapeProblem> {
         self.optional(key)?.ok_or_else(|| ShapeProblem::new(key, "is missing"))
     }
 
-    fn point(&self, key: &str) -> Result<Point3<Real>, ShapeProblem> {
+    /// The field `key` as a point `[x, y, z]`.
+    pub(crate) fn point(&self, key: &str) -> Result<Point3<Real>, ShapeProblem> {
         Ok(Point3::from(self.required::<[Real; 3]>(key)?))
     }
 
-    fn points(&self, key: &str) -> Result<Vec<Point3<Real>>, ShapeProblem> {
+    /// The field `key` as a list of points.
+    pub(crate) fn points(&self, key: &str) -> Result<Vec<Point3<Real>>, ShapeProblem> {
         Ok(self.required::<Vec<[Real; 3]>>(key)?.into_iter().map(Point3::from).collect())
     }
 
-    fn pose(&self) -> Result<Isometry3<Real>, ShapeProblem> {
+    /// The field `pose` (identity when absent).
+    pub(crate) fn pose(&self) -> Result<Isometry3<Real>, ShapeProblem> {
         let Some(pose) = self.optional::<Map<String, Value>>("pose")? else {
             return Ok(Isometry3::identity());
         };
@@ -301,20 +295,6 @@ impl Fields<'_> {
     }
 }
 
-/// The fields each type takes besides `type` and `name`.
-fn known_fields(kind: &str) -> Option<&'static [&'static str]> {
-    Some(match kind {
-        "sphere" => &["center", "radius"],
-        "capsule" => &["a", "b", "radius"],
-        "half_space" => &["point", "normal"],
-        "box" => &["half_extents", "pose"],
-        "cylinder" => &["radius", "half_height", "pose"],
-        "convex_hull" => &["points", "pose"],
-        "trimesh" => &["vertices", "faces", "file", "scale", "pose", "solid"],
-        _ => return None,
-    })
-}
-
 fn read_obstacle(index: usize, item: &Value, base_dir: &MeshFolder<'_>) -> Result<Obstacle, InputError> {
     let fail = |name: Option<String>, kind: &'static str, problem: ShapeProblem| InputError::InvalidShape {
         index: Some(index),
@@ -329,12 +309,12 @@ fn read_obstacle(index: usize, item: &Value, base_dir: &MeshFolder<'_>) -> Resul
     let fields = Fields { map };
     let name: Option<String> = fields.optional("name").map_err(|p| fail(None, "obstacle", p))?;
     let kind: String = fields.required("type").map_err(|p| fail(name.clone(), "obstacle", p))?;
-    let Some(known) = known_fields(&kind) else {
-        let problem = ShapeProblem::new("type", format!("`{kind}` is not an obstacle type (known: {TYPES})"));
+    let Some((label, known)) = Shape::scene_fields(&kind) else {
+        let types = Shape::KINDS.join(", ");
+        let problem = ShapeProblem::new("type", format!("`{kind}` is not an obstacle type (known: {types})"));
         return Err(fail(name, "obstacle", problem));
     };
-    let shape = read_shape(&kind, &fields, known, base_dir);
-    let shape = shape.map_err(|(kind, problem)| fail(name.clone(), kind, problem))?;
+    let shape = read_shape(label, &fields, known, base_dir).map_err(|problem| fail(name.clone(), label, problem))?;
     let obstacle = Obstacle::new(shape);
     Ok(match name {
         Some(name) => obstacle.with_name(name),
@@ -342,77 +322,20 @@ fn read_obstacle(index: usize, item: &Value, base_dir: &MeshFolder<'_>) -> Resul
     })
 }
 
+/// Reads a shape of the type `label` after refusing any field it does not take.
 fn read_shape(
-    kind: &str,
+    label: &'static str,
     fields: &Fields<'_>,
     known: &[&str],
     base_dir: &MeshFolder<'_>,
-) -> Result<Shape, (&'static str, ShapeProblem)> {
-    let label: &'static str = match kind {
-        "sphere" => "sphere",
-        "capsule" => "capsule",
-        "half_space" => "half_space",
-        "box" => "box",
-        "cylinder" => "cylinder",
-        "convex_hull" => "convex_hull",
-        _ => "trimesh",
-    };
-    let tag = |problem: ShapeProblem| (label, problem);
+) -> Result<Shape, ShapeProblem> {
     if let Some(key) =
         fields.map.keys().find(|k| !matches!(k.as_str(), "type" | "name") && !known.contains(&k.as_str()))
     {
         let reason = format!("is not a field of a {label} (known: name, {})", known.join(", "));
-        return Err(tag(ShapeProblem::new(key, reason)));
+        return Err(ShapeProblem::new(key, reason));
     }
-    let shape = match label {
-        "sphere" => Shape::Sphere(Sphere {
-            center: fields.point("center").map_err(tag)?,
-            radius: fields.required("radius").map_err(tag)?,
-        }),
-        "capsule" => Shape::Capsule(Capsule {
-            a: fields.point("a").map_err(tag)?,
-            b: fields.point("b").map_err(tag)?,
-            radius: fields.required("radius").map_err(tag)?,
-        }),
-        "half_space" => Shape::HalfSpace(HalfSpace {
-            point: fields.point("point").map_err(tag)?,
-            normal: Vector3::from(fields.required::<[Real; 3]>("normal").map_err(tag)?),
-        }),
-        "box" => Shape::Box(Cuboid {
-            half_extents: Vector3::from(fields.required::<[Real; 3]>("half_extents").map_err(tag)?),
-            pose: fields.pose().map_err(tag)?,
-        }),
-        "cylinder" => Shape::Cylinder(Cylinder {
-            radius: fields.required("radius").map_err(tag)?,
-            half_height: fields.required("half_height").map_err(tag)?,
-            pose: fields.pose().map_err(tag)?,
-        }),
-        "convex_hull" => {
-            Shape::ConvexHull(ConvexHull::new(fields.points("points").map_err(tag)?, fields.pose().map_err(tag)?))
-        }
-        _ => Shape::TriMesh(read_mesh(fields, base_dir).map_err(tag)?),
-    };
-    Ok(shape)
-}
-
-fn read_mesh(fields: &Fields<'_>, base_dir: &MeshFolder<'_>) -> Result<TriMesh, ShapeProblem> {
-    let pose = fields.pose()?;
-    let solid = fields.optional::<bool>("solid")?.unwrap_or(true);
-    match fields.optional::<String>("file")? {
-        Some(file) => {
-            if let Some(key) = ["vertices", "faces"].into_iter().find(|k| fields.map.contains_key(*k)) {
-                return Err(ShapeProblem::new(key, "cannot be given together with `file`"));
-            }
-            let scale = fields.optional::<Real>("scale")?.unwrap_or(1.0);
-            TriMesh::from_file(&base_dir.resolve(&file)?, pose, solid, scale)
-        }
-        None => {
-            if fields.map.contains_key("scale") {
-                return Err(ShapeProblem::new("scale", "only applies to a mesh read from a `file`"));
-            }
-            Ok(TriMesh::new(fields.points("vertices")?, fields.required("faces")?, pose, solid))
-        }
-    }
+    Shape::read_json(label, fields, base_dir)
 }
 
 #[cfg(test)]

@@ -10,7 +10,7 @@ use super::pairs::{Exclusion, Pair, SelfCollision, body, body_name, link_link_pa
 use super::target::Goal;
 use super::tasks::{self, Angular, BuiltIn, ErrorKind, OrientationWeights, Task, TaskInput, TaskRows, Tasks};
 use crate::Real;
-use crate::collision::{Obstacle, Shape, capsule_capsule, segment_sphere};
+use crate::collision::{Obstacle, capsule_capsule};
 use crate::error::{InputError, ModelError};
 use crate::kinematics::{KinematicsData, add_point_jacobian_transpose, forward_kinematics, point_position};
 use crate::model::{JointKind, Robot};
@@ -451,7 +451,7 @@ impl Problem {
                     let segment = &robot.segments()[link];
                     let (a, b) = &out.segment_points[link];
                     let obstacle = &self.obstacles[obstacle];
-                    if !matches!(obstacle.shape(), Shape::Sphere(_) | Shape::Capsule(_) | Shape::HalfSpace(_)) {
+                    if !obstacle.has_closed_form() {
                         let bound = obstacle.clearance_lower_bound(a, b, segment.radius);
                         if bound > self.safety_margin + CULL_DISTANCE {
                             out.clearances[j] = bound;
@@ -462,11 +462,7 @@ impl Problem {
                             continue;
                         }
                     }
-                    // Spheres (the common case) by their closed form here, inlined.
-                    let proximity = match obstacle.shape() {
-                        Shape::Sphere(s) => segment_sphere(a, b, segment.radius, &s.center, s.radius),
-                        _ => obstacle.proximity(a, b, segment.radius),
-                    };
+                    let proximity = obstacle.proximity(a, b, segment.radius);
                     out.clearances[j] = proximity.clearance;
                     out.constraints[j] = self.safety_margin - proximity.clearance;
                     if derivatives {

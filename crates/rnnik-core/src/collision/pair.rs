@@ -1,0 +1,173 @@
+//! One placed shape against another, through parry: the query a link body (a shape in a link's
+//! frame) will make against an obstacle or another link body.
+
+use nalgebra::{Isometry3, Point3, Vector3};
+use parry3d_f64::query::{self, ClosestPoints};
+
+use super::parry::{from_parry, pose_to_parry};
+use super::shapes::{ParryShape, ShapeProblem};
+use crate::math::Real;
+
+/// Where two shapes come closest, and how far apart they are.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ShapePairProximity {
+    /// Signed clearance (m): the distance between the surfaces, or minus the penetration depth
+    /// (the shortest translation that separates them) when they overlap.
+    pub clearance: Real,
+    /// The witness point on the first shape's surface (m, world frame).
+    pub point_a: Point3<Real>,
+    /// The witness point on the second shape's surface (m, world frame).
+    pub point_b: Point3<Real>,
+    /// Unit direction from the second shape towards the first: moving the first along it
+    /// increases the clearance at rate 1.
+    pub normal: Vector3<Real>,
+}
+
+/// The proximity of shape `a` placed by `world_from_a` to shape `b` placed by `world_from_b`
+/// (each [`ParryShape`] already holds its pose within the frame that places it).
+///
+/// Apart, the exact distance and closest points (parry's `closest_points`); touching or
+/// overlapping, parry's contact (GJK/EPA for convex shapes), whose depth is the penetration
+/// depth.
+///
+/// # Errors
+/// A [`ShapeProblem`] naming both kinds when parry has no query for the pair (two half-spaces,
+/// say).
+pub fn shape_proximity(
+    world_from_a: &Isometry3<Real>,
+    a: &ParryShape,
+    world_from_b: &Isometry3<Real>,
+    b: &ParryShape,
+) -> Result<ShapePairProximity, ShapeProblem> {
+    let unsupported =
+        |_| ShapeProblem::new("shape", format!("parry has no query of a {} against a {}", a.kind, b.kind));
+    let (pose_a, pose_b) = (pose_to_parry(&(world_from_a * a.pose)), pose_to_parry(&(world_from_b * b.pose)));
+    let (shape_a, shape_b) = (a.shape.as_ref(), b.shape.as_ref());
+    if let ClosestPoints::WithinMargin(on_a, on_b) =
+        query::closest_points(&pose_a, shape_a, &pose_b, shape_b, Real::MAX).map_err(unsupported)?
+    {
+        let (point_a, point_b) = (from_parry(on_a), from_parry(on_b));
+        let offset = point_a - point_b;
+        let distance = offset.norm();
+        if distance > 0.0 {
+            return Ok(ShapePairProximity { clearance: distance, point_a, point_b, normal: offset / distance });
+        }
+    }
+    match query::contact(&pose_a, shape_a, &pose_b, shape_b, 0.0).map_err(unsupported)? {
+        Some(contact) => Ok(ShapePairProximity {
+            clearance: contact.dist,
+            point_a: from_parry(contact.point1),
+            point_b: from_parry(contact.point2),
+            normal: -from_parry(contact.normal1).coords,
+        }),
+        // Touching to rounding: no depth to report.
+        None => {
+            let point = from_parry(pose_a.translation);
+            Ok(ShapePairProximity { clearance: 0.0, point_a: point, point_b: point, normal: Vector3::z() })
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use nalgebra::{Translation3, UnitQuaternion};
+
+    use super::*;
+    use crate::collision::{Cuboid, Shape, Sphere};
+
+    /// A deterministic stream of numbers in [0, 1).
+    struct Lcg(u64);
+
+    impl Lcg {
+        fn next(&mut self) -> Real {
+            self.0 = self.0.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1_442_695_040_888_963_407);
+            (self.0 >> 11) as Real / (1u64 << 53) as Real
+        }
+
+        fn pose(&mut self, spread: Real) -> Isometry3<Real> {
+            let t = Translation3::new(self.next() - 0.5, self.next() - 0.5, self.next() - 0.5);
+            let axis = Vector3::new(self.next() - 0.5, self.next() - 0.5, self.next() - 0.5);
+            let rotation = UnitQuaternion::from_scaled_axis(axis * 6.0);
+            Isometry3::from_parts(Translation3::from(t.vector * spread), rotation)
+        }
+    }
+
+    #[test]
+    fn sphere_against_sphere_matches_the_closed_form_at_random_poses() {
+        let mut rng = Lcg(11);
+        for _ in 0..2000 {
+            let (ra, rb) = (0.05 + 0.3 * rng.next(), 0.05 + 0.3 * rng.next());
+            let (ca, cb) = ([rng.next() - 0.5, rng.next(), 0.0], [0.0, rng.next() - 0.5, rng.next()]);
+            let a = Shape::from(Sphere::new(ca, ra)).parry_shape().unwrap();
+            let b = Shape::from(Sphere::new(cb, rb)).parry_shape().unwrap();
+            let (pa, pb) = (rng.pose(1.0), rng.pose(1.0));
+            let (wa, wb) = (pa * Point3::from(ca), pb * Point3::from(cb));
+            let p = shape_proximity(&pa, &a, &pb, &b).unwrap();
+            let exact = (wa - wb).norm() - ra - rb;
+            assert!((p.clearance - exact).abs() < 1e-9, "{} vs {exact}", p.clearance);
+            let direction = (wa - wb).normalize();
+            assert!((p.normal - direction).norm() < 1e-9, "{:?} vs {direction:?}", p.normal);
+            assert!(((p.point_a - wa).norm() - ra).abs() < 1e-9 && ((p.point_b - wb).norm() - rb).abs() < 1e-9);
+        }
+    }
+
+    #[test]
+    fn box_against_sphere_matches_the_closed_form_at_random_poses() {
+        let mut rng = Lcg(5);
+        let (mut apart, mut overlapping) = (0, 0);
+        for _ in 0..3000 {
+            let half = Vector3::new(0.05 + 0.3 * rng.next(), 0.05 + 0.3 * rng.next(), 0.05 + 0.3 * rng.next());
+            let radius = 0.02 + 0.2 * rng.next();
+            let box_pose = rng.pose(0.5);
+            let cuboid = Shape::from(Cuboid::new(half.into(), box_pose)).parry_shape().unwrap();
+            let ball = Shape::from(Sphere::new([0.0; 3], radius)).parry_shape().unwrap();
+            let (place_box, place_ball) = (rng.pose(0.5), rng.pose(1.0));
+            let p = shape_proximity(&place_box, &cuboid, &place_ball, &ball).unwrap();
+            // The closed form, in the box's frame: the nearest point of the box, or the shallowest
+            // way out of it.
+            let centre = (place_box * box_pose).inverse_transform_point(&(place_ball * Point3::origin()));
+            let nearest = centre.coords.zip_map(&half, |c, h| c.clamp(-h, h));
+            let outside = (centre.coords - nearest).norm();
+            let exact = if outside > 0.0 {
+                apart += 1;
+                outside - radius
+            } else {
+                overlapping += 1;
+                -(half - centre.coords.abs()).min() - radius
+            };
+            assert!((p.clearance - exact).abs() < 1e-9, "{} vs {exact}", p.clearance);
+            // The witnesses are as far apart as the clearance says, along the normal.
+            let gap = (p.point_a - p.point_b).dot(&p.normal);
+            assert!((gap - p.clearance).abs() < 1e-9, "{gap} vs {}", p.clearance);
+        }
+        assert!(apart > 500 && overlapping > 100, "{apart} apart, {overlapping} overlapping");
+    }
+
+    #[test]
+    fn every_shape_has_a_parry_shape_and_two_half_spaces_are_refused() {
+        use crate::collision::{Capsule, ConvexHull, Cylinder, HalfSpace, TriMesh};
+        let tetrahedron =
+            vec![Point3::origin(), Point3::new(1.0, 0.0, 0.0), Point3::new(0.0, 1.0, 0.0), Point3::new(0.0, 0.0, 1.0)];
+        let lift = Isometry3::translation(0.0, 0.0, 3.0);
+        let shapes: Vec<Shape> = vec![
+            Sphere::new([0.0; 3], 0.1).into(),
+            Capsule::new([0.0; 3], [1.0, 0.0, 0.0], 0.1).into(),
+            HalfSpace::new([0.0; 3], [0.0, 0.0, 1.0]).into(),
+            Cuboid::new([0.1; 3], lift).into(),
+            Cylinder::new(0.1, 0.2, lift).into(),
+            ConvexHull::new(tetrahedron.clone(), lift).into(),
+            TriMesh::new(tetrahedron, vec![[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]], lift, true).into(),
+        ];
+        // Each against a unit ball 10 m up: the clearance is the ball's height above the shape.
+        let ball = Shape::from(Sphere::new([0.0; 3], 1.0)).parry_shape().unwrap();
+        let up = Isometry3::translation(0.0, 0.0, 10.0);
+        for (shape, top) in shapes.iter().zip([0.1, 0.1, 0.0, 3.1, 3.2, 4.0, 4.0]) {
+            let placed = shape.parry_shape().unwrap();
+            let p = shape_proximity(&Isometry3::identity(), &placed, &up, &ball).unwrap();
+            assert!((p.clearance - (10.0 - 1.0 - top)).abs() < 1e-6, "{}: {}", shape.kind(), p.clearance);
+        }
+        let floor = shapes[2].parry_shape().unwrap();
+        let e = shape_proximity(&Isometry3::identity(), &floor, &up, &floor).unwrap_err();
+        assert!(e.reason.contains("half_space against a half_space"), "{e:?}");
+    }
+}
