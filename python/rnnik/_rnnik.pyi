@@ -49,6 +49,7 @@ __all__ = [
     "_paper_scenario",
     "_scenario_metrics",
     "_set_progress_factory",
+    "capsule_mesh",
     "pose",
     "load_scene",
 ]
@@ -291,6 +292,25 @@ class Obstacle:
     def kind(self) -> str:
         """The shape's kind as scenes spell it: `"sphere"`, `"capsule"`, `"half_space"`, `"box"`,
         `"cylinder"`, `"convex_hull"` or `"trimesh"`."""
+    def display_mesh(self, resolution: int = 24, plane_half_size: float = 1.0) -> tuple[_FloatArray, _IntArray]:
+        """A triangle mesh of the shape for drawing, in the world frame.
+
+        Each face winds counter-clockwise seen from outside (a closed mesh has a positive signed
+        volume). Curved surfaces are inscribed in the true one, with `resolution` segments around
+        (within `r (1 - cos(pi / resolution))` of it); a half-space is a square patch of half side
+        `plane_half_size` centred on its point, facing along its normal.
+
+        Args:
+            resolution (int): segments around curved surfaces (at least 3 are used).
+            plane_half_size (float): half the side of a half-space's patch, m, finite and > 0.
+
+        Returns:
+            tuple[numpy.ndarray, numpy.ndarray]: vertices, shape (V, 3), m, world frame, and
+            faces, shape (F, 3), int64 vertex indices.
+
+        Raises:
+            InputError: `plane_half_size` is not finite and > 0.
+        """
     def clearance(self, a: npt.ArrayLike, b: npt.ArrayLike, link_radius: float = 0.0) -> float:
         """Signed clearance (m) of the capsule of `link_radius` around segment `a -> b` to this
         obstacle (negative inside where the shape has an inside).
@@ -348,10 +368,10 @@ class Capsule(Obstacle):
 
     def __new__(cls, a: npt.ArrayLike, b: npt.ArrayLike, radius: float, name: Optional[str] = None) -> Capsule: ...
     @property
-    def a(self) -> Optional[_FloatArray]:
+    def a(self) -> _FloatArray:
         """First end of the axis, shape (3,), m."""
     @property
-    def b(self) -> Optional[_FloatArray]:
+    def b(self) -> _FloatArray:
         """Second end of the axis, shape (3,), m."""
     @property
     def radius(self) -> float:
@@ -373,10 +393,10 @@ class HalfSpace(Obstacle):
 
     def __new__(cls, point: npt.ArrayLike, normal: npt.ArrayLike, name: Optional[str] = None) -> HalfSpace: ...
     @property
-    def point(self) -> Optional[_FloatArray]:
+    def point(self) -> _FloatArray:
         """A point on the boundary plane, shape (3,), m."""
     @property
-    def normal(self) -> Optional[_FloatArray]:
+    def normal(self) -> _FloatArray:
         """Unit outward normal, shape (3,)."""
 
 @final
@@ -394,10 +414,10 @@ class Box(Obstacle):
 
     def __new__(cls, half_extents: npt.ArrayLike, pose: _Pose = None, name: Optional[str] = None) -> Box: ...
     @property
-    def half_extents(self) -> Optional[_FloatArray]:
+    def half_extents(self) -> _FloatArray:
         """Half side lengths, shape (3,), m."""
     @property
-    def pose(self) -> Optional[_FloatArray]:
+    def pose(self) -> _FloatArray:
         """World from box frame, shape (4, 4)."""
 
 @final
@@ -424,7 +444,7 @@ class Cylinder(Obstacle):
     def half_height(self) -> float:
         """Half the length along the axis (float), m."""
     @property
-    def pose(self) -> Optional[_FloatArray]:
+    def pose(self) -> _FloatArray:
         """World from cylinder frame, shape (4, 4) (the axis is its third column)."""
 
 @final
@@ -442,10 +462,10 @@ class ConvexHull(Obstacle):
 
     def __new__(cls, points: npt.ArrayLike, pose: _Pose = None, name: Optional[str] = None) -> ConvexHull: ...
     @property
-    def points(self) -> Optional[_FloatArray]:
+    def points(self) -> _FloatArray:
         """The points, shape (N, 3), m, hull frame."""
     @property
-    def pose(self) -> Optional[_FloatArray]:
+    def pose(self) -> _FloatArray:
         """World from hull frame, shape (4, 4)."""
 
 @final
@@ -500,13 +520,13 @@ class TriMesh(Obstacle):
                 256 MiB, or the mesh is invalid.
         """
     @property
-    def vertices(self) -> Optional[_FloatArray]:
+    def vertices(self) -> _FloatArray:
         """Vertex positions, shape (V, 3), m, mesh frame."""
     @property
-    def faces(self) -> Optional[_IntArray]:
+    def faces(self) -> _IntArray:
         """Triangles, shape (M, 3), int64 vertex indices."""
     @property
-    def pose(self) -> Optional[_FloatArray]:
+    def pose(self) -> _FloatArray:
         """World from mesh frame, shape (4, 4)."""
     @property
     def solid(self) -> bool:
@@ -556,6 +576,27 @@ class Scene:
     def __len__(self) -> int: ...
     def __eq__(self, other: object, /) -> bool: ...
     def __reduce__(self) -> tuple[Any, ...]: ...
+
+def capsule_mesh(
+    a: npt.ArrayLike, b: npt.ArrayLike, radius: float, resolution: int = 24
+) -> tuple[_FloatArray, _IntArray]:
+    """The triangle mesh of the capsule around segment `a -> b` (a sphere when `a = b`), for
+    drawing links.
+
+    Args:
+        a (array_like): segment start, shape (3,), m, world frame.
+        b (array_like): segment end, shape (3,), m, world frame.
+        radius (float): m, finite and >= 0.
+        resolution (int): segments around the axis (at least 3 are used).
+
+    Returns:
+        tuple[numpy.ndarray, numpy.ndarray]: vertices, shape (V, 3), m, world frame, and faces,
+        shape (F, 3), int64 vertex indices, counter-clockwise seen from outside.
+
+    Raises:
+        InputError: a point is not 3 finite values within +-1e6 m, or the radius is negative or
+            not finite.
+    """
 
 def load_scene(path: _Path, allow_outside: bool = False) -> Scene:
     """Reads a scene file (mesh files named in it are found next to it).

@@ -27,7 +27,7 @@ from conftest import REPO_ROOT, run_python
 import plotly  # noqa: E402,F401
 
 
-# Stand-ins for the shape classes: the meshes dispatch on the class name and read attributes.
+# Stand-ins for the shape classes: named like a class, with its constructor arguments as attributes.
 def shape(kind: str, **attributes: Any) -> Any:
     return type(kind, (SimpleNamespace,), {})(**attributes)
 
@@ -146,23 +146,22 @@ def test_convex_hull_of_a_cube_with_points_inside() -> None:
 
 def test_convex_hull_of_a_random_cloud_holds_every_point() -> None:
     points = np.random.default_rng(7).normal(size=(300, 3))
-    faces = _geometry.convex_hull_faces(points)
-    mesh = _geometry.Mesh("cloud", "ConvexHull", points, faces)
+    mesh = _geometry.obstacle_mesh(rnnik.ConvexHull(points=points))
     assert_closed_and_outward(mesh)
-    a, b, c = points[faces[:, 0]], points[faces[:, 1]], points[faces[:, 2]]
+    # Its vertices are points of the cloud, and no point lies outside any face.
+    assert all(np.min(np.linalg.norm(points - v, axis=1)) < 1e-15 for v in mesh.vertices)
+    a, b, c = (mesh.vertices[mesh.faces[:, k]] for k in range(3))
     normals = np.cross(b - a, c - a)
     normals /= np.linalg.norm(normals, axis=1)[:, None]
     heights = np.einsum("fk,fpk->fp", normals, points[None, :, :] - a[:, None, :])
-    assert heights.max() <= 1e-12  # no point outside any face
+    assert heights.max() <= 1e-12
 
 
-def test_flat_and_degenerate_hulls() -> None:
+def test_flat_and_degenerate_hulls_are_refused_by_the_class() -> None:
     square = [[0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 1, 0], [0.5, 0.5, 0]]
-    faces = _geometry.convex_hull_faces(square)
-    assert sorted(set(faces.ravel().tolist())) == [0, 1, 2, 3] and len(faces) == 2
-    with pytest.raises(rnnik.InputError, match="collinear"):
-        _geometry.convex_hull_faces([[0, 0, 0], [1, 1, 1], [2, 2, 2]])
-    with pytest.raises(rnnik.InputError, match="ConvexHull 'pebble'.*one point"):
+    with pytest.raises(rnnik.InputError, match="ConvexHull 'slab'.*do not span a volume"):
+        _geometry.obstacle_mesh(shape("ConvexHull", points=square, name="slab"))
+    with pytest.raises(rnnik.InputError, match="ConvexHull 'pebble'.*do not span a volume"):
         _geometry.obstacle_mesh(shape("ConvexHull", points=[[1, 1, 1]] * 4, name="pebble"))
 
 
@@ -193,22 +192,46 @@ def test_half_space_patch_faces_along_the_normal() -> None:
     ("bad", "message"),
     [
         (shape("Torus", radius=1.0), "cannot draw a shape of type 'Torus'"),
-        (shape("Sphere", center=[0, 0], radius=1.0), r"center has shape \(2,\)"),
-        (shape("Sphere", center=[0, 0, 0], radius=-1.0), "radius must be finite and >= 0"),
+        (shape("Sphere", center=[0, 0], radius=1.0), r"Sphere 'obstacle4': `center` has length 2, expected 3"),
+        (shape("Sphere", center=[0, 0, 0], radius=-1.0), "`radius` = -1 is invalid: must be finite and >= 0"),
         (shape("Sphere", radius=1.0), "missing attribute 'center'"),
-        (shape("Capsule", a=[0, 0, 0], b=[0, 0, math.nan], radius=0.1), "b is not finite"),
-        (shape("HalfSpace", point=[0, 0, 0], normal=[0, 0, 0]), "the normal is zero"),
-        (shape("Box", half_extents=[0.1, -0.1, 0.1]), "half_extents must be >= 0"),
-        (shape("Box", half_extents=[0.1, 0.1, 0.1], pose=np.eye(3)), r"pose must be a finite \(4, 4\)"),
-        (shape("Cylinder", radius=0.1, half_height=math.inf), "half_height must be finite"),
-        (shape("ConvexHull", points=[[0, 0], [1, 1]]), r"points has shape \(2, 2\)"),
-        (shape("TriMesh", vertices=TETRA_VERTICES, faces=[[0, 1, 4]]), "outside 0..3"),
-        (shape("TriMesh", vertices=TETRA_VERTICES, faces=[[0.0, 1.0, 2.0]]), "must be integer"),
+        (shape("Capsule", a=[0, 0, 0], b=[0, 0, math.nan], radius=0.1), "`b` has a non-finite value"),
+        (shape("HalfSpace", point=[0, 0, 0], normal=[0, 0, 0]), "`normal` must be non-zero"),
+        (shape("Box", half_extents=[0.1, -0.1, 0.1]), "`half_extents` must be finite, > 0"),
+        (shape("Box", half_extents=[0.1, 0.1, 0.1], pose=np.eye(3)), r"`pose` must have shape \(4, 4\)"),
+        (shape("Cylinder", radius=0.1, half_height=math.inf), "`half_height` must be finite"),
+        (shape("ConvexHull", points=[[0, 0], [1, 1]]), r"`points` must have shape \(N, 3\)"),
+        (shape("TriMesh", vertices=TETRA_VERTICES, faces=[[0, 1, 4]]), "indexes vertex 4, but there are 4"),
+        (shape("TriMesh", vertices=TETRA_VERTICES, faces=[[0, 1.5, 2]]), "1.5 is not a vertex index"),
     ],
 )
 def test_bad_shapes_raise_input_error(bad: Any, message: str) -> None:
     with pytest.raises(rnnik.InputError, match=message):
         _geometry.obstacle_mesh(bad, 4)
+
+
+def test_display_meshes_come_from_the_core_for_every_class() -> None:
+    """Obstacle.display_mesh: (V, 3) float64 and (F, 3) int64, closed and outward for every
+    bounded shape; the patch size is checked; link capsules from the core's capsule."""
+    for stand_in in all_shapes():
+        kind = type(stand_in).__name__
+        real = stand_in if isinstance(stand_in, rnnik.Obstacle) else getattr(rnnik, kind)(
+            **{k: v for k, v in vars(stand_in).items() if k != "name"})
+        vertices, faces = real.display_mesh(resolution=16, plane_half_size=0.5)
+        assert vertices.dtype == np.float64 and faces.dtype == np.int64, kind
+        assert vertices.shape[1] == 3 and faces.shape[1] == 3 and faces.max() < len(vertices), kind
+        if kind != "HalfSpace":
+            assert_closed_and_outward(_geometry.Mesh("", kind, vertices, faces))
+    sphere = rnnik.Sphere(center=(0.0, 0.0, 0.0), radius=0.1)
+    # 24 around, 13 rings of which two are poles: as the meshes drawn before the core made them.
+    assert sphere.display_mesh()[0].shape == (2 + 11 * 24, 3)
+    assert sphere.display_mesh(resolution=1)[0].shape == sphere.display_mesh(resolution=3)[0].shape
+    with pytest.raises(rnnik.InputError, match="plane_half_size"):
+        rnnik.HalfSpace(point=(0, 0, 0), normal=(0, 0, 1)).display_mesh(plane_half_size=0.0)
+    vertices, faces = rnnik._rnnik.capsule_mesh([0, 0, 0], [0.5, 0, 0], 0.05, 32)
+    assert_closed_and_outward(_geometry.Mesh("link", "link", vertices, faces))
+    with pytest.raises(rnnik.InputError, match="radius"):
+        rnnik._rnnik.capsule_mesh([0, 0, 0], [0.5, 0, 0], -0.05)
 
 
 @pytest.mark.parametrize("index", range(1, 7))

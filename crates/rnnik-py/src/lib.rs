@@ -34,6 +34,7 @@ fn _rnnik(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<obstacles::PyTriMesh>()?;
     m.add_class::<obstacles::PyScene>()?;
     m.add_function(wrap_pyfunction!(obstacles::load_scene, m)?)?;
+    m.add_function(wrap_pyfunction!(obstacles::capsule_mesh, m)?)?;
     m.add_class::<solver::PySolver>()?;
     m.add_class::<results::PySolution>()?;
     m.add_class::<results::PyTrajectory>()?;

@@ -7,7 +7,9 @@ use nalgebra::{Isometry3, Point3, Vector3};
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyTuple};
 
-use rnnik_core::collision::{Capsule, ConvexHull, Cuboid, Cylinder, HalfSpace, SceneOptions, Shape, Sphere, TriMesh};
+use rnnik_core::collision::{
+    Capsule, ConvexHull, Cuboid, Cylinder, DisplayMesh, HalfSpace, SceneOptions, Shape, ShapeVariant, Sphere, TriMesh,
+};
 use rnnik_core::math::pose_from_row_major;
 use rnnik_core::{InputError, Obstacle, Scene};
 
@@ -23,20 +25,39 @@ pub(crate) struct PyObstacle {
     pub(crate) inner: Obstacle,
 }
 
-/// A Python object of the right class for `obstacle`.
-pub(crate) fn to_python<'py>(py: Python<'py>, obstacle: &Obstacle) -> PyResult<Bound<'py, PyAny>> {
-    let base = PyClassInitializer::from(PyObstacle { inner: obstacle.clone() });
-    Ok(match obstacle.shape() {
-        Shape::Sphere(_) => Bound::new(py, base.add_subclass(PySphere))?.into_any(),
-        Shape::Capsule(_) => Bound::new(py, base.add_subclass(PyCapsule))?.into_any(),
-        Shape::HalfSpace(_) => Bound::new(py, base.add_subclass(PyHalfSpace))?.into_any(),
-        Shape::Box(_) => Bound::new(py, base.add_subclass(PyBox))?.into_any(),
-        Shape::Cylinder(_) => Bound::new(py, base.add_subclass(PyCylinder))?.into_any(),
-        Shape::ConvexHull(_) => Bound::new(py, base.add_subclass(PyConvexHull))?.into_any(),
-        Shape::TriMesh(_) => Bound::new(py, base.add_subclass(PyTriMesh))?.into_any(),
-        _ => Bound::new(py, base)?.into_any(),
-    })
+/// One Python class per shape: the core shape it holds and how it prints.
+trait PyShape: pyo3::PyClass<BaseType = PyObstacle> {
+    /// The core shape.
+    type Shape: ShapeVariant;
+
+    /// The constructor call up to the name (no closing parenthesis), poses and meshes summarised.
+    fn repr(shape: &Self::Shape) -> String;
 }
+
+/// The registration table of the binding: each Python shape class and its core shape, once.
+/// Generates the choice of class for an obstacle and the dispatch of its repr.
+macro_rules! py_shapes {
+    ($($class:ident),+ $(,)?) => {
+        /// A Python object of the right class for `obstacle`.
+        pub(crate) fn to_python<'py>(py: Python<'py>, obstacle: &Obstacle) -> PyResult<Bound<'py, PyAny>> {
+            let base = PyClassInitializer::from(PyObstacle { inner: obstacle.clone() });
+            $(if obstacle.shape().get::<<$class as PyShape>::Shape>().is_some() {
+                return Ok(Bound::new(py, base.add_subclass($class))?.into_any());
+            })+
+            Ok(Bound::new(py, base)?.into_any())
+        }
+
+        /// The shape's constructor call up to the name, from its class.
+        fn shape_repr(shape: &Shape) -> Option<String> {
+            $(if let Some(s) = shape.get::<<$class as PyShape>::Shape>() {
+                return Some(<$class as PyShape>::repr(s));
+            })+
+            None
+        }
+    };
+}
+
+py_shapes!(PySphere, PyCapsule, PyHalfSpace, PyBox, PyCylinder, PyConvexHull, PyTriMesh);
 
 /// Reads the obstacles of a Python iterable; `name` labels the errors.
 pub(crate) fn from_python(obstacles: &Bound<'_, PyAny>, name: &'static str) -> PyResult<Vec<Obstacle>> {
@@ -144,31 +165,8 @@ fn pose_repr(pose: &Isometry3<f64>) -> String {
 
 /// The obstacle as its constructor call (poses and meshes summarised).
 pub(crate) fn obstacle_repr(obstacle: &Obstacle) -> String {
-    let body = match obstacle.shape() {
-        Shape::Sphere(s) => format!("Sphere(center={}, radius={:?}", tuple3(s.center.coords.as_slice()), s.radius),
-        Shape::Capsule(c) => format!(
-            "Capsule(a={}, b={}, radius={:?}",
-            tuple3(c.a.coords.as_slice()),
-            tuple3(c.b.coords.as_slice()),
-            c.radius
-        ),
-        Shape::HalfSpace(h) => {
-            format!("HalfSpace(point={}, normal={}", tuple3(h.point.coords.as_slice()), tuple3(h.normal.as_slice()))
-        }
-        Shape::Box(b) => format!("Box(half_extents={}{}", tuple3(b.half_extents.as_slice()), pose_repr(&b.pose)),
-        Shape::Cylinder(c) => {
-            format!("Cylinder(radius={:?}, half_height={:?}{}", c.radius, c.half_height, pose_repr(&c.pose))
-        }
-        Shape::ConvexHull(h) => format!("ConvexHull(points=<{} points>{}", h.points.len(), pose_repr(&h.pose)),
-        Shape::TriMesh(m) => format!(
-            "TriMesh(vertices=<{} points>, faces=<{} triangles>{}, solid={}",
-            m.vertices.len(),
-            m.faces.len(),
-            pose_repr(&m.pose),
-            if m.solid { "True" } else { "False" }
-        ),
-        _ => format!("Obstacle(kind={}", convert::py_repr(obstacle.kind())),
-    };
+    let body =
+        shape_repr(obstacle.shape()).unwrap_or_else(|| format!("Obstacle(kind={}", convert::py_repr(obstacle.kind())));
     match obstacle.name() {
         Some(name) => format!("{body}, name={})", convert::py_repr(name)),
         None => format!("{body})"),
@@ -211,6 +209,39 @@ impl PyObstacle {
         Ok(proximity.clearance)
     }
 
+    /// A triangle mesh of the shape for drawing, in the world frame.
+    ///
+    /// Each face winds counter-clockwise seen from outside (a closed mesh has a positive signed
+    /// volume). Curved surfaces are inscribed in the true one, with `resolution` segments around
+    /// (within `r (1 - cos(pi / resolution))` of it); a half-space is a square patch of half side
+    /// `plane_half_size` centred on its point, facing along its normal.
+    ///
+    /// Args:
+    ///     resolution (int): segments around curved surfaces (at least 3 are used).
+    ///     plane_half_size (float): half the side of a half-space's patch, m, finite and > 0.
+    ///
+    /// Returns:
+    ///     tuple[numpy.ndarray, numpy.ndarray]: vertices, shape (V, 3), m, world frame, and
+    ///     faces, shape (F, 3), int64 vertex indices.
+    ///
+    /// Raises:
+    ///     InputError: `plane_half_size` is not finite and > 0.
+    #[pyo3(signature = (resolution = 24, plane_half_size = 1.0))]
+    #[allow(clippy::type_complexity)]
+    fn display_mesh<'py>(
+        &self,
+        py: Python<'py>,
+        resolution: i64,
+        plane_half_size: f64,
+    ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
+        if !(plane_half_size.is_finite() && plane_half_size > 0.0) {
+            let requirement = "must be finite and > 0 (m)";
+            let e = InputError::OutOfRange { name: "plane_half_size", value: plane_half_size, requirement };
+            return Err(BindingError::from(e).into());
+        }
+        mesh_arrays(py, &self.inner.shape().display_mesh(segments(resolution), plane_half_size))
+    }
+
     fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
         match other.cast::<PyObstacle>() {
             Ok(other) => self.inner == other.get().inner,
@@ -251,9 +282,67 @@ impl PyObstacle {
     }
 }
 
-/// The shape of a subclass instance, through its (frozen) base.
-fn shape_of<'a>(base: &'a Bound<'_, PyObstacle>) -> &'a Shape {
-    base.get().inner.shape()
+/// The shape of a subclass instance of class `C`, through its (frozen) base.
+fn data<'a, C: PyShape>(slf: &'a Bound<'_, C>) -> PyResult<&'a C::Shape> {
+    let base: &'a Bound<'_, PyObstacle> = slf.as_super();
+    base.get()
+        .inner
+        .shape()
+        .get::<C::Shape>()
+        .ok_or_else(|| pyo3::exceptions::PyTypeError::new_err("the obstacle's shape does not match its class"))
+}
+
+/// A display mesh as numpy arrays: vertices (V, 3) float64 and faces (F, 3) int64.
+fn mesh_arrays<'py>(py: Python<'py>, mesh: &DisplayMesh) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
+    let vertices = points_array(py, &mesh.vertices)?;
+    Ok((vertices, faces_array(py, &mesh.faces)?))
+}
+
+/// Triangles as an int64 (M, 3) array.
+fn faces_array<'py>(py: Python<'py>, faces: &[[u32; 3]]) -> PyResult<Bound<'py, PyAny>> {
+    let values: Vec<i64> = faces.iter().flatten().map(|&i| i64::from(i)).collect();
+    let array = numpy::ndarray::Array2::from_shape_vec((faces.len(), 3), values)
+        .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(format!("internal shape error: {e}")))?;
+    Ok(numpy::IntoPyArray::into_pyarray(array, py).into_any())
+}
+
+/// Segments around a curved surface: at least 3 (as given, clamped).
+fn segments(resolution: i64) -> usize {
+    usize::try_from(resolution.max(3)).unwrap_or(3)
+}
+
+/// The triangle mesh of the capsule around segment `a -> b` (a sphere when `a = b`), for
+/// drawing links.
+///
+/// Args:
+///     a (array_like): segment start, shape (3,), m, world frame.
+///     b (array_like): segment end, shape (3,), m, world frame.
+///     radius (float): m, finite and >= 0.
+///     resolution (int): segments around the axis (at least 3 are used).
+///
+/// Returns:
+///     tuple[numpy.ndarray, numpy.ndarray]: vertices, shape (V, 3), m, world frame, and faces,
+///     shape (F, 3), int64 vertex indices, counter-clockwise seen from outside.
+///
+/// Raises:
+///     InputError: a point is not 3 finite values within +-1e6 m, or the radius is negative or
+///         not finite.
+#[pyfunction]
+#[pyo3(signature = (a, b, radius, resolution = 24))]
+#[allow(clippy::type_complexity)]
+pub(crate) fn capsule_mesh<'py>(
+    py: Python<'py>,
+    a: &Bound<'_, PyAny>,
+    b: &Bound<'_, PyAny>,
+    radius: f64,
+    resolution: i64,
+) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
+    let (a, b) = (convert::point(a, "a")?, convert::point(b, "b")?);
+    let obstacle = Obstacle::new(Capsule { a, b, radius });
+    if let Err(problem) = obstacle.check() {
+        return Err(BindingError::from(obstacle.error(None, problem)).into());
+    }
+    mesh_arrays(py, &obstacle.shape().display_mesh(segments(resolution), 0.0))
 }
 
 /// A sphere obstacle: centre (m, world frame) and radius (m).
@@ -285,19 +374,21 @@ impl PySphere {
     /// Centre, shape (3,), m.
     #[getter]
     fn center<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyAny>> {
-        match shape_of(slf.as_super()) {
-            Shape::Sphere(s) => Ok(convert::array1(slf.py(), s.center.coords.as_slice()).into_any()),
-            _ => Err(pyo3::exceptions::PyTypeError::new_err("not a sphere")),
-        }
+        Ok(convert::array1(slf.py(), data(slf)?.center.coords.as_slice()).into_any())
     }
 
     /// Radius (float), m.
     #[getter]
-    fn radius(slf: &Bound<'_, Self>) -> f64 {
-        match shape_of(slf.as_super()) {
-            Shape::Sphere(s) => s.radius,
-            _ => f64::NAN,
-        }
+    fn radius(slf: &Bound<'_, Self>) -> PyResult<f64> {
+        Ok(data(slf)?.radius)
+    }
+}
+
+impl PyShape for PySphere {
+    type Shape = Sphere;
+
+    fn repr(s: &Sphere) -> String {
+        format!("Sphere(center={}, radius={:?}", tuple3(s.center.coords.as_slice()), s.radius)
     }
 }
 
@@ -330,29 +421,29 @@ impl PyCapsule {
 
     /// First end of the axis, shape (3,), m.
     #[getter]
-    fn a<'py>(slf: &Bound<'py, Self>) -> Option<Bound<'py, PyAny>> {
-        match shape_of(slf.as_super()) {
-            Shape::Capsule(c) => Some(convert::array1(slf.py(), c.a.coords.as_slice()).into_any()),
-            _ => None,
-        }
+    fn a<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyAny>> {
+        Ok(convert::array1(slf.py(), data(slf)?.a.coords.as_slice()).into_any())
     }
 
     /// Second end of the axis, shape (3,), m.
     #[getter]
-    fn b<'py>(slf: &Bound<'py, Self>) -> Option<Bound<'py, PyAny>> {
-        match shape_of(slf.as_super()) {
-            Shape::Capsule(c) => Some(convert::array1(slf.py(), c.b.coords.as_slice()).into_any()),
-            _ => None,
-        }
+    fn b<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyAny>> {
+        Ok(convert::array1(slf.py(), data(slf)?.b.coords.as_slice()).into_any())
     }
 
     /// Radius (float), m.
     #[getter]
-    fn radius(slf: &Bound<'_, Self>) -> f64 {
-        match shape_of(slf.as_super()) {
-            Shape::Capsule(c) => c.radius,
-            _ => f64::NAN,
-        }
+    fn radius(slf: &Bound<'_, Self>) -> PyResult<f64> {
+        Ok(data(slf)?.radius)
+    }
+}
+
+impl PyShape for PyCapsule {
+    type Shape = Capsule;
+
+    fn repr(c: &Capsule) -> String {
+        let (a, b) = (tuple3(c.a.coords.as_slice()), tuple3(c.b.coords.as_slice()));
+        format!("Capsule(a={a}, b={b}, radius={:?}", c.radius)
     }
 }
 
@@ -385,20 +476,22 @@ impl PyHalfSpace {
 
     /// A point on the boundary plane, shape (3,), m.
     #[getter]
-    fn point<'py>(slf: &Bound<'py, Self>) -> Option<Bound<'py, PyAny>> {
-        match shape_of(slf.as_super()) {
-            Shape::HalfSpace(h) => Some(convert::array1(slf.py(), h.point.coords.as_slice()).into_any()),
-            _ => None,
-        }
+    fn point<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyAny>> {
+        Ok(convert::array1(slf.py(), data(slf)?.point.coords.as_slice()).into_any())
     }
 
     /// Unit outward normal, shape (3,).
     #[getter]
-    fn normal<'py>(slf: &Bound<'py, Self>) -> Option<Bound<'py, PyAny>> {
-        match shape_of(slf.as_super()) {
-            Shape::HalfSpace(h) => Some(convert::array1(slf.py(), h.normal.as_slice()).into_any()),
-            _ => None,
-        }
+    fn normal<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyAny>> {
+        Ok(convert::array1(slf.py(), data(slf)?.normal.as_slice()).into_any())
+    }
+}
+
+impl PyShape for PyHalfSpace {
+    type Shape = HalfSpace;
+
+    fn repr(h: &HalfSpace) -> String {
+        format!("HalfSpace(point={}, normal={}", tuple3(h.point.coords.as_slice()), tuple3(h.normal.as_slice()))
     }
 }
 
@@ -430,20 +523,22 @@ impl PyBox {
 
     /// Half side lengths, shape (3,), m.
     #[getter]
-    fn half_extents<'py>(slf: &Bound<'py, Self>) -> Option<Bound<'py, PyAny>> {
-        match shape_of(slf.as_super()) {
-            Shape::Box(b) => Some(convert::array1(slf.py(), b.half_extents.as_slice()).into_any()),
-            _ => None,
-        }
+    fn half_extents<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyAny>> {
+        Ok(convert::array1(slf.py(), data(slf)?.half_extents.as_slice()).into_any())
     }
 
     /// World from box frame, shape (4, 4).
     #[getter]
-    fn pose<'py>(slf: &Bound<'py, Self>) -> PyResult<Option<Bound<'py, PyAny>>> {
-        match shape_of(slf.as_super()) {
-            Shape::Box(b) => pose_array(slf.py(), &b.pose).map(Some),
-            _ => Ok(None),
-        }
+    fn pose<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyAny>> {
+        pose_array(slf.py(), &data(slf)?.pose)
+    }
+}
+
+impl PyShape for PyBox {
+    type Shape = Cuboid;
+
+    fn repr(b: &Cuboid) -> String {
+        format!("Box(half_extents={}{}", tuple3(b.half_extents.as_slice()), pose_repr(&b.pose))
     }
 }
 
@@ -476,29 +571,28 @@ impl PyCylinder {
 
     /// Radius (float), m.
     #[getter]
-    fn radius(slf: &Bound<'_, Self>) -> f64 {
-        match shape_of(slf.as_super()) {
-            Shape::Cylinder(c) => c.radius,
-            _ => f64::NAN,
-        }
+    fn radius(slf: &Bound<'_, Self>) -> PyResult<f64> {
+        Ok(data(slf)?.radius)
     }
 
     /// Half the length along the axis (float), m.
     #[getter]
-    fn half_height(slf: &Bound<'_, Self>) -> f64 {
-        match shape_of(slf.as_super()) {
-            Shape::Cylinder(c) => c.half_height,
-            _ => f64::NAN,
-        }
+    fn half_height(slf: &Bound<'_, Self>) -> PyResult<f64> {
+        Ok(data(slf)?.half_height)
     }
 
     /// World from cylinder frame, shape (4, 4) (the axis is its third column).
     #[getter]
-    fn pose<'py>(slf: &Bound<'py, Self>) -> PyResult<Option<Bound<'py, PyAny>>> {
-        match shape_of(slf.as_super()) {
-            Shape::Cylinder(c) => pose_array(slf.py(), &c.pose).map(Some),
-            _ => Ok(None),
-        }
+    fn pose<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyAny>> {
+        pose_array(slf.py(), &data(slf)?.pose)
+    }
+}
+
+impl PyShape for PyCylinder {
+    type Shape = Cylinder;
+
+    fn repr(c: &Cylinder) -> String {
+        format!("Cylinder(radius={:?}, half_height={:?}{}", c.radius, c.half_height, pose_repr(&c.pose))
     }
 }
 
@@ -529,20 +623,22 @@ impl PyConvexHull {
 
     /// The points, shape (N, 3), m, hull frame.
     #[getter]
-    fn points<'py>(slf: &Bound<'py, Self>) -> PyResult<Option<Bound<'py, PyAny>>> {
-        match shape_of(slf.as_super()) {
-            Shape::ConvexHull(h) => points_array(slf.py(), &h.points).map(Some),
-            _ => Ok(None),
-        }
+    fn points<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyAny>> {
+        points_array(slf.py(), &data(slf)?.points)
     }
 
     /// World from hull frame, shape (4, 4).
     #[getter]
-    fn pose<'py>(slf: &Bound<'py, Self>) -> PyResult<Option<Bound<'py, PyAny>>> {
-        match shape_of(slf.as_super()) {
-            Shape::ConvexHull(h) => pose_array(slf.py(), &h.pose).map(Some),
-            _ => Ok(None),
-        }
+    fn pose<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyAny>> {
+        pose_array(slf.py(), &data(slf)?.pose)
+    }
+}
+
+impl PyShape for PyConvexHull {
+    type Shape = ConvexHull;
+
+    fn repr(h: &ConvexHull) -> String {
+        format!("ConvexHull(points=<{} points>{}", h.points.len(), pose_repr(&h.pose))
     }
 }
 
@@ -625,40 +721,36 @@ impl PyTriMesh {
 
     /// Vertex positions, shape (V, 3), m, mesh frame.
     #[getter]
-    fn vertices<'py>(slf: &Bound<'py, Self>) -> PyResult<Option<Bound<'py, PyAny>>> {
-        match shape_of(slf.as_super()) {
-            Shape::TriMesh(m) => points_array(slf.py(), &m.vertices).map(Some),
-            _ => Ok(None),
-        }
+    fn vertices<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyAny>> {
+        points_array(slf.py(), &data(slf)?.vertices)
     }
 
     /// Triangles, shape (M, 3), int64 vertex indices.
     #[getter]
-    fn faces<'py>(slf: &Bound<'py, Self>) -> PyResult<Option<Bound<'py, PyAny>>> {
-        match shape_of(slf.as_super()) {
-            Shape::TriMesh(m) => {
-                let values: Vec<i64> = m.faces.iter().flatten().map(|&i| i64::from(i)).collect();
-                let array = numpy::ndarray::Array2::from_shape_vec((m.faces.len(), 3), values)
-                    .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(format!("internal shape error: {e}")))?;
-                Ok(Some(numpy::IntoPyArray::into_pyarray(array, slf.py()).into_any()))
-            }
-            _ => Ok(None),
-        }
+    fn faces<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyAny>> {
+        faces_array(slf.py(), &data(slf)?.faces)
     }
 
     /// World from mesh frame, shape (4, 4).
     #[getter]
-    fn pose<'py>(slf: &Bound<'py, Self>) -> PyResult<Option<Bound<'py, PyAny>>> {
-        match shape_of(slf.as_super()) {
-            Shape::TriMesh(m) => pose_array(slf.py(), &m.pose).map(Some),
-            _ => Ok(None),
-        }
+    fn pose<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyAny>> {
+        pose_array(slf.py(), &data(slf)?.pose)
     }
 
     /// Whether the mesh bounds a solid (bool).
     #[getter]
-    fn solid(slf: &Bound<'_, Self>) -> bool {
-        matches!(shape_of(slf.as_super()), Shape::TriMesh(m) if m.solid)
+    fn solid(slf: &Bound<'_, Self>) -> PyResult<bool> {
+        Ok(data(slf)?.solid)
+    }
+}
+
+impl PyShape for PyTriMesh {
+    type Shape = TriMesh;
+
+    fn repr(m: &TriMesh) -> String {
+        let solid = if m.solid { "True" } else { "False" };
+        let (vertices, faces) = (m.vertices.len(), m.faces.len());
+        format!("TriMesh(vertices=<{vertices} points>, faces=<{faces} triangles>{}, solid={solid}", pose_repr(&m.pose))
     }
 }
 

@@ -44,6 +44,19 @@ impl Obstacle {
         }
     }
 
+    /// The proximity when the obstacle's is a cheap exact closed form (a sphere, a capsule, a
+    /// half-space: [`Obstacle::has_closed_form`]), inlined at the caller and without
+    /// [`Obstacle::proximity`]'s scale check, which guards parry's queries only; `None` for
+    /// every other shape. The same numbers as [`Obstacle::proximity`] for every link within the
+    /// scale of shapes (beyond it a closed form gives its finite value rather than NaN).
+    #[inline(always)]
+    pub fn closed_form_proximity(&self, a: &Point3<Real>, b: &Point3<Real>, link_radius: Real) -> Option<Proximity> {
+        match &self.geometry {
+            Ok(built) => self.shape().closed_form_proximity(built, a, b, link_radius),
+            Err(_) => None,
+        }
+    }
+
     /// A lower bound (m) of the clearance [`Obstacle::proximity`] gives for the same capsule,
     /// costing one point-segment distance: the signed clearance to the obstacle's bounding
     /// sphere (computed once at construction), for a box the better of that and its separation

@@ -451,18 +451,21 @@ impl Problem {
                     let segment = &robot.segments()[link];
                     let (a, b) = &out.segment_points[link];
                     let obstacle = &self.obstacles[obstacle];
-                    if !obstacle.has_closed_form() {
-                        let bound = obstacle.clearance_lower_bound(a, b, segment.radius);
-                        if bound > self.safety_margin + CULL_DISTANCE {
-                            out.clearances[j] = bound;
-                            out.constraints[j] = self.safety_margin - bound;
-                            if derivatives {
-                                slots.fill(0.0);
+                    let proximity = match obstacle.closed_form_proximity(a, b, segment.radius) {
+                        Some(proximity) => proximity,
+                        None => {
+                            let bound = obstacle.clearance_lower_bound(a, b, segment.radius);
+                            if bound > self.safety_margin + CULL_DISTANCE {
+                                out.clearances[j] = bound;
+                                out.constraints[j] = self.safety_margin - bound;
+                                if derivatives {
+                                    slots.fill(0.0);
+                                }
+                                continue;
                             }
-                            continue;
+                            obstacle.proximity(a, b, segment.radius)
                         }
-                    }
-                    let proximity = obstacle.proximity(a, b, segment.radius);
+                    };
                     out.clearances[j] = proximity.clearance;
                     out.constraints[j] = self.safety_margin - proximity.clearance;
                     if derivatives {

@@ -276,6 +276,23 @@ macro_rules! shapes {
                 }
             }
 
+            /// The proximity when the shape's is a closed form ([`ShapeKind::CLOSED_FORM`]).
+            #[inline(always)]
+            pub(crate) fn closed_form_proximity(
+                &self,
+                built: &Built,
+                a: &Point3<Real>,
+                b: &Point3<Real>,
+                link_radius: Real,
+            ) -> Option<Proximity> {
+                match (self, built) {
+                    $((Shape::$variant(s), Built::$variant(g)) if <$ty as ShapeKind>::CLOSED_FORM => {
+                        Some(s.proximity(g, a, b, link_radius))
+                    })+
+                    _ => None,
+                }
+            }
+
             #[inline]
             pub(crate) fn clearance_lower_bound(
                 &self,
