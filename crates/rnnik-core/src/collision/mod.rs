@@ -19,7 +19,7 @@ mod shells;
 
 pub use mesh_file::MAX_FILE_BYTES;
 pub use obstacle::{Obstacle, check_link, check_obstacle_names};
-pub use pair::{ShapePairProximity, shape_proximity};
+pub use pair::{ShapePairProximity, body_obstacle_proximity, shape_proximity};
 pub use scene::{SCENE_FORMAT, SCENE_VERSION, Scene, SceneOptions};
 pub use segment::{
     PairProximity, Proximity, capsule_capsule, closest_point_on_segment, closest_points_segment_segment, segment_sphere,

@@ -4,7 +4,9 @@
 use nalgebra::{Isometry3, Point3, Vector3};
 use parry3d_f64::query::{self, ClosestPoints};
 
-use super::parry::{from_parry, pose_to_parry};
+use super::obstacle::Obstacle;
+use super::parry::{from_parry, pose_to_parry, to_parry};
+use super::shapes::TriMesh;
 use super::shapes::{ParryShape, ShapeProblem};
 use crate::math::Real;
 
@@ -66,6 +68,40 @@ pub fn shape_proximity(
             Ok(ShapePairProximity { clearance: 0.0, point_a: point, point_b: point, normal: Vector3::z() })
         }
     }
+}
+
+/// The proximity of a convex link-body shape `a` placed by `world_from_a` to `obstacle`, whose
+/// parry geometry `b` (its [`Shape::parry_shape`](super::Shape::parry_shape), built once) sits
+/// in the world frame: [`shape_proximity`], with the one case parry's surface query cannot see
+/// made honest. Against a triangle mesh parry measures to the surface, so a shape wholly inside
+/// a solid mesh, or a mesh wholly inside the shape, would come out apart: when the surfaces do
+/// not meet, a witness point of the shape inside the solid mesh, or the mesh's first vertex inside
+/// the shape, turns the clearance negative (minus the distance between the surfaces: a depth no
+/// deeper than the true one, so the pair is reported violated, never held).
+///
+/// # Errors
+/// As [`shape_proximity`].
+pub fn body_obstacle_proximity(
+    world_from_a: &Isometry3<Real>,
+    a: &ParryShape,
+    obstacle: &Obstacle,
+    b: &ParryShape,
+) -> Result<ShapePairProximity, ShapeProblem> {
+    let identity = Isometry3::identity();
+    let mut p = shape_proximity(world_from_a, a, &identity, b)?;
+    if p.clearance > 0.0
+        && let Some(mesh) = obstacle.shape().get::<TriMesh>()
+    {
+        let inside_mesh = mesh.solid && obstacle.proximity(&p.point_a, &p.point_a, 0.0).clearance < 0.0;
+        let vertex = mesh.faces.first().and_then(|f| mesh.vertices.get(f[0] as usize)).map(|v| mesh.pose * v);
+        let pose = pose_to_parry(&(world_from_a * a.pose));
+        let mesh_inside = vertex.is_some_and(|v| a.shape.as_ref().contains_point(&pose, to_parry(&v.coords)));
+        if inside_mesh || mesh_inside {
+            p.clearance = -p.clearance;
+            p.normal = -p.normal;
+        }
+    }
+    Ok(p)
 }
 
 #[cfg(test)]

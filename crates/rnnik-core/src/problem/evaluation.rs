@@ -52,6 +52,8 @@ pub struct Evaluation {
     /// End points of every link segment (and the base column, last) at the configuration
     /// (world frame, m).
     pub(crate) segment_points: Vec<(Point3<Real>, Point3<Real>)>,
+    /// Each link body's world frame (empty for a robot of segments).
+    pub(crate) body_frames: Vec<nalgebra::Isometry3<Real>>,
     /// How many of the pairs are link-obstacle pairs (the first ones); the rest are link-link.
     pub(crate) obstacle_pairs: usize,
 }
@@ -95,6 +97,7 @@ impl Evaluation {
             evaluated_at: DVector::zeros(dof),
             state: EvaluationState::Empty,
             segment_points: vec![(Point3::origin(), Point3::origin()); segments],
+            body_frames: Vec::new(),
             obstacle_pairs,
         }
     }

@@ -1,6 +1,7 @@
 //! The path-planning problem of one waypoint: its tasks, its limits (whose intersection is the
 //! box), the clearance pairs, and their evaluation.
 
+mod bodies;
 mod bounds;
 mod evaluation;
 pub mod limits;

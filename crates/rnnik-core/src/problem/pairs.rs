@@ -68,18 +68,22 @@ pub enum Exclusion {
     NeverApart,
     /// Named in the ignore list.
     Ignored,
+    /// Disabled by the robot's SRDF (`<disable_collisions>`; its reason is in
+    /// [`Robot::excluded_pairs`]).
+    Disabled,
     /// A link-obstacle pair whose obstacle no configuration brings within the culling distance of
     /// the margin (beyond the chain's length from the base).
     OutOfReach,
 }
 
 impl Exclusion {
-    /// `adjacent`, `never_apart`, `ignored` or `out_of_reach`.
+    /// `adjacent`, `never_apart`, `ignored`, `srdf` or `out_of_reach`.
     pub fn as_str(&self) -> &'static str {
         match self {
             Exclusion::Adjacent => "adjacent",
             Exclusion::NeverApart => "never_apart",
             Exclusion::Ignored => "ignored",
+            Exclusion::Disabled => "srdf",
             Exclusion::OutOfReach => "out_of_reach",
         }
     }
@@ -100,7 +104,7 @@ pub(crate) fn bodies(robot: &Robot) -> Vec<&LinkSegment> {
 }
 
 /// Link pairs kept as constraints, and those left out with the reason.
-type LinkPairs = (Vec<Pair>, Vec<(Pair, Exclusion)>);
+pub(crate) type LinkPairs = (Vec<Pair>, Vec<(Pair, Exclusion)>);
 
 /// The self-collision pairs of `robot` under `rule`, and the excluded ones with the reason.
 pub(crate) fn link_link_pairs(robot: &Robot, rule: &SelfCollision) -> Result<LinkPairs, ModelError> {
@@ -150,7 +154,7 @@ pub(crate) fn link_link_pairs(robot: &Robot, rule: &SelfCollision) -> Result<Lin
 }
 
 /// The sampled configurations: a Halton set over the limits (continuous joints over [-pi, pi]).
-fn sample_configurations(robot: &Robot) -> Vec<Vec<Real>> {
+pub(crate) fn sample_configurations(robot: &Robot) -> Vec<Vec<Real>> {
     // Eight bases (2 to 19), reused past the eighth joint: the set this rule has always used.
     const BASES: usize = 8;
     (1..=SELF_COLLISION_SAMPLES)

@@ -3,6 +3,7 @@
 
 use nalgebra::DVector;
 
+use super::bodies::BodySet;
 use super::bounds::Bounds;
 use super::evaluation::{Evaluation, EvaluationState};
 use super::limits::{self, Limit, Limits, PathSoFar};
@@ -39,6 +40,20 @@ pub struct Problem {
     obstacle_pairs: usize,
     self_collision: Option<SelfCollision>,
     excluded: Vec<(Pair, Exclusion)>,
+    /// The robot's link bodies ready for queries, when it has bodies: then every pair's `link`
+    /// indexes them (moving bodies, then fixed ones), not the segments.
+    bodies: BodiesCache,
+}
+
+/// The link bodies, derived from the robot and the obstacles (which a problem's equality
+/// already compares).
+#[derive(Debug, Clone)]
+struct BodiesCache(Option<std::sync::Arc<BodySet>>);
+
+impl PartialEq for BodiesCache {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
 }
 
 /// The stacked buffers of an evaluation while its tasks write into them, task after task.
@@ -152,6 +167,7 @@ impl Stack<'_> {
 fn reach_sphere(robot: &Robot) -> (nalgebra::Point3<Real>, Real) {
     let radius = robot.chain_length_from(0);
     let thickest = robot.segments().iter().map(|s| s.radius).fold(0.0, Real::max);
+    let thickest = robot.bodies().iter().map(|b| b.reach).fold(thickest, Real::max);
     (nalgebra::Point3::from(robot.base().translation.vector), radius + thickest)
 }
 
@@ -181,7 +197,11 @@ impl Problem {
             // The same relative slack as the per-evaluation bound, against rounding.
             (c - center).norm() - r * (1.0 + 1e-9) - 1e-9 - reach > safety_margin + CULL_DISTANCE
         };
-        let (pairs, excluded): (Vec<Pair>, Vec<Pair>) = link_obstacle_pairs(robot.segments().len(), obstacles.len())
+        let bodies = BodySet::new(&robot, &obstacles)?;
+        // With bodies, the moving ones meet the obstacles (a fixed part of the robot stays where
+        // it is, whatever the arm does).
+        let links = bodies.as_ref().map_or(robot.segments().len(), |b| b.moving());
+        let (pairs, excluded): (Vec<Pair>, Vec<Pair>) = link_obstacle_pairs(links, obstacles.len())
             .into_iter()
             .partition(|pair| !matches!(*pair, Pair::LinkObstacle { obstacle, .. } if far(obstacle)));
         let excluded = excluded.into_iter().map(|pair| (pair, Exclusion::OutOfReach)).collect();
@@ -197,7 +217,40 @@ impl Problem {
             obstacle_pairs,
             self_collision: None,
             excluded,
+            bodies: BodiesCache(bodies.map(std::sync::Arc::new)),
         })
+    }
+
+    /// This problem without the link-obstacle pairs named in `ignore` (each `(link, obstacle)`
+    /// or `(obstacle, link)` by name, for a robot standing on the table it touches, say); they
+    /// are listed as [`Exclusion::Ignored`]. Pairs of two links are left to
+    /// [`Problem::with_self_collision`].
+    ///
+    /// # Errors
+    /// [`ModelError::UnknownSegment`] for a pair naming an obstacle and no link of the robot.
+    pub fn without_obstacle_pairs(mut self, ignore: &[(String, String)]) -> Result<Self, ModelError> {
+        let parts = self.part_names();
+        let obstacle_index = |name: &str| self.obstacles.iter().position(|o| o.name() == Some(name));
+        let mut dropped = Vec::new();
+        for (a, b) in ignore {
+            let (link, obstacle) = match (obstacle_index(a), obstacle_index(b)) {
+                (Some(o), None) => (b, o),
+                (None, Some(o)) => (a, o),
+                _ => continue,
+            };
+            let Some(link) = parts.iter().position(|p| p == link) else {
+                return Err(ModelError::UnknownSegment { name: link.clone(), available: parts.join(", ") });
+            };
+            dropped.push(Pair::LinkObstacle { link, obstacle });
+        }
+        if dropped.is_empty() {
+            return Ok(self);
+        }
+        let before = self.pairs.len();
+        self.pairs.retain(|p| !dropped.contains(p));
+        self.obstacle_pairs -= before - self.pairs.len();
+        self.excluded.extend(dropped.into_iter().map(|p| (p, Exclusion::Ignored)));
+        Ok(self)
     }
 
     /// This problem with self-collision constraints: every pair of the arm's links (segments and
@@ -212,7 +265,21 @@ impl Problem {
         if !rule.margin.is_finite() || rule.margin < 0.0 {
             return Err(ModelError::InvalidLinkRadius { segment: "self_margin".into(), radius: rule.margin });
         }
-        let (active, excluded) = link_link_pairs(&self.robot, &rule)?;
+        // (link, obstacle) pairs in the ignore list are `without_obstacle_pairs`'.
+        let names: Vec<&str> = self.obstacles.iter().filter_map(Obstacle::name).collect();
+        let links_only = SelfCollision {
+            margin: rule.margin,
+            ignore: rule
+                .ignore
+                .iter()
+                .filter(|(a, b)| !names.contains(&a.as_str()) && !names.contains(&b.as_str()))
+                .cloned()
+                .collect(),
+        };
+        let (active, excluded) = match &self.bodies.0 {
+            Some(bodies) => bodies.link_link_pairs(&self.robot, &links_only, &names)?,
+            None => link_link_pairs(&self.robot, &links_only)?,
+        };
         self.pairs.truncate(self.obstacle_pairs);
         self.pairs.extend(active);
         self.excluded.retain(|(pair, _)| matches!(pair, Pair::LinkObstacle { .. }));
@@ -240,13 +307,43 @@ impl Problem {
     /// The names of a pair's two bodies: a link segment (or `base`) and an obstacle
     /// (its name, or `obstacle<i>`) or another link.
     pub fn pair_name(&self, pair: &Pair) -> (String, String) {
+        let name_of = |i: usize| match &self.bodies.0 {
+            Some(bodies) => bodies.bodies[i].link.clone(),
+            None => body_name(&self.robot, i).to_string(),
+        };
         match *pair {
             Pair::LinkObstacle { link, obstacle } => {
                 let name =
                     self.obstacles[obstacle].name().map_or_else(|| format!("obstacle{obstacle}"), str::to_string);
-                (body_name(&self.robot, link).to_string(), name)
+                (name_of(link), name)
             }
-            Pair::LinkLink { a, b } => (body_name(&self.robot, a).to_string(), body_name(&self.robot, b).to_string()),
+            Pair::LinkLink { a, b } => (name_of(a), name_of(b)),
+        }
+    }
+
+    /// How many joints move link body `i` (the index a pair's `link` takes), when the robot has
+    /// link bodies.
+    pub fn body_carrier(&self, i: usize) -> Option<usize> {
+        self.bodies.0.as_ref().and_then(|b| b.bodies.get(i)).map(|b| b.carried_by)
+    }
+
+    /// Whether the pairs are between link bodies (the robot has them) rather than segments.
+    pub fn has_link_bodies(&self) -> bool {
+        self.bodies.0.is_some()
+    }
+
+    /// The names of the robot's parts pairs refer to: the link bodies' links, or the segments and
+    /// the base column.
+    pub fn part_names(&self) -> Vec<String> {
+        match &self.bodies.0 {
+            Some(bodies) => bodies.bodies.iter().map(|b| b.link.clone()).collect(),
+            None => self
+                .robot
+                .segments()
+                .iter()
+                .map(|s| s.name.clone())
+                .chain([crate::model::BASE_COLUMN.to_string()])
+                .collect(),
         }
     }
 
@@ -317,13 +414,17 @@ impl Problem {
     /// A workspace for [`Problem::evaluate`].
     pub fn evaluation(&self) -> Evaluation {
         let segments = self.robot.segments().len() + usize::from(self.robot.base_column().is_some());
-        Evaluation::new(
+        let mut eval = Evaluation::new(
             KinematicsData::new(&self.robot),
             self.dof(),
             (self.tasks.list().len(), self.tasks.max_rows()),
             segments,
             (self.constraint_count(), self.obstacle_pairs),
-        )
+        );
+        if let Some(bodies) = &self.bodies.0 {
+            eval.body_frames = vec![nalgebra::Isometry3::identity(); bodies.bodies.len()];
+        }
+        eval
     }
 
     /// Evaluates the tasks, the cost, its gradient and the constraints at `q` for `goal` (world
@@ -435,6 +536,9 @@ impl Problem {
         if self.pairs.is_empty() {
             return;
         }
+        if let Some(bodies) = &self.bodies.0 {
+            return self.evaluate_body_constraints(bodies, out, derivatives);
+        }
         let robot = &self.robot;
         let kin = &out.kinematics;
         // The base column never moves and only self-collision pairs use it.
@@ -505,6 +609,56 @@ impl Problem {
         }
     }
 
+    /// [`Problem::evaluate_constraints`] for a robot of link bodies: each pair's smallest
+    /// clearance over its shapes, culled by bounding spheres beyond [`CULL_DISTANCE`], the
+    /// gradient from the witness points (`grad g = -J_p(witness)^T n`; both bodies' for a link
+    /// pair). Fixed bodies carry no Jacobian.
+    fn evaluate_body_constraints(&self, bodies: &BodySet, out: &mut Evaluation, derivatives: bool) {
+        let robot = &self.robot;
+        bodies.place(&out.kinematics, &mut out.body_frames);
+        let (kin, frames) = (&out.kinematics, &out.body_frames);
+        let dof = robot.dof();
+        let self_margin = self.self_collision.as_ref().map_or(0.0, |s| s.margin);
+        for (j, pair) in self.pairs.iter().enumerate() {
+            let slots = &mut out.constraint_gradients.as_mut_slice()[j * dof..(j + 1) * dof];
+            let (margin, bound) = match *pair {
+                Pair::LinkObstacle { link, obstacle } => {
+                    (self.safety_margin, bodies.obstacle_bound(link, &frames[link], &self.obstacles[obstacle]))
+                }
+                Pair::LinkLink { a, b } => (self_margin, bodies.body_bound(a, &frames[a], b, &frames[b])),
+            };
+            if bound > margin + CULL_DISTANCE {
+                out.clearances[j] = bound;
+                out.constraints[j] = margin - bound;
+                if derivatives {
+                    slots.fill(0.0);
+                }
+                continue;
+            }
+            let (p, carriers) = match *pair {
+                Pair::LinkObstacle { link, obstacle } => (
+                    bodies.obstacle_proximity(link, &frames[link], obstacle, &self.obstacles[obstacle]),
+                    (bodies.bodies[link].carried_by, 0),
+                ),
+                Pair::LinkLink { a, b } => (
+                    bodies.body_proximity(a, &frames[a], b, &frames[b]),
+                    (bodies.bodies[a].carried_by, bodies.bodies[b].carried_by),
+                ),
+            };
+            out.clearances[j] = p.clearance;
+            out.constraints[j] = margin - p.clearance;
+            if derivatives {
+                slots.fill(0.0);
+                if p.clearance.is_finite() {
+                    add_point_jacobian_transpose(robot, kin, &p.point_a, carriers.0, &p.normal, -1.0, slots);
+                    if matches!(pair, Pair::LinkLink { .. }) {
+                        add_point_jacobian_transpose(robot, kin, &p.point_b, carriers.1, &p.normal, 1.0, slots);
+                    }
+                }
+            }
+        }
+    }
+
     /// Adds the curvature of the tasks, `sum_k r_k d^2 r_k / dq^2` over the stacked rows of
     /// those that give it ([`Task::add_curvature`]; the orientation tasks leave it out), to
     /// `hessian` (`dof x dof`): the part of the cost's exact Hessian that Gauss-Newton's `J^T J`
@@ -531,6 +685,13 @@ impl Problem {
     /// (no pair is culled). Used to measure a path against obstacles it was not planned with.
     pub fn clearances(&self, kinematics: &mut KinematicsData, q: &[Real], out: &mut DVector<Real>) {
         forward_kinematics(&self.robot, kinematics, q);
+        if let Some(bodies) = &self.bodies.0 {
+            // Frames computed pair by pair: no buffer to allocate (this runs per swept sample).
+            for (j, pair) in self.pairs.iter().enumerate() {
+                out[j] = bodies.pair_clearance(kinematics, pair, &self.obstacles);
+            }
+            return;
+        }
         // No allocation: the swept check calls this for every configuration it samples.
         let robot = &self.robot;
         let ends = |i: usize| {

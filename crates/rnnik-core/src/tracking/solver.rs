@@ -43,6 +43,8 @@ pub struct Solver {
     /// The robot's acceleration limits, when the settings give none and the robot has a finite
     /// one ([`Solver::acceleration_limits`]).
     robot_acceleration: Option<Vec<Real>>,
+    /// The pairs left out by name, as given (link pairs, and (link, obstacle) pairs).
+    ignore_pairs: Vec<(String, String)>,
 }
 
 /// The serialised form of a [`Solver`]: what it was built from, checked again when read back.
@@ -56,7 +58,7 @@ struct SolverParts {
 
 impl From<Solver> for SolverParts {
     fn from(s: Solver) -> Self {
-        let ignore_pairs = s.problem.self_collision().map(|r| r.ignore.clone()).unwrap_or_default();
+        let ignore_pairs = s.ignore_pairs;
         Self {
             robot: s.problem.robot().clone(),
             obstacles: s.problem.obstacles().to_vec(),
@@ -97,20 +99,26 @@ impl Solver {
     ) -> Result<Self> {
         settings.validate_for(robot.dof())?;
         // A pair is named by its two bodies: an obstacle named like a link would make them ambiguous.
-        let bodies = robot.segments().iter().map(|s| s.name.as_str()).chain([crate::model::BASE_COLUMN]);
+        let bodies = robot
+            .segments()
+            .iter()
+            .map(|s| s.name.as_str())
+            .chain([crate::model::BASE_COLUMN])
+            .chain(robot.bodies().iter().chain(robot.fixed_bodies()).map(|b| b.link.as_str()));
         check_obstacle_names(&obstacles, bodies)?;
         let mut problem = Problem::new(robot, obstacles, settings.safety_margin)?
-            .with_orientation_weights(settings.orientation_weights);
+            .with_orientation_weights(settings.orientation_weights)
+            .without_obstacle_pairs(&ignore_pairs)?;
         if settings.self_collision {
-            problem =
-                problem.with_self_collision(SelfCollision { margin: settings.self_margin, ignore: ignore_pairs })?;
+            problem = problem
+                .with_self_collision(SelfCollision { margin: settings.self_margin, ignore: ignore_pairs.clone() })?;
         }
         let reach = joint_reach(problem.robot());
         let ranges = pair_ranges(&problem);
         let robot = problem.robot();
         let robot_acceleration =
             robot.acceleration_limits().any(Real::is_finite).then(|| robot.acceleration_limits().collect());
-        Ok(Self { problem, settings, reach, ranges, robot_acceleration })
+        Ok(Self { problem, settings, reach, ranges, robot_acceleration, ignore_pairs })
     }
 
     /// Encodes the solver (robot, obstacles, settings) in rnnik's format ([`crate::format`]).

@@ -80,6 +80,8 @@ pub(crate) fn joint_reach(robot: &Robot) -> Vec<Real> {
     let n = robot.dof();
     let joints = robot.joints();
     let radius = robot.segments().iter().map(|s| s.radius).fold(0.0, Real::max);
+    // A link body's points lie within its reach of the frame that carries it.
+    let radius = robot.bodies().iter().map(|b| b.reach).fold(radius, Real::max);
     (0..n)
         .map(|j| {
             if joints[j].kind == JointKind::Prismatic {
@@ -96,8 +98,11 @@ pub(crate) fn joint_reach(robot: &Robot) -> Vec<Real> {
 pub(crate) fn pair_ranges(problem: &Problem) -> Vec<(usize, usize, usize)> {
     let robot = problem.robot();
     let body = |i: usize| robot.segments().get(i).or(robot.base_column());
-    let carriers = |i: usize| {
-        body(i).map_or((0, 0), |b| (b.start.carried_by.min(b.end.carried_by), b.start.carried_by.max(b.end.carried_by)))
+    let carriers = |i: usize| match problem.body_carrier(i) {
+        // A link body moves rigidly with the joints before it.
+        Some(c) => (c, c),
+        None => body(i)
+            .map_or((0, 0), |b| (b.start.carried_by.min(b.end.carried_by), b.start.carried_by.max(b.end.carried_by))),
     };
     problem
         .pairs()
