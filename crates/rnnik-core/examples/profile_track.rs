@@ -1,6 +1,8 @@
 //! Profiling aid: tracks the paper's circle (optionally without the obstacle) many times.
 //!
 //! Options: `--free` drops the obstacle; `--pose` tracks the pose circle (`circle_pose`) instead;
+//! `--posture` turns the posture objective on (weight 0.1 m^2/rad^2, or `--weight W`, towards
+//! mid-range) and also prints the mean distance of the joints from mid-range;
 //! `--cold-pose` instead solves 200 random reachable poses cold from one seed with 16 restarts,
 //! 50 times over, and prints the median solve time, the attempts and how many converged.
 use rnnik_core::kinematics::{KinematicsData, forward_kinematics};
@@ -18,7 +20,16 @@ fn main() {
     let sc = if has("--pose") { paper_circle_pose() } else { paper_circle() };
     let targets = sc.targets();
     let obstacles = if free { vec![] } else { sc.obstacles.clone() };
-    let solver = Solver::new(sc.robot.clone(), obstacles, SolverSettings::default()).unwrap_or_else(|e| panic!("{e}"));
+    let weight = args
+        .iter()
+        .position(|a| a == "--weight")
+        .and_then(|i| args.get(i + 1))
+        .map_or(0.1, |w| w.parse().unwrap_or_else(|e| panic!("--weight: {e}")));
+    let mut settings = SolverSettings::default();
+    if has("--posture") {
+        settings.objectives.posture_weight = weight;
+    }
+    let solver = Solver::new(sc.robot.clone(), obstacles, settings).unwrap_or_else(|e| panic!("{e}"));
     let mut ws = solver.workspace();
     let mut t = Trajectory::with_capacity(0, 0, 0);
     for _ in 0..50 {
@@ -35,6 +46,12 @@ fn main() {
         times.get(times.len() / 2).copied().unwrap_or(f64::NAN) * 1e6,
         rhs as f64 / t.len().max(1) as f64
     );
+    {
+        let mid: Vec<f64> = sc.robot.joints().iter().map(|j| 0.5 * (j.lower + j.upper)).collect();
+        let off: f64 = t.q.row_iter().map(|q| q.iter().zip(&mid).map(|(a, b)| (a - b).abs()).sum::<f64>()).sum();
+        let weight = if has("--posture") { weight } else { 0.0 };
+        println!("posture weight {weight}: mean |q - q_mid| {:.6} rad per joint", off / (t.len() * mid.len()) as f64);
+    }
 }
 
 /// 200 reachable poses (the flange at seeded random configurations, the benches' generator),

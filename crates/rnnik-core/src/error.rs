@@ -300,6 +300,32 @@ pub enum SettingsError {
         /// What it must satisfy.
         requirement: &'static str,
     },
+    /// A joint-space setting (a posture reference) has the wrong number of values.
+    #[error("setting `{field}` has {got} values, the robot has {expected} joints")]
+    WrongLength {
+        /// The field's name.
+        field: &'static str,
+        /// How many values it has.
+        got: usize,
+        /// How many it must have (the robot's joints).
+        expected: usize,
+    },
+    /// A joint-space setting's value is not finite or outside its joint's limits.
+    #[error("setting `{field}`[{index}] (joint `{joint}`) = {value} is not within the joint's limits [{lower}, {upper}]")]
+    OutsideLimits {
+        /// The field's name.
+        field: &'static str,
+        /// The joint's index.
+        index: usize,
+        /// The joint's name.
+        joint: String,
+        /// The value (NaN included).
+        value: Real,
+        /// The joint's lower limit (rad or m).
+        lower: Real,
+        /// The joint's upper limit (rad or m).
+        upper: Real,
+    },
     /// An integrator name is not known.
     #[error("unknown integrator `{name}` (known: {known})")]
     UnknownIntegrator {

@@ -441,7 +441,7 @@ impl Scenario {
             integrator: IntegratorSettings { kind, ..Default::default() },
             ..self.settings()?
         };
-        let solver = Solver::new(self.robot.clone(), self.obstacles.clone(), settings)?;
+        let solver = Solver::new(self.robot.clone(), self.obstacles.clone(), settings.clone())?;
         let targets = self.targets();
         let trajectory = solver.track(&targets, &self.q0, Some(self.dt))?;
         let free_settings = SolverSettings { self_collision: false, swept_check: false, ..settings };

@@ -128,6 +128,14 @@ impl Integrator for Dopri5 {
         self.last_step = None;
     }
 
+    fn carried_step(&self) -> Option<Real> {
+        self.last_step
+    }
+
+    fn carry_step(&mut self, step: Option<Real>) {
+        self.last_step = step;
+    }
+
     fn resize(&mut self, dof: usize, constraints: usize) {
         let dim = dof + constraints;
         if self.stage.len() != dim {

@@ -41,6 +41,21 @@ pub trait Integrator: Send + std::fmt::Debug {
     /// depends on its inputs alone.
     fn reset(&mut self);
 
+    /// The step size (network time, s) the next run would start with, carried over from the
+    /// last one; `None` when it would choose its own (after [`Integrator::reset`]).
+    fn carried_step(&self) -> Option<Real> {
+        None
+    }
+
+    /// Makes the next run start with a step of `step` (network time, s), or, with `None`,
+    /// choose its own as after [`Integrator::reset`]. With [`Integrator::carried_step`] a
+    /// caller can run something else in between and then resume where a track was.
+    fn carry_step(&mut self, step: Option<Real>) {
+        if step.is_none() {
+            self.reset();
+        }
+    }
+
     /// The largest network scaling `alpha` the method is built for: the caller integrates the
     /// network with its `alpha` capped at this (every `alpha` has the same equilibria).
     fn max_alpha(&self) -> Real {

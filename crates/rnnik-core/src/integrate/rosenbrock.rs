@@ -72,6 +72,10 @@ pub struct Rosenbrock {
     hessian_model: Option<bool>,
     /// The step size (scaled, `c`) the last run ended with, reused by the next (warm start).
     last_scaled_step: Option<Real>,
+    /// `lambda alpha` of the run `last_scaled_step` is from: its step is `c / (lambda alpha)`.
+    last_scale: Real,
+    /// A first step set by [`Integrator::carry_step`] (network time), taken before `last_scaled_step`.
+    pending_step: Option<Real>,
     /// The run's [`IntegratorSettings::curvature`].
     curvature_allowed: bool,
 }
@@ -98,6 +102,8 @@ impl Rosenbrock {
             hessian_model: None,
             curvature_allowed: true,
             last_scaled_step: None,
+            last_scale: 1.0,
+            pending_step: None,
         }
     }
 
@@ -283,6 +289,16 @@ impl Rosenbrock {
 impl Integrator for Rosenbrock {
     fn reset(&mut self) {
         self.last_scaled_step = None;
+        self.pending_step = None;
+    }
+
+    fn carried_step(&self) -> Option<Real> {
+        self.pending_step.or(self.last_scaled_step.map(|c| c / self.last_scale))
+    }
+
+    fn carry_step(&mut self, step: Option<Real>) {
+        self.reset();
+        self.pending_step = step;
     }
 
     fn resize(&mut self, dof: usize, constraints: usize) {
@@ -319,7 +335,11 @@ impl Integrator for Rosenbrock {
         }
         let mut residual = equations.residual(dz);
         let mut merit = equations.merit(eval);
-        let mut scaled = self.last_scaled_step.unwrap_or_else(|| initial_scaled_step(eval));
+        let mut scaled = match self.pending_step.take() {
+            Some(step) => (step * scale).min(MAX_SCALED_STEP),
+            None => self.last_scaled_step.unwrap_or_else(|| initial_scaled_step(eval)),
+        };
+        self.last_scale = scale;
         self.hessian_model = None;
         self.curvature_allowed = settings.curvature;
         let mut best_residual = residual;

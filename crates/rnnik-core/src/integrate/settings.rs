@@ -59,6 +59,18 @@ macro_rules! integrator_kinds {
                 }
             }
 
+            fn carried_step(&self) -> Option<Real> {
+                match self {
+                    $(AnyIntegrator::$variant(integrator) => integrator.carried_step(),)+
+                }
+            }
+
+            fn carry_step(&mut self, step: Option<Real>) {
+                match self {
+                    $(AnyIntegrator::$variant(integrator) => integrator.carry_step(step),)+
+                }
+            }
+
             fn max_alpha(&self) -> Real {
                 match self {
                     $(AnyIntegrator::$variant(integrator) => integrator.max_alpha(),)+

@@ -54,6 +54,8 @@ pub struct Evaluation {
     pub(crate) segment_points: Vec<(Point3<Real>, Point3<Real>)>,
     /// How many of the pairs are link-obstacle pairs (the first ones); the rest are link-link.
     pub(crate) obstacle_pairs: usize,
+    /// The configuration the path is at, for tasks that read it ([`TaskInput::previous`](super::tasks::TaskInput::previous)).
+    pub(crate) previous: DVector<Real>,
 }
 
 /// What an [`Evaluation`] currently holds.
@@ -96,7 +98,21 @@ impl Evaluation {
             state: EvaluationState::Empty,
             segment_points: vec![(Point3::origin(), Point3::origin()); segments],
             obstacle_pairs,
+            previous: DVector::zeros(dof),
         }
+    }
+
+    /// Whether this evaluation was made for a problem of `problem`'s sizes (joints, task rows,
+    /// tasks, pairs).
+    pub(crate) fn fits(&self, problem: &super::Problem) -> bool {
+        let fresh = problem.evaluation_sizes();
+        (self.gradient.len(), self.residual.len(), self.task_rows.len(), self.constraints.len()) == fresh
+    }
+
+    /// Sets the configuration the path is at (`dof` values), which tasks read as
+    /// [`TaskInput::previous`](super::tasks::TaskInput::previous). Tasks evaluated after this see it.
+    pub fn set_previous(&mut self, previous: &[Real]) {
+        self.previous.copy_from_slice(previous);
     }
 
     /// Joint frames of the evaluated configuration.

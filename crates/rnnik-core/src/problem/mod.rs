@@ -4,6 +4,7 @@
 mod bounds;
 mod evaluation;
 pub mod limits;
+mod objectives;
 mod pairs;
 mod planning;
 mod target;
@@ -12,6 +13,7 @@ pub mod tasks;
 pub use bounds::Bounds;
 pub use evaluation::Evaluation;
 pub use limits::{Limit, PathSoFar};
+pub use objectives::Objectives;
 pub use pairs::{Exclusion, Pair, SELF_COLLISION_SAMPLES, SelfCollision};
 pub use planning::{CULL_DISTANCE, Problem};
 pub use target::{Goal, Target};

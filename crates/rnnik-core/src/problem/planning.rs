@@ -6,6 +6,7 @@ use nalgebra::DVector;
 use super::bounds::Bounds;
 use super::evaluation::{Evaluation, EvaluationState};
 use super::limits::{self, Limit, Limits, PathSoFar};
+use super::objectives::Objectives;
 use super::pairs::{Exclusion, Pair, SelfCollision, body, body_name, link_link_pairs, link_obstacle_pairs};
 use super::target::Goal;
 use super::tasks::{self, Angular, BuiltIn, ErrorKind, OrientationWeights, Task, TaskInput, TaskRows, Tasks};
@@ -30,6 +31,8 @@ pub struct Problem {
     obstacles: Vec<Obstacle>,
     safety_margin: Real,
     orientation: OrientationWeights,
+    /// The secondary objectives stacked after the tasks (none by default).
+    objectives: Objectives,
     /// The cost's tasks, stacked in this order (see [`tasks::stack`]).
     tasks: Tasks,
     /// The limits whose intersection is the box (see [`limits::standard`]).
@@ -68,11 +71,14 @@ impl Stack<'_> {
         let r = &mut self.residual[offset..offset + height];
         let error = task.evaluate(input, &mut TaskRows::new(r, self.jacobian, stride, offset, self.gradient));
         let worst = match task.error_kind() {
-            ErrorKind::Position => &mut *self.errors.0,
-            ErrorKind::Orientation => &mut *self.errors.1,
+            ErrorKind::Position => Some(&mut *self.errors.0),
+            ErrorKind::Orientation => Some(&mut *self.errors.1),
+            ErrorKind::Objective => None,
         };
         // A NaN error must stay NaN, never pass as converged.
-        if error > *worst || error.is_nan() {
+        if let Some(worst) = worst
+            && (error > *worst || error.is_nan())
+        {
             *worst = error;
         }
         self.squares += self.residual[offset..offset + height].iter().map(|v| v * v).sum::<Real>();
@@ -186,12 +192,14 @@ impl Problem {
             .partition(|pair| !matches!(*pair, Pair::LinkObstacle { obstacle, .. } if far(obstacle)));
         let excluded = excluded.into_iter().map(|pair| (pair, Exclusion::OutOfReach)).collect();
         let obstacle_pairs = pairs.len();
+        let tasks = tasks::stack(&OrientationWeights::default(), &Objectives::default(), &robot);
         Ok(Self {
             robot,
             obstacles,
             safety_margin,
             orientation: OrientationWeights::default(),
-            tasks: tasks::stack(&OrientationWeights::default()),
+            objectives: Objectives::default(),
+            tasks,
             limits: limits::standard(),
             pairs,
             obstacle_pairs,
@@ -253,8 +261,23 @@ impl Problem {
     /// This problem with pose targets weighed by `orientation`.
     pub fn with_orientation_weights(mut self, orientation: OrientationWeights) -> Self {
         self.orientation = orientation;
-        self.tasks = tasks::stack(&orientation);
+        self.tasks = tasks::stack(&orientation, &self.objectives, &self.robot);
         self
+    }
+
+    /// This problem with the secondary objectives that are on in `objectives` stacked after its
+    /// tasks, as least-squares rows of their own: the cost the solver's objective stage
+    /// lowers (see `tracking::objectives`). The objectives are not checked here
+    /// ([`Objectives::validate`]).
+    pub fn with_objectives(mut self, objectives: Objectives) -> Self {
+        self.tasks = tasks::stack(&self.orientation, &objectives, &self.robot);
+        self.objectives = objectives;
+        self
+    }
+
+    /// The secondary objectives stacked after the tasks.
+    pub fn objectives(&self) -> &Objectives {
+        &self.objectives
     }
 
     /// The cost's tasks, in the order their rows are stacked.
@@ -314,6 +337,11 @@ impl Problem {
         self.pairs.len()
     }
 
+    /// The sizes of [`Problem::evaluation`]'s buffers: joints, task rows, tasks and pairs.
+    pub(crate) fn evaluation_sizes(&self) -> (usize, usize, usize, usize) {
+        (self.dof(), self.tasks.max_rows(), self.tasks.list().len(), self.constraint_count())
+    }
+
     /// A workspace for [`Problem::evaluate`].
     pub fn evaluation(&self) -> Evaluation {
         let segments = self.robot.segments().len() + usize::from(self.robot.base_column().is_some());
@@ -365,9 +393,18 @@ impl Problem {
             cost,
             gradient,
             evaluated_at,
+            previous,
             ..
         } = out;
-        let input = TaskInput { robot: &self.robot, q: evaluated_at.as_slice(), kinematics, position, rotation, goal };
+        let input = TaskInput {
+            robot: &self.robot,
+            q: evaluated_at.as_slice(),
+            kinematics,
+            position,
+            rotation,
+            goal,
+            previous: previous.as_slice(),
+        };
         (*position_error, *orientation_error) = (0.0, 0.0);
         // The built-in stacks in one pass: the orientation task's rows (`None` for a position
         // target, where it gives none) and then every column.
@@ -386,14 +423,18 @@ impl Problem {
             squares: 0.0,
             errors: (position_error, orientation_error),
         };
+        // An evaluation made for a taller stack (the same problem with its objectives) may
+        // have more task entries than these tasks: they gave no rows.
         match (angular, task_rows.as_mut_slice()) {
-            (Some(Some(angular)), [first, second]) if stack.stride >= 6 => {
+            (Some(Some(angular)), [first, second, rest @ ..]) if stack.stride >= 6 => {
                 stack.push_pose(&input, &angular);
                 (*first, *second) = (3, 3);
+                rest.fill(0);
             }
-            (Some(None), [first, second]) if stack.stride >= 3 => {
+            (Some(None), [first, second, rest @ ..]) if stack.stride >= 3 => {
                 stack.push_position(&input);
                 (*first, *second) = (3, 0);
+                rest.fill(0);
             }
             (_, task_rows) => self.push_tasks(&mut stack, &input, task_rows),
         }
@@ -409,13 +450,15 @@ impl Problem {
         stack.gradient.fill(-0.0);
         let input = *input;
         match (self.tasks.built_in(), task_rows) {
-            (BuiltIn::Pose(position, orientation), [first, second]) => {
+            (BuiltIn::Pose(position, orientation), [first, second, rest @ ..]) => {
                 *first = stack.push(&position, &input);
                 *second = stack.push(&orientation, &input);
+                rest.fill(0);
             }
-            (BuiltIn::FreeAxis(position, free), [first, second]) => {
+            (BuiltIn::FreeAxis(position, free), [first, second, rest @ ..]) => {
                 *first = stack.push(&position, &input);
                 *second = stack.push(&free, &input);
+                rest.fill(0);
             }
             (_, task_rows) => {
                 for (task, task_rows) in self.tasks.list().iter().zip(task_rows.iter_mut()) {
@@ -518,6 +561,7 @@ impl Problem {
             position: &eval.position,
             rotation: &eval.rotation,
             goal,
+            previous: eval.previous.as_slice(),
         };
         let mut offset = 0;
         for (task, &height) in self.tasks.list().iter().zip(&eval.task_rows) {

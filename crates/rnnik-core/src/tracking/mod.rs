@@ -1,6 +1,7 @@
 //! Solving one waypoint and tracking a path of them: the public solver.
 
 mod diagnostics;
+mod objectives;
 mod parallel;
 mod restarts;
 mod settings;

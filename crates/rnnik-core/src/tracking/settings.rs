@@ -3,13 +3,13 @@
 use crate::Real;
 use crate::error::SettingsError;
 use crate::integrate::IntegratorSettings;
-use crate::problem::OrientationWeights;
+use crate::problem::{Objectives, OrientationWeights};
 
 /// The most restarts a cold solve may make.
 pub const MAX_RESTARTS: usize = 10_000;
 
 /// Everything that tunes a [`Solver`](super::Solver). Plain data with a `Default`.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SolverSettings {
     /// Network gain `lambda` (1/s of network time).
     pub gain: Real,
@@ -46,6 +46,10 @@ pub struct SolverSettings {
     /// smallest clearance in each waypoint's report. Solves and their results are the same
     /// either way; off, huge scenes tracked along long paths fit in memory.
     pub pair_clearances: bool,
+    /// Secondary objectives (posture, least motion) choosing among redundant solutions, never
+    /// at the cost of the tasks' accuracy (off by default; see [`Objectives`]).
+    #[serde(default)]
+    pub objectives: Objectives,
 }
 
 impl Default for SolverSettings {
@@ -64,6 +68,7 @@ impl Default for SolverSettings {
             swept_check: false,
             integrator: IntegratorSettings::default(),
             pair_clearances: true,
+            objectives: Objectives::default(),
         }
     }
 }
@@ -113,6 +118,7 @@ impl SolverSettings {
                 requirement: "must be at most 10000",
             });
         }
+        self.objectives.validate_weights()?;
         self.integrator.validate()
     }
 }

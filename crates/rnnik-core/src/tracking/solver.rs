@@ -5,6 +5,7 @@ use std::time::Instant;
 use nalgebra::DVector;
 
 use super::diagnostics::Diagnostics;
+use super::objectives::{self, TwoStage};
 use super::restarts::restart_start;
 use super::settings::SolverSettings;
 use super::solution::Solution;
@@ -40,6 +41,9 @@ pub struct Solver {
     /// Per-joint motion bounds and per-pair joint ranges of the swept check.
     reach: Vec<Real>,
     ranges: Vec<(usize, usize, usize)>,
+    /// The problem with the secondary objectives stacked after the tasks, when any is on: the
+    /// first of a waypoint's two stages ([`super::objectives`]).
+    choice: Option<Problem>,
 }
 
 /// The serialised form of a [`Solver`]: what it was built from, checked again when read back.
@@ -57,7 +61,7 @@ impl From<Solver> for SolverParts {
         Self {
             robot: s.problem.robot().clone(),
             obstacles: s.problem.obstacles().to_vec(),
-            settings: s.settings,
+            settings: s.settings.clone(),
             ignore_pairs,
         }
     }
@@ -93,6 +97,7 @@ impl Solver {
         ignore_pairs: Vec<(String, String)>,
     ) -> Result<Self> {
         settings.validate()?;
+        settings.objectives.validate(&robot)?;
         // A pair is named by its two bodies: an obstacle named like a link would make them ambiguous.
         let bodies = robot.segments().iter().map(|s| s.name.as_str()).chain([crate::model::BASE_COLUMN]);
         check_obstacle_names(&obstacles, bodies)?;
@@ -104,7 +109,11 @@ impl Solver {
         }
         let reach = joint_reach(problem.robot());
         let ranges = pair_ranges(&problem);
-        Ok(Self { problem, settings, reach, ranges })
+        let choice = settings
+            .objectives
+            .any()
+            .then(|| problem.clone().with_objectives(objectives::scaled(&settings.objectives)));
+        Ok(Self { problem, settings, reach, ranges, choice })
     }
 
     /// Encodes the solver (robot, obstacles, settings) in rnnik's format ([`crate::format`]).
@@ -142,7 +151,7 @@ impl Solver {
 
     /// A fresh workspace for this solver (allocate once per thread, reuse for every solve).
     pub fn workspace(&self) -> Workspace {
-        Workspace::new(&self.problem, self.settings.integrator.kind)
+        Workspace::new(&self.problem, self.choice.as_ref(), self.settings.integrator.kind)
     }
 
     /// An empty solution of the right size, for [`Solver::solve_with`].
@@ -428,7 +437,7 @@ impl Solver {
 
     /// Makes `workspace` and `out` fit this solver (allocates only when they do not).
     fn prepare(&self, workspace: &mut Workspace, out: &mut Solution) {
-        if !workspace.fits(&self.problem, self.settings.integrator.kind) {
+        if !workspace.fits(&self.problem, self.choice.as_ref(), self.settings.integrator.kind) {
             *workspace = self.workspace();
         }
         if out.q.len() != self.problem.dof() || out.multipliers.len() != self.problem.constraint_count() {
@@ -441,7 +450,7 @@ impl Solver {
     /// attempt a restart follows) takes Gauss-Newton steps only and gives up once it has taken
     /// [`EXPLORATORY_STEPS`] steps still farther than [`EXPLORATORY_ERROR`] from the target.
     fn run(&self, workspace: &mut Workspace, goal: &Goal, out: &mut Solution, exploratory: bool) -> Result<()> {
-        let Workspace { eval, bounds, z, dz, integrator, cancel, .. } = workspace;
+        let Workspace { eval, bounds, z, dz, integrator, cancel, stage_start, .. } = workspace;
         let network = Network {
             problem: &self.problem,
             bounds,
@@ -460,7 +469,13 @@ impl Solver {
             tolerances.give_up_error = EXPLORATORY_ERROR;
         }
         let mut stats = Statistics::default();
-        let mut stop = integrator.integrate(&integrated, eval, z, dz, &settings, &tolerances, &mut stats);
+        let mut stop = match &self.choice {
+            Some(choice) => {
+                let stages = TwoStage { choice, start: stage_start };
+                objectives::integrate(stages, &integrated, integrator, eval, z, dz, &settings, &tolerances, &mut stats)
+            }
+            _ => integrator.integrate(&integrated, eval, z, dz, &settings, &tolerances, &mut stats),
+        };
         if stop == StopReason::Cancelled {
             return Err(Error::Cancelled);
         }

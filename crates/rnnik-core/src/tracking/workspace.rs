@@ -37,14 +37,17 @@ pub struct Workspace {
     pub(crate) previous: Vec<Real>,
     /// The joint values before `previous`, for the limits.
     pub(crate) before_previous: Vec<Real>,
+    /// A waypoint's start while its objectives are chosen (`dof + constraints` values).
+    pub(crate) stage_start: DVector<Real>,
 }
 
 impl Workspace {
     /// A workspace for `problem` solved with the integrator `kind`.
-    pub(crate) fn new(problem: &Problem, kind: IntegratorKind) -> Self {
+    pub(crate) fn new(problem: &Problem, choice: Option<&Problem>, kind: IntegratorKind) -> Self {
         let (dof, constraints) = (problem.dof(), problem.constraint_count());
         Self {
-            eval: problem.evaluation(),
+            // With objectives, one evaluation sized for their taller stack serves both stages.
+            eval: choice.unwrap_or(problem).evaluation(),
             bounds: Bounds::joint_limits(problem.robot()),
             z: DVector::zeros(dof + constraints),
             dz: DVector::zeros(dof + constraints),
@@ -59,6 +62,7 @@ impl Workspace {
             swept: SweptBuffers::new(problem),
             previous: vec![0.0; dof],
             before_previous: vec![0.0; dof],
+            stage_start: DVector::zeros(dof + constraints),
         }
     }
 
@@ -71,7 +75,10 @@ impl Workspace {
     }
 
     /// Whether the workspace was made for a problem of this size and this integrator.
-    pub(crate) fn fits(&self, problem: &Problem, kind: IntegratorKind) -> bool {
-        self.dof == problem.dof() && self.constraints == problem.constraint_count() && self.kind == kind
+    pub(crate) fn fits(&self, problem: &Problem, choice: Option<&Problem>, kind: IntegratorKind) -> bool {
+        self.dof == problem.dof()
+            && self.constraints == problem.constraint_count()
+            && self.kind == kind
+            && self.eval.fits(choice.unwrap_or(problem))
     }
 }

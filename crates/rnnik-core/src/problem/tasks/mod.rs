@@ -6,26 +6,42 @@
 //! Gauss-Newton Hessian `J^T J`.
 
 mod free_axis;
+mod least_motion;
 mod orientation;
 mod position;
+mod posture;
 mod task;
 
 use std::sync::Arc;
 
+use crate::model::Robot;
+use crate::problem::Objectives;
+
 pub use free_axis::FreeAxis;
+pub use least_motion::LeastMotion;
 pub(crate) use orientation::Angular;
 pub use orientation::{Orientation, OrientationWeights, inverse_left_jacobian, log_so3};
 pub use position::Position;
+pub use posture::Posture;
 pub use task::{ErrorKind, Task, TaskInput, TaskRows};
 
-/// The tasks of a problem whose pose targets are weighed by `weights`, in stacking order: the
-/// one place a task is registered.
-pub(crate) fn stack(weights: &OrientationWeights) -> Tasks {
+/// The tasks of a problem whose pose targets are weighed by `weights`, in stacking order, and
+/// after them the secondary objectives of `objectives` that are on (for `robot`): the one place
+/// a task is registered.
+pub(crate) fn stack(weights: &OrientationWeights, objectives: &Objectives, robot: &Robot) -> Tasks {
     let orientation: Arc<dyn Task> = match FreeAxis::new(weights) {
         Some(free) => Arc::new(free),
         None => Arc::new(Orientation::new(weights)),
     };
-    Tasks::new(vec![Arc::new(Position), orientation])
+    let mut list: Vec<Arc<dyn Task>> = vec![Arc::new(Position), orientation];
+    if objectives.posture_weight > 0.0 {
+        let reference = objectives.posture_reference(robot);
+        list.push(Arc::new(Posture { scale: objectives.posture_weight.sqrt(), reference }));
+    }
+    if objectives.least_motion_weight > 0.0 {
+        list.push(Arc::new(LeastMotion { scale: objectives.least_motion_weight.sqrt(), dof: robot.dof() }));
+    }
+    Tasks::new(list)
 }
 
 /// A problem's tasks, in stacking order. Two stacks are equal when they list the same tasks by

@@ -23,6 +23,9 @@ pub struct TaskInput<'a> {
     pub rotation: &'a Rotation3<Real>,
     /// The waypoint's target (world frame).
     pub goal: &'a Goal,
+    /// The configuration the path is at (rad or m, `dof` values): the previous waypoint's
+    /// solution when tracking, the start of a cold solve. Read by the least-motion objective.
+    pub previous: &'a [Real],
 }
 
 /// Where a task writes its rows, in the problem's buffers: its entries of the stacked residual,
@@ -87,6 +90,26 @@ impl<'a> TaskRows<'a> {
         self.gradient[i] -= dot;
     }
 
+    /// Writes the residual (`rows` values, m) through `write`, which sees the stale buffer.
+    #[inline]
+    pub fn set_residual_with(&mut self, write: impl FnOnce(&mut [Real])) {
+        write(self.residual);
+    }
+
+    /// Writes every column of a Jacobian `scale I` (a task of one row per joint) and its share
+    /// `-scale r_i` of each gradient entry.
+    #[inline]
+    pub fn set_diagonal(&mut self, scale: Real) {
+        let rows = self.residual.len();
+        debug_assert!(rows == self.gradient.len());
+        let slots = self.jacobian.chunks_mut(self.stride).zip(self.gradient.iter_mut());
+        for (i, ((slot, gradient), &r)) in slots.zip(self.residual.iter()).enumerate() {
+            slot[..rows].fill(0.0);
+            slot[i] = scale;
+            *gradient -= scale * r;
+        }
+    }
+
     /// [`TaskRows::set_column`] for a task of 3 rows.
     #[inline]
     pub fn set_column3(&mut self, i: usize, column: &Vector3<Real>) {
@@ -122,6 +145,9 @@ pub enum ErrorKind {
     Position,
     /// An angle (rad), held to `orientation_tol`.
     Orientation,
+    /// A secondary objective's distance from its optimum (rad or m), held to no tolerance: it
+    /// chooses among the configurations that meet the others.
+    Objective,
 }
 
 /// A least-squares term of a waypoint's cost: `rows` entries of the residual `r(q)` and the
