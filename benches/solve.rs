@@ -166,7 +166,7 @@ fn workcell(c: &mut Criterion) {
         ("shapes_100", hundred, false),
     ];
     for (id, obstacles, swept_check) in cases {
-        let settings = SolverSettings { swept_check, ..base };
+        let settings = SolverSettings { swept_check, ..base.clone() };
         let solver = Solver::new(scenario.robot.clone(), obstacles, settings).unwrap_or_else(|e| panic!("{e}"));
         let mut workspace = solver.workspace();
         let mut trajectory = Trajectory::with_capacity(0, 0, 0);

@@ -302,7 +302,7 @@ proptest! {
             previous = q;
         }
         // Without per-pair results: the same path and reports, and no N x m matrices.
-        let lean_settings = SolverSettings { pair_clearances: false, ..*solver.settings() };
+        let lean_settings = SolverSettings { pair_clearances: false, ..solver.settings().clone() };
         let lean = Solver::new(robot.clone(), solver.problem().obstacles().to_vec(), lean_settings).unwrap();
         let lean_path: Trajectory = lean.track(&targets, &q0, Some(dt)).unwrap();
         prop_assert!(same_bits(lean_path.q.as_slice(), trajectory.q.as_slice()));

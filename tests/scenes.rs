@@ -94,7 +94,7 @@ fn boxes_cylinders_and_meshes_hold_the_margin_where_the_free_path_breaks_it() {
 fn far_obstacles_change_nothing() {
     let scenario = rnnik::scenarios::workcell();
     let settings = scenario.settings().unwrap();
-    let near = Solver::new(scenario.robot.clone(), scenario.obstacles.clone(), settings).unwrap();
+    let near = Solver::new(scenario.robot.clone(), scenario.obstacles.clone(), settings.clone()).unwrap();
     let mut crowded = scenario.obstacles.clone();
     for k in 0..96 {
         let angle = k as f64 * 0.0654;
@@ -123,7 +123,7 @@ fn self_collision_keeps_the_links_and_the_base_column_apart() {
     robot.set_link_radius(0.05).unwrap();
     robot.set_segment_radius("base", 0.08).unwrap();
     let on = SolverSettings { self_collision: true, self_margin: 0.02, ..Default::default() };
-    let probe = Solver::new(robot.clone(), vec![], on).unwrap();
+    let probe = Solver::new(robot.clone(), vec![], on.clone()).unwrap();
     // A configuration where a link cuts into another (found by seeded sampling), reached along a
     // straight joint path from the zero configuration: the flange positions of that path are
     // the waypoints.
@@ -145,7 +145,7 @@ fn self_collision_keeps_the_links_and_the_base_column_apart() {
             Point3::from(kinematics.tip.translation.vector)
         })
         .collect();
-    let guarded = Solver::new(robot.clone(), vec![], on).unwrap();
+    let guarded = Solver::new(robot.clone(), vec![], on.clone()).unwrap();
     let names = guarded.problem().pair_names();
     assert!(names.iter().any(|(a, b)| a == "hand" && b == "base"), "{names:?}");
     assert!(guarded.problem().excluded_pairs().iter().any(|(_, why)| *why == rnnik::problem::Exclusion::Adjacent));

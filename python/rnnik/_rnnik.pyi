@@ -961,6 +961,9 @@ class Solver:
         self_margin: float = 0.01,
         ignore_pairs: Optional[Iterable[tuple[str, str]]] = None,
         swept_check: bool = False,
+        posture_weight: float = 0.0,
+        posture: Optional[npt.ArrayLike] = None,
+        least_motion_weight: float = 0.0,
     ) -> Solver: ...
     def solve(self, target: npt.ArrayLike, q0: npt.ArrayLike) -> Solution:
         """Solves for one tool target from `q0`, with the joint limits as the box (and restarts,

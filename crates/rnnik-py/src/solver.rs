@@ -52,6 +52,15 @@ use crate::targets;
 ///     seed (int): scrambles the restart sequence (>= 0); the same seed gives the same results.
 ///     max_steps (int): cap on integrator steps per waypoint, >= 1.
 ///     max_rhs_evals (int): cap on right-hand-side evaluations per waypoint, >= 1.
+///     posture_weight (float): weight of the posture objective 1/2 w |q - posture|^2, >= 0 (0:
+///         off): among the configurations that meet the target it prefers those nearer the
+///         reference, never at the cost of position_tol or orientation_tol (a waypoint's
+///         self-motion moves w / (1 + w) of the way to the objectives' optimum per solve).
+///     posture (array_like | None): the posture reference, shape (dof,), rad or m, inside the
+///         joint limits (None: mid-range of every joint, 0 for a joint without two finite limits).
+///     least_motion_weight (float): weight of the least-motion objective 1/2 w |q - q_prev|^2,
+///         >= 0 (0: off), q_prev the previous waypoint's solution when tracking, the start of a
+///         cold solve; with the posture objective it damps the pull towards the reference.
 ///     pair_clearances (bool): whether a trajectory keeps the clearance and multiplier of every
 ///         link-obstacle pair at every waypoint (two (N, m) arrays, 16 m bytes a waypoint);
 ///         False keeps only each waypoint's smallest clearance (the arrays have 0 columns), so
@@ -178,6 +187,25 @@ mod setting {
             crate::errors::ArgumentError::Type { name, expected: "a bool", got, setting: true }.into()
         })
     }
+    pub(super) fn posture_weight(obj: &Bound<'_, PyAny>) -> PyResult<f64> {
+        convert::real(obj, "posture_weight", true)
+    }
+    pub(super) fn least_motion_weight(obj: &Bound<'_, PyAny>) -> PyResult<f64> {
+        convert::real(obj, "least_motion_weight", true)
+    }
+    /// `None` (mid-range) or one value per joint, any shape of them; the core checks the
+    /// length and the limits, naming `posture`.
+    pub(super) fn posture(obj: &Bound<'_, PyAny>) -> PyResult<Option<Vec<f64>>> {
+        if obj.is_none() {
+            return Ok(None);
+        }
+        let floats = convert::any_floats(obj, "posture")?;
+        if floats.shape.len() != 1 {
+            let expected = "(dof,)".into();
+            return Err(crate::errors::ArgumentError::Shape { name: "posture", expected, got: floats.shape }.into());
+        }
+        Ok(Some(floats.values))
+    }
     /// `None` or an iterable of pairs of link names.
     pub(super) fn ignore_pairs(obj: &Bound<'_, PyAny>) -> PyResult<Option<Vec<(String, String)>>> {
         if obj.is_none() {
@@ -295,7 +323,10 @@ impl PySolver {
         self_collision = false,
         self_margin = 0.01,
         ignore_pairs = None,
-        swept_check = false
+        swept_check = false,
+        posture_weight = 0.0,
+        posture = None,
+        least_motion_weight = 0.0
     ))]
     #[allow(clippy::too_many_arguments)]
     fn new(
@@ -320,6 +351,9 @@ impl PySolver {
         #[pyo3(from_py_with = setting::self_margin)] self_margin: f64,
         #[pyo3(from_py_with = setting::ignore_pairs)] ignore_pairs: Option<Vec<(String, String)>>,
         #[pyo3(from_py_with = setting::swept_check)] swept_check: bool,
+        #[pyo3(from_py_with = setting::posture_weight)] posture_weight: f64,
+        #[pyo3(from_py_with = setting::posture)] posture: Option<Vec<f64>>,
+        #[pyo3(from_py_with = setting::least_motion_weight)] least_motion_weight: f64,
     ) -> PyResult<Self> {
         let obstacles = match obstacles {
             Some(o) => obstacles::from_python(o, "obstacles")?,
@@ -350,6 +384,7 @@ impl PySolver {
                 ..IntegratorSettings::default()
             },
             pair_clearances,
+            objectives: rnnik_core::problem::Objectives { posture_weight, posture, least_motion_weight },
             ..SolverSettings::default()
         };
         let robot = robot.cast::<PyRobot>().map_err(|_| {
@@ -393,6 +428,8 @@ impl PySolver {
         dict.set_item("self_collision", settings.self_collision)?;
         dict.set_item("self_margin", settings.self_margin)?;
         dict.set_item("swept_check", settings.swept_check)?;
+        dict.set_item("posture_weight", settings.objectives.posture_weight)?;
+        dict.set_item("least_motion_weight", settings.objectives.least_motion_weight)?;
         Ok(dict.unbind())
     }
 
