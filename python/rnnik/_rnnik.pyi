@@ -924,6 +924,15 @@ class Solver:
         seed (int): scrambles the restart sequence (>= 0); the same seed gives the same results.
         max_steps (int): cap on integrator steps per waypoint, >= 1.
         max_rhs_evals (int): cap on right-hand-side evaluations per waypoint, >= 1.
+        posture_weight (float): weight of the posture objective 1/2 w |q - posture|^2, >= 0 (0:
+            off): among the configurations that meet the target it prefers those nearer the
+            reference, never at the cost of position_tol or orientation_tol (a waypoint's
+            self-motion moves w / (1 + w) of the way to the objectives' optimum per solve).
+        posture (array_like | None): the posture reference, shape (dof,), rad or m, inside the
+            joint limits (None: mid-range of every joint, 0 for a joint without two finite limits).
+        least_motion_weight (float): weight of the least-motion objective 1/2 w |q - q_prev|^2,
+            >= 0 (0: off), q_prev the previous waypoint's solution when tracking, the start of a
+            cold solve; with the posture objective it damps the pull towards the reference.
         pair_clearances (bool): whether a trajectory keeps the clearance and multiplier of every
             link-obstacle pair at every waypoint (two (N, m) arrays, 16 m bytes a waypoint);
             False keeps only each waypoint's smallest clearance (the arrays have 0 columns), so
