@@ -103,7 +103,7 @@ def test_constructor_defaults_are_the_cores() -> None:
 
     parameters = inspect.signature(rnnik.Solver).parameters
     defaults = rnnik.Solver._DEFAULTS
-    assert len(defaults) == 15
+    assert len(defaults) == 17
     for name, value in defaults.items():
         shown = parameters[name].default
         assert type(shown) is type(value) and shown == value, (name, shown, value)
