@@ -3,7 +3,7 @@
 use crate::Real;
 use crate::error::SettingsError;
 use crate::integrate::IntegratorSettings;
-use crate::problem::OrientationWeights;
+use crate::problem::{Objectives, OrientationWeights};
 
 /// The most restarts a cold solve may make.
 pub const MAX_RESTARTS: usize = 10_000;
@@ -53,6 +53,10 @@ pub struct SolverSettings {
     /// assumed to be at rest). `None`: no acceleration limits.
     #[serde(default)]
     pub acceleration_limits: Option<Vec<Real>>,
+    /// Secondary objectives (posture, least motion) choosing among redundant solutions, never
+    /// at the cost of the tasks' accuracy (off by default; see [`Objectives`]).
+    #[serde(default)]
+    pub objectives: Objectives,
 }
 
 impl Default for SolverSettings {
@@ -72,6 +76,7 @@ impl Default for SolverSettings {
             integrator: IntegratorSettings::default(),
             pair_clearances: true,
             acceleration_limits: None,
+            objectives: Objectives::default(),
         }
     }
 }
@@ -133,6 +138,7 @@ impl SolverSettings {
                 }
             }
         }
+        self.objectives.validate_weights()?;
         self.integrator.validate()
     }
 
