@@ -1,4 +1,5 @@
-"""Triangle meshes of the obstacle shapes and link capsules, in the world frame, for drawing.
+"""Triangle meshes of the obstacle shapes, link capsules and link bodies, in the world frame,
+for drawing.
 
 Both the matplotlib figures (``rnnik.plot``) and the HTML viewer (``rnnik.viewer``) draw shapes
 through this module, so every shape looks the same in both. A mesh is a ``Mesh``: vertices
@@ -15,6 +16,11 @@ with the class's checks. A ``HalfSpace`` is drawn as a square patch of half side
 ``plane_half_size``. A ``name`` attribute, when present and not empty, names the mesh; otherwise
 it is ``obstacle<i>``. Curved surfaces are approximated with ``resolution`` segments around (the
 mesh lies inside the true surface, by at most ``r (1 - cos(pi / resolution))``).
+
+A robot with link bodies (``Robot.collision_geometry`` other than ``"segments"``) is drawn by its
+bodies: ``link_body_meshes(robot, q)`` gives one mesh per body shape placed at ``q``
+(``Robot.link_bodies``), named after its link, and ``merge_meshes`` joins them into one mesh, so
+that a figure or a page draws the whole arm as a single surface.
 """
 
 from __future__ import annotations
@@ -35,6 +41,10 @@ __all__ = [
     "obstacle_mesh",
     "obstacle_meshes",
     "capsule_mesh",
+    "link_body_meshes",
+    "merge_meshes",
+    "has_link_bodies",
+    "LINK_RESOLUTION",
     "shape_name",
     "signed_volume",
     "bounding_points",
@@ -46,7 +56,10 @@ IntArray = npt.NDArray[np.int64]
 SHAPE_KINDS: tuple[str, ...] = tuple(cls.__name__ for cls in Obstacle.__subclasses__())
 """The shape class names this module draws: the binding's shape classes, in its order."""
 
-
+LINK_RESOLUTION = 10
+"""Segments around the curved link bodies (capsules, spheres, cylinders) in the figures and the
+viewer: an arm is drawn at every shown posture, so its bodies are meshed coarser than the
+obstacles (a capsule of 1 cm radius then lies within 0.5 mm of its surface)."""
 
 @dataclass(frozen=True)
 class Mesh:
@@ -91,6 +104,50 @@ def capsule_mesh(a: npt.ArrayLike, b: npt.ArrayLike, radius: float, *, resolutio
     """
     vertices, faces = _rnnik.capsule_mesh(a, b, float(radius), int(resolution))
     return Mesh(name, kind, vertices, faces)
+
+
+def has_link_bodies(robot: _rnnik.Robot) -> bool:
+    """Whether the robot carries link bodies (``collision_geometry`` other than ``"segments"``)."""
+    return str(robot.collision_geometry) != "segments"
+
+
+def link_body_meshes(robot: _rnnik.Robot, q: npt.ArrayLike, *, resolution: int = LINK_RESOLUTION) -> list[Mesh]:
+    """The meshes of the robot's link bodies at one configuration, in the world frame: one per
+    body shape (``Robot.link_bodies``: fixed bodies first, then base to tip), named after its
+    link, of kind the shape's class name. Empty for a robot without bodies.
+
+    Args:
+        robot: the robot.
+        q: joint values, shape (dof,), rad or m.
+        resolution: segments around curved surfaces, >= 3.
+
+    Returns:
+        The meshes.
+
+    Raises:
+        InputError: ``q`` does not have the robot's joint count or is not finite.
+    """
+    meshes = []
+    for link, shapes in robot.link_bodies(q):
+        for shape in shapes:
+            vertices, faces = shape.display_mesh(max(3, int(resolution)))
+            meshes.append(Mesh(str(link), type(shape).__name__, np.ascontiguousarray(vertices, dtype=np.float64),
+                               np.ascontiguousarray(faces, dtype=np.int64)))
+    return meshes
+
+
+def merge_meshes(meshes: Iterable[Mesh], *, name: str = "merged", kind: str = "merged") -> Mesh:
+    """One mesh holding every face of ``meshes`` (their vertices stacked in order, each face
+    renumbered into the stack); no faces and no vertices when ``meshes`` is empty."""
+    vertices, faces = [], []
+    offset = 0
+    for mesh in meshes:
+        vertices.append(mesh.vertices)
+        faces.append(mesh.faces + offset)
+        offset += len(mesh.vertices)
+    if not vertices:
+        return Mesh(name, kind, np.zeros((0, 3)), np.zeros((0, 3), dtype=np.int64))
+    return Mesh(name, kind, np.vstack(vertices), np.vstack(faces))
 
 
 def _as_obstacle(shape: object, index: int, name: str) -> Obstacle:

@@ -5,7 +5,9 @@ Every function takes an existing ``ax`` (or ``fig``) or makes a new figure with 
 what it drew on. ``save_scenario_figures`` draws on plain ``matplotlib.figure.Figure`` objects, so it
 needs no display and leaves pyplot's state alone (the Agg backend is used to write the PNGs).
 
-Joint angles are drawn in degrees (prismatic joints in m); everything else in m and s.
+Joint angles are drawn in degrees (prismatic joints in m); everything else in m and s. A robot with
+link bodies (``Robot.collision_geometry`` other than ``"segments"``: hulls, fitted capsules or the
+user's) is drawn with them, one translucent surface per shown posture in that posture's colour.
 """
 
 from __future__ import annotations
@@ -36,6 +38,7 @@ __all__ = [
     "plot_clearance",
     "save_scenario_figures",
     "FIGURE_NAMES",
+    "LINK_BODIES_GID",
 ]
 
 FIGURE_NAMES: tuple[str, ...] = ("arm", "joints", "error", "clearance")
@@ -45,6 +48,10 @@ _OBSTACLE_COLOR = "tab:red"
 _PLANE_COLOR = "0.5"
 _MARGIN_COLOR = "tab:red"
 _FREE_COLOR = "tab:orange"
+_BODY_ALPHA = 0.22
+LINK_BODIES_GID = "rnnik-link-bodies"
+"""The ``gid`` of the surfaces (``Poly3DCollection``) that ``plot_arm_3d`` draws for the link
+bodies, one per shown posture, so that a caller can find (or restyle) them among the obstacles."""
 
 
 def _times(count: int, dt: Optional[float]) -> tuple[npt.NDArray[np.float64], str]:
@@ -95,6 +102,22 @@ def _draw_obstacles(ax: Axes3D, obstacles: Sequence[object], meshes: Sequence[_g
         ax.add_collection3d(collection)
 
 
+def _draw_link_bodies(ax: Axes3D, mesh: _geometry.Mesh, color: object) -> None:
+    """Draws a posture's merged link bodies as one translucent surface."""
+    if len(mesh.faces) == 0:
+        return
+    collection = Poly3DCollection(
+        mesh.vertices[mesh.faces],
+        facecolors=color,
+        linewidths=0.0,
+        alpha=_BODY_ALPHA,
+        shade=True,
+        lightsource=LightSource(azdeg=225.0, altdeg=45.0),
+    )
+    collection.set_gid(LINK_BODIES_GID)
+    ax.add_collection3d(collection)
+
+
 def _posture_points(segments: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
     """The polyline through a posture's link segments, shape (k + 1, 3) (or more where segments
     do not meet end to start)."""
@@ -118,6 +141,11 @@ def plot_arm_3d(
     title: Optional[str] = None,
 ) -> Axes3D:
     """Arm postures along the path, the desired and the reached flange path, and the obstacles.
+
+    Each shown posture is drawn as the polyline of its link segments (the joints as dots) and,
+    for a robot with link bodies, as its bodies (``Robot.link_bodies``, meshed by
+    ``rnnik._geometry``) merged into one translucent ``Poly3DCollection`` in the posture's colour,
+    with ``gid`` ``LINK_BODIES_GID``.
 
     Args:
         robot: the robot that tracked the path.
@@ -144,6 +172,7 @@ def plot_arm_3d(
     # Mesh (and so check) every shape before drawing anything.
     obstacles = list(obstacles)
     meshes = _geometry.obstacle_meshes(obstacles)
+    bodies = _geometry.has_link_bodies(robot)
 
     if len(waypoints):
         ax.plot(*waypoints.T, color="black", linestyle="--", linewidth=1.2, label="desired path")
@@ -162,6 +191,11 @@ def plot_arm_3d(
             ax.plot(*points.T, color=cmap(norm(times[k])), linewidth=2.2, marker="o", markersize=3.0)
             cloud.append(points)
             cloud.append(base)
+            if bodies:
+                mesh = _geometry.merge_meshes(_geometry.link_body_meshes(robot, q[k]), name="link bodies",
+                                              kind="link")
+                _draw_link_bodies(ax, mesh, cmap(norm(times[k])))
+                cloud.append(mesh.vertices)
         mappable = matplotlib.cm.ScalarMappable(norm=norm, cmap=cmap)
         ax.figure.colorbar(mappable, ax=ax, shrink=0.6, pad=0.1, label=f"arm posture at {time_label}")
     if len(waypoints):
@@ -187,6 +221,9 @@ def plot_arm_3d(
     handles.append(Line2D([], [], color=matplotlib.colormaps["viridis"](0.5), linewidth=2.2, marker="o",
                           markersize=3.0, label=f"arm links (every {max(1, int(every))} waypoints)"))
     handles.append(Line2D([], [], color="0.55", linewidth=3.0, label="base column (fixed)"))
+    if bodies and count:
+        handles.append(Patch(color=matplotlib.colormaps["viridis"](0.5), alpha=0.4,
+                             label=f"link bodies ({robot.collision_geometry})"))
     if obstacles:
         handles.append(Patch(color=_OBSTACLE_COLOR, alpha=0.35, label="obstacle"))
     ax.legend(handles=handles, loc="upper left", fontsize="small")

@@ -100,7 +100,9 @@ _SPEEDS = (0.1, 0.25, 0.5, 1.0, 2.0, 4.0)
 _DEFAULT_FRAME_SECONDS = 0.1
 _LOG_FLOOR = 1e-17
 _COORDINATE_DECIMALS = 6  # 1 µm: far finer than a pixel, and it keeps the file small
-_CAPSULE_RESOLUTION = 10
+_CAPSULE_RESOLUTION = _geometry.LINK_RESOLUTION
+# Postures whose link bodies frame the view (evenly spread along the path, the ends included).
+_FRAMING_POSTURES = 20
 
 _COLORS = {
     "arm": "#1f5fa8",
@@ -323,15 +325,9 @@ def _import_plotly() -> Any:
 
 
 def _capsule_frame(segments: FloatArray, radii: FloatArray) -> tuple[FloatArray, npt.NDArray[np.int64]]:
-    parts = [_geometry.capsule_mesh(a, b, float(r), resolution=_CAPSULE_RESOLUTION)
-             for (a, b), r in zip(segments, radii) if r > 0.0]
-    vertices, faces = [], []
-    offset = 0
-    for mesh in parts:
-        vertices.append(mesh.vertices)
-        faces.append(mesh.faces + offset)
-        offset += len(mesh.vertices)
-    return np.vstack(vertices), np.vstack(faces)
+    merged = _geometry.merge_meshes(_geometry.capsule_mesh(a, b, float(r), resolution=_CAPSULE_RESOLUTION)
+                                    for (a, b), r in zip(segments, radii) if r > 0.0)
+    return merged.vertices, merged.faces
 
 
 @dataclass
@@ -339,6 +335,7 @@ class _Scene:
     """Everything the page draws, computed before plotly is touched."""
 
     title: str
+    robot: Robot
     track: _Track
     flags: _Flags
     segments: FloatArray  # (N, k, 2, 3)
@@ -346,6 +343,11 @@ class _Scene:
     radii: FloatArray
     link_names: list[str]
     base: FloatArray  # (m, 2, 3)
+    # Where the link bodies came from ("hulls", "capsules", "user"), None for a robot of bare
+    # segments (drawn as capsules where a link has a radius).
+    body_geometry: Optional[str]
+    body_count: int  # body shapes drawn per frame
+    body_kinds: tuple[str, ...]  # their shape classes
     meshes: list[_geometry.Mesh]
     waypoints: Optional[FloatArray]
     safety_margin: Optional[float]
@@ -372,6 +374,17 @@ def _build_scene(robot: Robot, trajectory: Trajectory, obstacles: Iterable[objec
     # Frame the arm, the paths and the bounded shapes; a half-space is drawn across that view.
     solid = _geometry.obstacle_meshes([s for s in shapes if type(s).__name__ != "HalfSpace"])
     cloud = [segments.reshape(-1, 3), flange, base.reshape(-1, 3), _geometry.bounding_points(solid)]
+    body_geometry = str(robot.collision_geometry) if _geometry.has_link_bodies(robot) else None
+    body_count = 0
+    body_kinds: set[str] = set()
+    if body_geometry is not None:
+        # The bodies reach past the joint origins by their size; a bounded sample of postures
+        # frames them (every frame's are meshed only when the page is built, after the size check).
+        for k in sorted({int(k) for k in np.linspace(0, track.count - 1, min(track.count, _FRAMING_POSTURES))}):
+            bodies = _geometry.link_body_meshes(robot, track.q[k], resolution=_CAPSULE_RESOLUTION)
+            body_count = len(bodies)
+            body_kinds.update(m.kind for m in bodies)
+            cloud.append(_geometry.bounding_points(bodies))
     if targets is not None:
         cloud.append(targets)
     points = np.vstack(cloud)
@@ -385,6 +398,7 @@ def _build_scene(robot: Robot, trajectory: Trajectory, obstacles: Iterable[objec
     flags = _flags(track, safety, self_m)
     return _Scene(
         title=title if title is not None else f"{robot.name}: {track.count} waypoints",
+        robot=robot,
         track=track,
         flags=flags,
         segments=segments,
@@ -392,6 +406,9 @@ def _build_scene(robot: Robot, trajectory: Trajectory, obstacles: Iterable[objec
         radii=np.asarray(robot.link_radii, dtype=np.float64),
         link_names=list(robot.link_names),
         base=base,
+        body_geometry=body_geometry,
+        body_count=body_count,
+        body_kinds=tuple(sorted(body_kinds)),
         meshes=meshes,
         waypoints=targets,
         safety_margin=safety,
@@ -413,6 +430,22 @@ def _capsules_frame(scene: _Scene, k: int) -> dict[str, Any]:
             "i": faces[:, 0].tolist(), "j": faces[:, 1].tolist(), "k": faces[:, 2].tolist()}
 
 
+def _bodies_mesh(scene: _Scene, k: int) -> _geometry.Mesh:
+    """The link bodies at waypoint ``k``, merged into one mesh."""
+    return _geometry.merge_meshes(
+        _geometry.link_body_meshes(scene.robot, scene.track.q[k], resolution=_CAPSULE_RESOLUTION),
+        name="link bodies", kind="link")
+
+
+def _bodies_frame(mesh: _geometry.Mesh, with_faces: bool) -> dict[str, Any]:
+    """The link bodies' trace data: the vertices, and the faces when ``with_faces``."""
+    data: dict[str, Any] = {"x": _round(mesh.vertices[:, 0]), "y": _round(mesh.vertices[:, 1]),
+                            "z": _round(mesh.vertices[:, 2])}
+    if with_faces:
+        data.update(i=mesh.faces[:, 0].tolist(), j=mesh.faces[:, 1].tolist(), k=mesh.faces[:, 2].tolist())
+    return data
+
+
 def _flange_frame(scene: _Scene, k: int, flagged: bool) -> dict[str, Any]:
     """The flange marker at waypoint ``k``, red when the waypoint is flagged."""
     color = _COLORS["not_converged"] if flagged else _COLORS["ok"]
@@ -424,10 +457,16 @@ def _page_bytes(scene: _Scene) -> int:
     plotly.js, the first waypoint's animation frame (every frame has its size) plus what each
     waypoint adds besides, and the obstacle meshes (about 11 bytes a coordinate, 6 an index)."""
     frame = [_arm_frame(scene, 0), _flange_frame(scene, 0, False)]
-    if np.any(scene.radii > 0.0):
+    static = list(scene.meshes)
+    if scene.body_geometry is not None:
+        # The frames move the vertices; the faces are sent once (see _add_animated_traces).
+        bodies = _bodies_mesh(scene, 0)
+        frame.append(_bodies_frame(bodies, with_faces=False))
+        static.append(bodies)
+    elif np.any(scene.radii > 0.0):
         frame.append(_capsules_frame(scene, 0))
     per_waypoint = len(json.dumps(frame, separators=(",", ":"))) + _WAYPOINT_OVERHEAD_BYTES
-    meshes = sum(11 * m.vertices.size + 6 * m.faces.size for m in scene.meshes)
+    meshes = sum(11 * m.vertices.size + 6 * m.faces.size for m in static)
     return _PLOTLY_BYTES + scene.track.count * per_waypoint + meshes
 
 
@@ -495,10 +534,19 @@ def _add_static_traces(go: Any, fig: Any, scene: _Scene) -> dict[str, Any]:
 
 
 def _add_animated_traces(go: Any, fig: Any, scene: _Scene) -> dict[str, Any]:
-    """The arm, its capsules and the flange marker at waypoint 0, and one frame per waypoint
-    moving them. Returns their trace indices (`capsules` None without capsules)."""
+    """The arm, its link bodies (or its capsules) and the flange marker at waypoint 0, and one
+    frame per waypoint moving them. Returns their trace indices (`bodies` None without link
+    bodies, `capsules` None without capsules; a robot with bodies has no capsule trace).
+
+    The link bodies are one mesh, the merged bodies of the waypoint. A body keeps its faces
+    from one posture to the next, so a frame carries only the moved vertices and the trace keeps
+    the faces it was drawn with (plotly merges a frame into its trace, attribute by attribute);
+    should the faces of any waypoint differ, every frame carries its own."""
     flagged = set(scene.flags.any())
-    has_capsules = bool(np.any(scene.radii > 0.0))
+    has_bodies = scene.body_geometry is not None
+    has_capsules = not has_bodies and bool(np.any(scene.radii > 0.0))
+    body_meshes = [_bodies_mesh(scene, k) for k in range(scene.track.count)] if has_bodies else []
+    same_faces = all(np.array_equal(m.faces, body_meshes[0].faces) for m in body_meshes)
 
     def add(trace: Any) -> int:
         fig.add_trace(trace)
@@ -522,15 +570,25 @@ def _add_animated_traces(go: Any, fig: Any, scene: _Scene) -> dict[str, Any]:
     if has_capsules:
         traces["capsules"] = add(go.Mesh3d(**capsules(0), color=_COLORS["capsule"], opacity=0.5,
                                            name="link capsules", showlegend=True, hoverinfo="name"))
+    traces["bodies"] = None
+    if has_bodies:
+        traces["bodies"] = add(go.Mesh3d(
+            **_bodies_frame(body_meshes[0], with_faces=True), color=_COLORS["capsule"], opacity=0.5,
+            flatshading=set(scene.body_kinds) <= {"Box", "ConvexHull"}, name=f"link bodies ({scene.body_geometry})",
+            showlegend=True, hoverinfo="name",
+        ))
     traces["flange"] = add(go.Scatter3d(**flange_marker(0), mode="markers", name="flange now", hoverinfo="name"))
 
-    # One frame per waypoint: the arm, its capsules and the flange marker there.
-    animated = [traces["arm"]] + ([traces["capsules"]] if has_capsules else []) + [traces["flange"]]
+    # One frame per waypoint: the arm, its bodies or capsules and the flange marker there.
+    moving = [traces["capsules"]] if has_capsules else ([traces["bodies"]] if has_bodies else [])
+    animated = [traces["arm"]] + moving + [traces["flange"]]
     frames = []
     for k in range(scene.track.count):
         data = [{"type": "scatter3d", **arm(k)}]
         if has_capsules:
             data.append({"type": "mesh3d", **capsules(k)})
+        if has_bodies:
+            data.append({"type": "mesh3d", **_bodies_frame(body_meshes[k], with_faces=not same_faces)})
         data.append({"type": "scatter3d", **flange_marker(k)})
         frames.append(go.Frame(name=str(k), data=data, traces=animated))
     fig.frames = frames
@@ -829,6 +887,7 @@ _SCRIPT = """
   });
   window.rnnikViewer = {
     version: 1, frames: d.frames, waypoints: d.frames, shapes: d.shapes, links: d.links, dof: d.dof,
+    bodies: d.bodies, bodyGeometry: d.bodyGeometry,
     shapeNames: d.shapeNames, shapeKinds: d.shapeKinds, fields: Object.keys(d.fields), flagged: d.flagged,
     traces: d.traces, graphDiv: gd.id, chartsDiv: charts.id,
     current: function () { return current; },
@@ -874,6 +933,8 @@ def _page_data(scene: _Scene, traces: dict[str, Any]) -> dict[str, Any]:
         "frames": track.count,
         "shapes": len(scene.meshes),
         "links": int(scene.segments.shape[1]),
+        "bodies": scene.body_count,
+        "bodyGeometry": scene.body_geometry or "segments",
         "dof": int(track.q.shape[1]),
         "shapeNames": [m.name for m in scene.meshes],
         "shapeKinds": [m.kind for m in scene.meshes],
@@ -905,6 +966,8 @@ def _summary(scene: _Scene) -> str:
     self_clearance = track.optional.get("min_self_clearance")
     if self_clearance is not None and np.any(np.isfinite(self_clearance)):
         parts.append(f"min self clearance {float(np.min(self_clearance)):.4f} m")
+    if scene.body_geometry is not None:
+        parts.append(f"link bodies: {scene.body_geometry} ({scene.body_count} shapes)")
     parts.append(f"{len(scene.meshes)} obstacle shape{'s' if len(scene.meshes) != 1 else ''}")
     parts.append(f"{len(scene.flags.any())} flagged")
     return ", ".join(parts)
@@ -979,7 +1042,7 @@ def render_html(robot: Robot, trajectory: Trajectory, obstacles: Iterable[object
     speeds = "".join(f'<option value="{s:g}"{" selected" if s == 1.0 else ""}>{s:g}x</option>' for s in _SPEEDS)
     attributes = {
         "data-frames": data["frames"], "data-waypoints": data["frames"], "data-shapes": data["shapes"],
-        "data-links": data["links"], "data-flagged": len(flagged), "data-current": 0, "data-ready": "false",
+        "data-links": data["links"], "data-bodies": data["bodies"], "data-flagged": len(flagged), "data-current": 0, "data-ready": "false",
     }
     root_attributes = " ".join(f'{key}="{value}"' for key, value in attributes.items())
     title_text = html.escape(scene.title)

@@ -90,3 +90,27 @@ def test_arm_figure_draws_every_shape(run) -> None:
         plot.plot_arm_3d(sc.robot, traj, sc.waypoints, [shape("Cone", radius=1.0)], ax=ax)
     assert len(ax.lines) == before
     plt.close("all")
+
+
+def test_arm_figure_draws_the_link_bodies_at_each_shown_posture() -> None:
+    from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+
+    from test_viewer import BODY_ROBOTS, body_triangles, panda_line
+
+    poses, traj = panda_line()
+    for kind, (make, geometry, _shapes, triangles) in BODY_ROBOTS.items():
+        robot = make()
+        ax = plot.plot_arm_3d(robot, traj, poses[:, :3, 3], every=2)
+        ax.figure.canvas.draw()  # the 3-D polygons are projected at draw time
+        drawn = [c for c in ax.collections if isinstance(c, Poly3DCollection)]
+        # Postures 0, 2 and 4: one surface each, holding every triangle of that posture's bodies.
+        assert [c.get_gid() for c in drawn] == [plot.LINK_BODIES_GID] * 3, kind
+        expected = [body_triangles(robot, traj.q[k])[1] for k in (0, 2, 4)]
+        assert [len(c.get_paths()) for c in drawn] == expected == [triangles] * 3, kind
+        labels = [t.get_text() for t in ax.get_legend().get_texts()]
+        assert f"link bodies ({geometry})" in labels
+        plt.close("all")
+    # Bare segments: no body surface.
+    ax = plot.plot_arm_3d(rnnik.Robot.panda(collision="segments"), traj, poses[:, :3, 3], every=2)
+    assert not [c for c in ax.collections if isinstance(c, Poly3DCollection)]
+    plt.close("all")

@@ -4,6 +4,7 @@ before anything is written. (The page in a real browser: test_viewer_browser.py.
 
 from __future__ import annotations
 
+import functools
 import json
 import math
 import os
@@ -290,8 +291,8 @@ def test_page_is_self_contained_and_says_what_it_holds(tmp_path: Path, circle: A
     assert "<title>circle &lt;test&gt;</title>" in page
     assert 4_000_000 < len(page.encode()) < 6_000_000  # plotly.js is about 4.8 MB of it
     assert root_attributes(page) == {"data-frames": "100", "data-waypoints": "100", "data-shapes": "1",
-                                     "data-links": "3", "data-flagged": "0", "data-current": "0",
-                                     "data-ready": "false"}
+                                     "data-links": "3", "data-bodies": "0", "data-flagged": "0",
+                                     "data-current": "0", "data-ready": "false"}
     data = page_data(page)
     assert (data["frames"], data["shapes"], data["links"], data["dof"]) == (100, 1, 3, 7)
     assert data["shapeKinds"] == ["Sphere"] and data["shapeNames"] == ["obstacle0"]
@@ -300,8 +301,10 @@ def test_page_is_self_contained_and_says_what_it_holds(tmp_path: Path, circle: A
     assert data["frameSeconds"] == pytest.approx(0.1)
     np.testing.assert_allclose(data["min_clearance"], circle_track.min_clearance)
     assert data["status"] == ["converged"] * 100
-    assert set(data["traces"]) == {"arm", "flange", "capsules", "baseColumn", "obstacles"}
+    assert set(data["traces"]) == {"arm", "flange", "capsules", "bodies", "baseColumn", "obstacles"}
     assert data["traces"]["capsules"] is None and len(data["traces"]["obstacles"]) == 1
+    # The PA-10 has bare segments: no link bodies.
+    assert (data["traces"]["bodies"], data["bodies"], data["bodyGeometry"]) == (None, 0, "segments")
     # The trajectory carries the self-collision and swept-check fields (inf, NaN and "off" here).
     assert set(data["fields"]) == {"stop_reason", "residual", "steps", "rhs_evals", "min_self_clearance",
                                    "swept_clearance", "swept_status"}
@@ -415,7 +418,123 @@ def test_capsule_links_are_animated(circle: Any, circle_track: Any) -> None:
     robot = circle.robot.with_link_radius(0.04, link="forearm")
     data = page_data(viewer.render_html(robot, circle_track, all_shapes()))
     assert data["traces"]["capsules"] is not None and data["shapes"] == 7
+    assert data["traces"]["bodies"] is None
     assert data["shapeKinds"] == list(_geometry.SHAPE_KINDS)
+
+
+# --- link bodies ----------------------------------------------------------------------------
+
+# The Panda's flange pointing down, 0.5 m out and 0.4 m up (world frame, m).
+PANDA_TARGET = rnnik.pose([0.5, 0.0, 0.4], quat_wxyz=(0.0, 1.0, 0.0, 0.0))
+
+
+@functools.cache
+def panda_line(count: int = 5) -> tuple[np.ndarray, Any]:
+    """A short straight line of poses for the Panda (4 cm along y, the flange down) and its
+    track from a cold solve of the first pose: (poses (count, 4, 4), trajectory)."""
+    robot = rnnik.Robot.panda(collision="hulls")
+    start = rnnik.Solver(robot, restarts=16).solve(PANDA_TARGET, (robot.lower + robot.upper) / 2.0)
+    assert start.converged, start.status
+    poses = np.repeat(PANDA_TARGET[None], count, axis=0)
+    poses[:, 1, 3] = np.linspace(0.0, 0.04, count)
+    trajectory = rnnik.Solver(robot).track(poses, start.q, dt=0.1)
+    assert list(trajectory.status) == ["converged"] * count
+    return poses, trajectory
+
+
+def user_bodies() -> rnnik.Robot:
+    """The Panda with two bodies of the user's, in their links' frames."""
+    return rnnik.Robot.panda(collision="segments").with_link_bodies({
+        "panda_link4": [rnnik.Sphere(center=(0.0, 0.0, 0.0), radius=0.07)],
+        "panda_hand": [rnnik.Box(half_extents=(0.03, 0.1, 0.03), pose=np.eye(4)),
+                       rnnik.Cylinder(radius=0.02, half_height=0.05, pose=np.eye(4))],
+    })
+
+
+def body_triangles(robot: rnnik.Robot, q: np.ndarray) -> tuple[int, int]:
+    """The vertices and triangles of the display meshes of the robot's bodies at ``q``, at the
+    resolution the figures and the viewer use."""
+    meshes = [shape.display_mesh(_geometry.LINK_RESOLUTION) for _, shapes in robot.link_bodies(q) for shape in shapes]
+    return sum(v.shape[0] for v, _ in meshes), sum(f.shape[0] for _, f in meshes)
+
+
+# (robot, collision_geometry, body shapes, triangles per frame at LINK_RESOLUTION)
+BODY_ROBOTS = {
+    "hulls": (lambda: rnnik.Robot.panda(collision="hulls"), "hulls", 11, 2680),
+    "capsules": (lambda: rnnik.Robot.panda(collision="capsules"), "capsules", 11, 880),
+    "user": (user_bodies, "user", 3, 132),
+}
+
+
+@pytest.mark.parametrize("kind", list(BODY_ROBOTS))
+def test_link_bodies_are_one_mesh_moved_by_every_frame(kind: str) -> None:
+    make, geometry, shapes, triangles = BODY_ROBOTS[kind]
+    robot = make()
+    poses, trajectory = panda_line()
+    page = viewer.render_html(robot, trajectory, waypoints=poses)
+    data = page_data(page)
+    assert (data["frames"], data["bodies"], data["bodyGeometry"]) == (5, shapes, geometry)
+    assert root_attributes(page)["data-bodies"] == str(shapes)
+    assert data["traces"]["capsules"] is None and data["traces"]["bodies"] is not None
+    scene = page_data(page, "rnnik-scene-figure")
+    body = scene["data"][data["traces"]["bodies"]]
+    assert (body["type"], body["name"]) == ("mesh3d", f"link bodies ({geometry})")
+    assert [t["type"] for t in scene["data"]].count("mesh3d") == 1  # no obstacles: the bodies alone
+    # The arm's joint-origin polyline is still drawn and moved.
+    assert scene["data"][data["traces"]["arm"]]["type"] == "scatter3d"
+    frames = scene["frames"]
+    assert len(frames) == len(trajectory.q) == 5
+    for k, frame in enumerate(frames):
+        assert frame["traces"] == [data["traces"]["arm"], data["traces"]["bodies"], data["traces"]["flange"]]
+        moved = frame["data"][1]
+        # The faces stay those the trace was drawn with: the frame sends only the vertices.
+        assert "i" not in moved
+        vertices = np.column_stack([moved["x"], moved["y"], moved["z"]])
+        expected = _geometry.merge_meshes(_geometry.link_body_meshes(robot, trajectory.q[k]))
+        assert body_triangles(robot, trajectory.q[k]) == (len(vertices), len(body["i"])) == \
+            (len(expected.vertices), triangles)
+        np.testing.assert_allclose(vertices, expected.vertices, atol=5e-7)
+        np.testing.assert_array_equal(np.column_stack([body["i"], body["j"], body["k"]]), expected.faces)
+    # The bodies move with the arm along the line (4 cm along y).
+    first, last = (np.column_stack([frames[k]["data"][1][a] for a in "xyz"]) for k in (0, 4))
+    assert np.max(np.abs(last - first)) > 0.01
+    # The estimate knows the bodies.
+    assert abs(viewer.estimate_bytes(robot, trajectory, waypoints=poses) / len(page.encode()) - 1) < 0.2
+
+
+class BodiesThatChange:
+    """A robot whose link bodies change their faces between waypoints: a sphere at the flange,
+    then a box there."""
+
+    collision_geometry = "user"
+
+    def __init__(self, robot: rnnik.Robot, split: float) -> None:
+        self._robot = robot
+        self.split = split  # rad: the sphere below this first joint value, the box from it on
+
+    def link_bodies(self, q: Any) -> list[tuple[str, list[Any]]]:
+        centre = self._robot.fk(q)
+        if q[0] < self.split:
+            return [("panda_hand", [rnnik.Sphere(center=centre, radius=0.05)])]
+        return [("panda_hand", [rnnik.Box(half_extents=(0.05, 0.05, 0.05), pose=pose(np.eye(3), centre))])]
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self._robot, name)
+
+
+def test_frames_carry_their_faces_when_the_faces_change() -> None:
+    poses, trajectory = panda_line()
+    q = np.asarray(trajectory.q)
+    robot = BodiesThatChange(rnnik.Robot.panda(collision="segments"), float(np.median(q[:, 0])))
+    assert len(set(q[:, 0] < robot.split)) == 2, "the line must use both bodies"
+    page = viewer.render_html(robot, trajectory)  # type: ignore[arg-type]
+    data = page_data(page)
+    frames = page_data(page, "rnnik-scene-figure")["frames"]
+    for k, frame in enumerate(frames):
+        moved = frame["data"][frame["traces"].index(data["traces"]["bodies"])]
+        triangles = 12 if q[k, 0] >= robot.split else len(rnnik.Sphere(center=(0, 0, 0), radius=1.0)
+                                                           .display_mesh(_geometry.LINK_RESOLUTION)[1])
+        assert len(moved["x"]) > 0 and len(moved["i"]) == len(moved["j"]) == len(moved["k"]) == triangles
 
 
 @pytest.mark.parametrize(
