@@ -8,9 +8,12 @@ server, and can be shared or attached to a report. It needs the optional depende
 What the page shows:
 
 - the 3-D scene (drag to orbit, scroll to zoom, right-drag to pan): the arm's links (lines with
-  the joints as dots, and capsules where a link has a radius), the base column, every obstacle
-  shape (``rnnik._geometry`` meshes them), the desired path (when given) and the reached flange
-  path, and marks on the flange path at the waypoints that are flagged (see below);
+  the joints as dots, and capsules where a link has a radius), or, for a robot with link bodies
+  (``Robot.collision_geometry`` ``"hulls"``, ``"capsules"`` or ``"user"``), the lines and the
+  bodies themselves (``Robot.link_bodies``) as one translucent mesh; the base column, every
+  obstacle shape (``rnnik._geometry`` meshes them), the desired path (when given) and the
+  reached flange path, and marks on the flange path at the waypoints that are flagged (see
+  below);
 - controls: play / pause, step back and forth, first / last, a speed factor (1x plays in real
   time: waypoint k at (k + 1) dt), and a time slider; keys: space plays or pauses, the arrow
   keys step;
@@ -30,18 +33,26 @@ did not certify it (``swept_status`` ``contact`` or ``undecided``).
 For programs and tests the page exposes what it holds:
 
 - ``window.rnnikViewer``: ``version`` (1), ``frames`` (animation frames, one per waypoint),
-  ``waypoints``, ``shapes`` (obstacle shapes drawn), ``links`` (link segments), ``dof``,
+  ``waypoints``, ``shapes`` (obstacle shapes drawn), ``links`` (link segments), ``bodies`` (link
+  body shapes drawn, 0 without bodies), ``bodyGeometry`` (``Robot.collision_geometry``), ``dof``,
   ``shapeNames``, ``shapeKinds`` (class names), ``fields`` (the optional trajectory fields
   present), ``flagged`` (``{notConverged, margin, selfMargin, swept}``: waypoint indices),
-  ``traces`` (plotly trace indices in the scene: ``arm``, ``flange``, ``capsules`` (or null),
-  ``baseColumn`` (or null), ``obstacles``), ``graphDiv`` and ``chartsDiv`` (the ids of the
+  ``traces`` (plotly trace indices in the scene: ``arm``, ``flange``, ``capsules`` (or null;
+  null for a robot with bodies), ``bodies`` (the link bodies' mesh, or null), ``baseColumn`` (or
+  null), ``obstacles``), ``graphDiv`` and ``chartsDiv`` (the ids of the
   scene's and the charts' plot elements), and the functions
   ``current()`` (the waypoint shown), ``show(k)``, ``play(speed)``, ``pause()`` and
   ``armPoints()`` (the arm trace's current ``{x, y, z}``);
 - data attributes on the root element ``#rnnik-viewer``: ``data-frames``, ``data-waypoints``,
-  ``data-shapes``, ``data-links``, ``data-flagged`` (how many waypoints are flagged),
+  ``data-shapes``, ``data-links``, ``data-bodies``, ``data-flagged`` (how many waypoints are flagged),
   ``data-current`` (the waypoint shown, updated as it plays) and ``data-ready`` (``"true"`` once
   the plots and the frames are in place, ``"error"`` if plotly could not draw them).
+
+The link bodies are one mesh3d trace, every body shape's display mesh (``Obstacle.display_mesh``,
+curved ones at ``rnnik._geometry.LINK_RESOLUTION``) merged; a frame moves its vertices and keeps
+its faces. A 100-waypoint page of the Franka Panda is about 8.7 MB with its convex hulls (2680
+triangles, some 38 KB a waypoint) and 6.2 MB with its fitted capsules (880 triangles, some 14 KB
+a waypoint), against 4.9 MB with bare segments.
 
 Positions in m in the world (base) frame, angles in rad, times in s.
 """
@@ -87,7 +98,8 @@ MAX_PAGE_BYTES = 100_000_000
 """The largest page written by default, bytes (``max_bytes`` raises it): a browser takes tens of
 seconds and gigabytes of memory to parse and play a page of some hundred MB. plotly.js is about
 4.8 MB of every page; a waypoint adds about 1 KB with bare links and 7 KB with link capsules,
-so the default admits some 90,000 or 14,000 waypoints."""
+so the default admits some 90,000 or 14,000 waypoints; with link bodies, about 38 KB (the
+Panda's hulls) or 14 KB (its fitted capsules), some 2,500 or 7,000 waypoints."""
 
 _PLOTLY_BYTES = 4_900_000
 # What a waypoint costs besides its animation frame: the slider step, the chart points and the
@@ -1091,11 +1103,15 @@ def write_html(path: PathLike, robot: Robot, trajectory: Trajectory, obstacles: 
     """Writes the viewer of a planned path as one self-contained HTML file.
 
     Everything is checked and the page is built before the file is opened, so bad input leaves
-    no file behind.
+    no file behind. A robot with link bodies is drawn with them (see the module docs): a
+    100-waypoint page of the Panda is about 8.7 MB with ``Robot.panda(collision="hulls")``
+    (written in some 2.5 s) and 6.2 MB with ``collision="capsules"``, against 4.9 MB with bare
+    segments.
 
     Args:
         path: the file to write (its folder must exist).
-        robot: the robot that planned the path.
+        robot: the robot that planned the path; its link bodies, when it has them, are drawn
+            at every waypoint.
         trajectory: the planned path (``Solver.track`` or ``rnnik.Trajectory.load``): its joint
             values, status, errors and clearances, its ``dt`` and the fields in
             ``OPTIONAL_FIELDS``.

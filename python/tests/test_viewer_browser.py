@@ -345,3 +345,35 @@ def test_a_name_that_opens_a_comment_and_a_script_cannot_break_the_page(browser:
     held = browser.execute_script("return [window.rnnikViewer.shapeNames, document.title, "
                                   "document.querySelectorAll('script').length];")
     assert held[0] == [name] and held[1] == name and held[2] == 6  # 3 JSON, the config, plotly.js, the page's
+
+
+def test_link_bodies_move_with_the_frames(browser: Any, tmp_path: Path) -> None:
+    """The Panda's hulls: one mesh drawn with its faces once; stepping a frame moves its
+    vertices to that waypoint's bodies and keeps the faces."""
+    from rnnik import _geometry
+
+    from test_viewer import panda_line
+
+    poses, traj = panda_line()
+    robot = rnnik.Robot.panda(collision="hulls")
+    path = viewer.write_html(tmp_path / "panda.html", robot, traj, waypoints=poses)
+    loaded = open_page(browser, path)
+    assert loaded["errors"] == [] and [e for e in loaded["console"] if e["level"] == "SEVERE"] == []
+    read = """
+        var v = window.rnnikViewer, gd = document.getElementById(v.graphDiv), t = gd.data[v.traces.bodies];
+        return {bodies: v.bodies, geometry: v.bodyGeometry, frames: gd._transitionData._frames.length,
+                meshes: gd.data.filter(function (t) { return t.type === 'mesh3d'; }).length,
+                x: Array.from(t.x), y: Array.from(t.y), z: Array.from(t.z), faces: t.i.length,
+                shownFaces: gd._fullData[v.traces.bodies].i.length};
+    """
+    for k in (4, 0, 2):
+        browser.execute_script(f"return window.rnnikViewer.show({k});")
+        wait_for(lambda: current(browser) == k, 5, f"waypoint {k}")
+        expected = _geometry.merge_meshes(_geometry.link_body_meshes(robot, traj.q[k]))
+        state = wait_for(lambda: (lambda s: s if np.allclose(s["x"], expected.vertices[:, 0], atol=1e-6) else None)(
+            browser.execute_script(read)), 10, f"the bodies at waypoint {k}")
+        assert (state["bodies"], state["geometry"], state["frames"], state["meshes"]) == (11, "hulls", 5, 1)
+        assert state["faces"] == state["shownFaces"] == len(expected.faces) == 2680
+        points = np.column_stack([state["x"], state["y"], state["z"]])
+        np.testing.assert_allclose(points, expected.vertices, atol=1e-6)
+        np.testing.assert_allclose(arm_points(browser), expected_arm(robot, traj.q[k]), atol=1e-6)
