@@ -71,9 +71,7 @@ pub(crate) fn retime_trajectory(
     };
     let acceleration = match (acceleration_limits.filter(|v| !v.is_none()), model) {
         (Some(a), _) => limits(a, "acceleration_limits", dof)?,
-        (None, Some(model)) if model.acceleration_limits().any(f64::is_finite) => {
-            model.acceleration_limits().collect()
-        }
+        (None, Some(model)) if model.acceleration_limits().any(f64::is_finite) => model.acceleration_limits().collect(),
         (None, _) => {
             return Err(missing(
                 "acceleration_limits",
