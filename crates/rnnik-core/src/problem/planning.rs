@@ -12,7 +12,7 @@ use super::pairs::{Exclusion, Pair, SelfCollision, body, body_name, link_link_pa
 use super::target::Goal;
 use super::tasks::{self, Angular, BuiltIn, ErrorKind, OrientationWeights, Task, TaskInput, TaskRows, Tasks};
 use crate::Real;
-use crate::collision::{Obstacle, capsule_capsule};
+use crate::collision::{Obstacle, Sphere, capsule_capsule, segment_sphere};
 use crate::error::{InputError, ModelError};
 use crate::kinematics::{KinematicsData, add_point_jacobian_transpose, forward_kinematics, point_position};
 use crate::model::{JointKind, Robot};
@@ -598,7 +598,13 @@ impl Problem {
                     let segment = &robot.segments()[link];
                     let (a, b) = &out.segment_points[link];
                     let obstacle = &self.obstacles[obstacle];
-                    let proximity = match obstacle.closed_form_proximity(a, b, segment.radius) {
+                    // Spheres (the common case) by their closed form here, inlined.
+                    let sphere = obstacle.shape().get::<Sphere>();
+                    let closed = match sphere {
+                        Some(s) => Some(segment_sphere(a, b, segment.radius, &s.center, s.radius)),
+                        None => obstacle.closed_form_proximity(a, b, segment.radius),
+                    };
+                    let proximity = match closed {
                         Some(proximity) => proximity,
                         None => {
                             let bound = obstacle.clearance_lower_bound(a, b, segment.radius);
