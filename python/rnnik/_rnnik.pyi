@@ -1509,7 +1509,8 @@ class Solver:
         """
 
 def _paper_scenario(name: str) -> dict[str, Any]:
-    """The data of a scenario (`"circle"`, `"rectangle"`, `"circle_pose"` or `"workcell"`) as a
+    """The data of a scenario (`"circle"`, `"rectangle"`, `"circle_pose"`, `"workcell"` or
+    `"panda"`) as a
     dict: `name`,
     `robot`, `obstacles`, `waypoints` (the targets: (N, 3) positions, or (N, 4, 4) poses),
     `positions` (N, 3), `q0` (dof,), `dt` and `safety_margin`."""

@@ -28,20 +28,22 @@ the flange follows a Cartesian path while the joints keep their position and spe
 every link keeps a safety margin from the obstacles.
 
 commands:
-  demo    track the scenarios (the paper's circle past a sphere and rectangle under one, and
-          the circle with the tool held at one orientation) with the PA-10, write figures,
-          HTML viewers and metrics.json, and print the metrics
+  demo    track the scenarios (the paper's circle past a sphere and rectangle under one, the
+          circle with the tool held at one orientation and a workcell with the PA-10; the
+          Franka Panda over a table), write figures, HTML viewers and metrics.json, and print
+          the metrics
   view    write the 3-D viewer of a planned path: one self-contained HTML file
   reach   build a reachability map of an arm (PA-10 or a URDF) among a scene: reach.npz and
           figures
 """
 
 _DEMO_DESCRIPTION = """\
-Track the scenarios with the PA-10 (100 waypoints, dt = 0.1 s, safety margin 0.01 m): the
+Track the scenarios (100 waypoints, dt = 0.1 s, safety margin 0.01 m): with the PA-10 the
 paper's circle and rectangle, circle_pose (the circle with the flange held at one orientation:
 pose targets) and workcell (a table, a shelf, a pole and the floor, capsule links,
-self-collision, a downward tool free about its axis), once with the obstacles and once without
-them, and write into OUT:
+self-collision, a downward tool free about its axis); panda (the Franka Panda with the hulls of
+its collision meshes, a table, two boxes and a shelf, self-collision), once with the obstacles
+and once without them, and write into OUT:
   <scenario>_arm.png        arm postures, desired and reached flange path, obstacle
   <scenario>_joints.png     joint angles with their limits, joint speeds against their limits
   <scenario>_error.png      flange position (and orientation) error per waypoint (log scale)
@@ -142,7 +144,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     demo.add_argument(
         "--scenario",
-        choices=("circle", "rectangle", "circle_pose", "workcell", "all"),
+        choices=("circle", "rectangle", "circle_pose", "workcell", "panda", "all"),
         default="all",
         help="which scenario to run (default: all)",
     )
@@ -244,7 +246,7 @@ def _add_view_parser(commands: Any) -> None:
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     source = view.add_mutually_exclusive_group(required=True)
-    source.add_argument("--scenario", choices=("circle", "rectangle", "circle_pose", "workcell"),
+    source.add_argument("--scenario", choices=("circle", "rectangle", "circle_pose", "workcell", "panda"),
                         help="track a scenario (as the demo does) and view it")
     source.add_argument("--trajectory", type=Path, metavar="FILE", help="a saved trajectory (Trajectory.save)")
     view.add_argument("--out", type=Path, required=True, metavar="FILE.html", help="the HTML file to write")
@@ -275,7 +277,7 @@ def _demo_view(scenario: Any, trajectory: Any, path: Path) -> None:
     start = time.perf_counter()
     try:
         viewer.write_html(path, scenario.robot, trajectory, scenario.obstacles,
-                          title=f"{scenario.name}: the PA-10 past the obstacle",
+                          title=f"{scenario.name}: the {scenario.robot.name} past the obstacles",
                           safety_margin=scenario.safety_margin, waypoints=scenario.waypoints)
     except ImportError as error:
         print(f"note: no {path.name}: {error}", file=sys.stderr)
@@ -303,7 +305,7 @@ def _view(args: argparse.Namespace) -> int:
         robot, obstacles = scenario.robot, list(scenario.obstacles)
         margin = scenario.safety_margin if args.safety_margin is None else args.safety_margin
         waypoints: Any = scenario.waypoints
-        title = args.title or f"{scenario.name}: the PA-10 past the obstacle"
+        title = args.title or f"{scenario.name}: the {scenario.robot.name} past the obstacles"
     else:
         if args.urdf is not None and not args.tip:
             print("error: --urdf needs --tip (the tip link)", file=sys.stderr)

@@ -22,12 +22,13 @@ __all__ = [
     "paper_rectangle",
     "paper_circle_pose",
     "workcell",
+    "panda_table",
     "all_scenarios",
     "by_name",
     "NAMES",
 ]
 
-NAMES: tuple[str, ...] = ("circle", "rectangle", "circle_pose", "workcell")
+NAMES: tuple[str, ...] = ("circle", "rectangle", "circle_pose", "workcell", "panda")
 """The scenario names, in the order ``all_scenarios`` returns them."""
 
 
@@ -36,8 +37,8 @@ class Scenario:
     """A tracking scene: robot, obstacles, path, start and timing.
 
     Attributes:
-        name: ``"circle"``, ``"rectangle"``, ``"circle_pose"`` or ``"workcell"``.
-        robot: the robot (the PA-10).
+        name: ``"circle"``, ``"rectangle"``, ``"circle_pose"``, ``"workcell"`` or ``"panda"``.
+        robot: the robot (the PA-10; the Franka Panda with hull bodies for ``"panda"``).
         obstacles: the obstacles.
         waypoints: the targets, what ``Solver.track`` takes (read-only): positions, shape
             (N, 3), m, world frame, or poses, shape (N, 4, 4); waypoint k is reached at time
@@ -73,7 +74,7 @@ def by_name(name: str) -> Scenario:
     """The scenario called ``name``.
 
     Args:
-        name: ``"circle"``, ``"rectangle"``, ``"circle_pose"`` or ``"workcell"``.
+        name: ``"circle"``, ``"rectangle"``, ``"circle_pose"``, ``"workcell"`` or ``"panda"``.
 
     Returns:
         The scenario.
@@ -146,10 +147,22 @@ def workcell() -> Scenario:
     return by_name("workcell")
 
 
-def all_scenarios() -> list[Scenario]:
-    """Every scenario: the paper's circle and rectangle, the pose circle, the workcell.
+def panda_table() -> Scenario:
+    """The Franka Panda with the convex hulls of its collision meshes as link bodies, over a
+    table between two boxes and under a shelf: the hand, pointing down, moves 0.3 m along x,
+    0.25 m above the table; left to itself the elbow rises 5.9 mm into the shelf, with the
+    shelf's constraint it rides at the margin. Self-collision on.
 
     Returns:
-        ``[paper_circle(), paper_rectangle(), paper_circle_pose(), workcell()]``.
+        The scenario.
+    """
+    return by_name("panda")
+
+
+def all_scenarios() -> list[Scenario]:
+    """Every scenario: the paper's circle and rectangle, the pose circle, the workcell, the Panda.
+
+    Returns:
+        ``[paper_circle(), paper_rectangle(), paper_circle_pose(), workcell(), panda_table()]``.
     """
     return [by_name(name) for name in NAMES]

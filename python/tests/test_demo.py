@@ -41,7 +41,7 @@ def demo_out(tmp_path_factory) -> tuple[object, subprocess.CompletedProcess[str]
 def test_demo_writes_pngs(demo_out) -> None:
     out, result = demo_out
     assert result.returncode == 0, result.stderr
-    for scenario in ("circle", "rectangle", "circle_pose", "workcell"):
+    for scenario in ("circle", "rectangle", "circle_pose", "workcell", "panda"):
         for figure in ("arm", "joints", "error", "clearance"):
             path = out / f"{scenario}_{figure}.png"
             data = path.read_bytes()
@@ -55,7 +55,7 @@ def test_demo_metrics_json(demo_out) -> None:
     out, result = demo_out
     assert result.returncode == 0, result.stderr
     rows = json.loads((out / "metrics.json").read_text())
-    assert [r["scenario"] for r in rows] == ["circle", "rectangle", "circle_pose", "workcell"]
+    assert [r["scenario"] for r in rows] == ["circle", "rectangle", "circle_pose", "workcell", "panda"]
     for row in rows:
         assert tuple(row) == metrics.METRIC_KEYS
         assert row["waypoints"] == 100 and row["converged"] == 100

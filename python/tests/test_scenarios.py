@@ -17,7 +17,7 @@ from conftest import REPO_ROOT
 
 
 def test_scenario_records(circle, rectangle) -> None:
-    assert [s.name for s in scenarios.all_scenarios()] == ["circle", "rectangle", "circle_pose", "workcell"]
+    assert [s.name for s in scenarios.all_scenarios()] == ["circle", "rectangle", "circle_pose", "workcell", "panda"]
     for sc in (circle, rectangle):
         assert sc.robot == rnnik.Robot.pa10()
         assert sc.waypoints.shape == (100, 3) and sc.waypoints.dtype == np.float64

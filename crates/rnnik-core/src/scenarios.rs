@@ -18,9 +18,9 @@ use crate::tracking::{Solver, SolverSettings, Trajectory};
 /// A tracking scene: robot, obstacles, path, start and timing.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Scenario {
-    /// `circle`, `rectangle`, `circle_pose` or `workcell`.
+    /// `circle`, `rectangle`, `circle_pose`, `workcell` or `panda`.
     pub name: &'static str,
-    /// The robot (the PA-10).
+    /// The robot (the PA-10; the Panda for `panda`).
     pub robot: Robot,
     /// The obstacles.
     pub obstacles: Vec<Obstacle>,
@@ -200,9 +200,38 @@ pub fn workcell() -> Scenario {
     }
 }
 
-/// Every scenario: the paper's circle and rectangle, the pose circle, the workcell.
-pub fn all_scenarios() -> [Scenario; 4] {
-    [paper_circle(), paper_rectangle(), paper_circle_pose(), workcell()]
+/// The Franka Panda with the convex hulls of its collision meshes as link bodies, over a table
+/// between two boxes, under a shelf: the hand held pointing down moves 0.3 m along x, 0.25 m
+/// above the table, while the elbow, left to itself, rises into the shelf (its hull 5.9 mm into
+/// it). Self-collision on; the start misses waypoint 0 by 3.4e-5 m (joint angles to 0.01 deg).
+pub fn panda_table() -> Scenario {
+    let at = |x: Real, y: Real, z: Real| Isometry3::translation(x, y, z);
+    let obstacles = vec![
+        Obstacle::new(Cuboid::new([0.4, 0.6, 0.02], at(0.55, 0.0, -0.02))).with_name("table"),
+        Obstacle::new(Cuboid::new([0.08, 0.08, 0.15], at(0.5, 0.25, 0.15))).with_name("box_left"),
+        Obstacle::new(Cuboid::new([0.08, 0.08, 0.15], at(0.5, -0.25, 0.15))).with_name("box_right"),
+        Obstacle::new(Cuboid::new([0.08, 0.2, 0.02], at(0.12, 0.0, 0.745))).with_name("shelf"),
+    ];
+    let positions =
+        (0..WAYPOINTS).map(|k| Point3::new(0.35 + 0.3 * k as Real / (WAYPOINTS - 1) as Real, 0.0, 0.25)).collect();
+    let down = Rotation3::from_matrix_unchecked(Matrix3::from_diagonal(&Vector3::new(1.0, -1.0, -1.0)));
+    Scenario {
+        name: "panda",
+        robot: Robot::panda(crate::model::CollisionMode::Hulls),
+        obstacles,
+        positions,
+        orientation: Some(down),
+        orientation_weights: [1.0, 1.0, 1.0],
+        self_collision: true,
+        q0: degrees([-0.4, -29.45, 0.43, -159.96, 0.27, 130.51, 44.79]),
+        dt: DT,
+        safety_margin: SAFETY_MARGIN,
+    }
+}
+
+/// Every scenario: the paper's circle and rectangle, the pose circle, the workcell, the Panda.
+pub fn all_scenarios() -> [Scenario; 5] {
+    [paper_circle(), paper_rectangle(), paper_circle_pose(), workcell(), panda_table()]
 }
 
 /// One value of a [`ScenarioMetrics`] record, as [`ScenarioMetrics::entries`] lists them.

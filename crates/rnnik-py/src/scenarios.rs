@@ -4,7 +4,7 @@
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use rnnik_core::scenarios::{MetricValue, ScenarioMetrics, workcell};
+use rnnik_core::scenarios::{MetricValue, ScenarioMetrics, panda_table, workcell};
 use rnnik_core::{Scenario, Target, paper_circle, paper_circle_pose, paper_rectangle};
 
 use crate::convert;
@@ -52,7 +52,7 @@ pub(crate) fn _scenario_metrics<'py>(
     Ok(dict)
 }
 
-/// The data of a scenario (`"circle"`, `"rectangle"`, `"circle_pose"` or `"workcell"`) as a
+/// The data of a scenario (`"circle"`, `"rectangle"`, `"circle_pose"`, `"workcell"` or `"panda"`) as a
 /// dict: `name`,
 /// `robot`, `obstacles`, `waypoints` (the targets: (N, 3) positions, or (N, 4, 4) poses),
 /// `positions` (N, 3), `q0` (dof,), `dt` and `safety_margin`.
@@ -64,8 +64,9 @@ pub(crate) fn _paper_scenario<'py>(py: Python<'py>, name: &str) -> PyResult<Boun
         "rectangle" => paper_rectangle(),
         "circle_pose" => paper_circle_pose(),
         "workcell" => workcell(),
+        "panda" => panda_table(),
         other => {
-            let reason = format!("unknown scenario `{other}` (known: circle, rectangle, circle_pose, workcell)");
+            let reason = format!("unknown scenario `{other}` (known: circle, rectangle, circle_pose, workcell, panda)");
             return Err(ArgumentError::Invalid { name: "name", reason }.into());
         }
     };
