@@ -35,6 +35,8 @@ commands:
   view    write the 3-D viewer of a planned path: one self-contained HTML file
   reach   build a reachability map of an arm (PA-10 or a URDF) among a scene: reach.npz and
           figures
+  plan    plan a whole path for a URDF arm or the Panda among a scene, time it, and write the
+          plan, the timed trajectory (CSV, JointTrajectory JSON), figures and the viewer
 """
 
 _DEMO_DESCRIPTION = """\
@@ -160,6 +162,9 @@ def build_parser() -> argparse.ArgumentParser:
     demo.add_argument("--dpi", type=_positive_int, default=120, help="resolution of the PNGs (default: 120)")
     _add_view_parser(commands)
     _add_reach_command(commands)
+    from rnnik.plan_cli import add_plan_command
+
+    add_plan_command(commands)
     return parser
 
 
@@ -341,7 +346,7 @@ def _fail(args: argparse.Namespace, message: str) -> int:
 def main(argv: Optional[Sequence[str]] = None) -> int:
     """Runs the command line with ``argv`` (default: ``sys.argv[1:]``) and returns the exit code:
     0 done, 2 bad input (a bad option, file, scene, robot, address or setting, said in one line
-    on stderr), 1 a missing optional dependency, 130 Ctrl-C."""
+    on stderr), 1 a missing optional dependency, 3 a plan with no valid path, 130 Ctrl-C."""
     parser = build_parser()
     try:
         args = parser.parse_args(argv)
@@ -358,6 +363,10 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
             return _view(args)
         if args.command == "reach":
             return _reach(args)
+        if args.command == "plan":
+            from rnnik.plan_cli import run_plan
+
+            return run_plan(args)
     except (RnnikError, OSError) as error:
         # Bad input reaches here from the library (a setting, a file, a scene, an address):
         # its message says what is wrong, and a traceback would add nothing.
