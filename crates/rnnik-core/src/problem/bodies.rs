@@ -144,8 +144,11 @@ impl BodySet {
     /// their bounding spheres (minus infinity for a half-space).
     pub(crate) fn obstacle_bound(&self, i: usize, frame: &Isometry3<Real>, obstacle: &Obstacle) -> Real {
         let body = &self.bodies[i];
-        let (c, r) = obstacle.bounding_sphere();
-        ((frame * body.center) - c).norm() - (body.radius + r) * (1.0 + BOUND_SLACK) - BOUND_SLACK
+        // The body's bounding sphere as a point-like link: the obstacle's own cheap bound (exact
+        // for spheres and half-spaces, the slab separation for a box: a table under an arm is
+        // culled although its bounding sphere holds the arm).
+        let c = frame * body.center;
+        obstacle.clearance_lower_bound(&c, &c, body.radius * (1.0 + BOUND_SLACK) + BOUND_SLACK)
     }
 
     /// A lower bound (m) of the clearance between bodies `i` and `j`, from their bounding spheres.
@@ -166,10 +169,10 @@ impl BodySet {
         let Some(geometry) = self.obstacles.get(o).and_then(Option::as_ref) else {
             return BodyProximity { clearance: Real::NAN, ..BodyProximity::NONE };
         };
-        let (oc, or) = obstacle.bounding_sphere();
         let mut best = BodyProximity::NONE;
         for part in &self.bodies[i].parts {
-            let bound = ((frame * part.center) - oc).norm() - (part.radius + or) * (1.0 + BOUND_SLACK) - BOUND_SLACK;
+            let c = frame * part.center;
+            let bound = obstacle.clearance_lower_bound(&c, &c, part.radius * (1.0 + BOUND_SLACK) + BOUND_SLACK);
             if bound >= best.clearance {
                 continue;
             }
