@@ -171,10 +171,13 @@ impl BodySet {
         };
         let mut best = BodyProximity::NONE;
         for part in &self.bodies[i].parts {
-            let c = frame * part.center;
-            let bound = obstacle.clearance_lower_bound(&c, &c, part.radius * (1.0 + BOUND_SLACK) + BOUND_SLACK);
-            if bound >= best.clearance {
-                continue;
+            // Nothing to beat yet for the first shape (the pair's own bound came first).
+            if best.clearance.is_finite() {
+                let c = frame * part.center;
+                let bound = obstacle.clearance_lower_bound(&c, &c, part.radius * (1.0 + BOUND_SLACK) + BOUND_SLACK);
+                if bound >= best.clearance {
+                    continue;
+                }
             }
             let found = match part.axis {
                 Some((a, b, r)) => {
@@ -220,9 +223,11 @@ impl BodySet {
         for a in &self.bodies[i].parts {
             let ca = fi * a.center;
             for b in &self.bodies[j].parts {
-                let bound = (ca - fj * b.center).norm() - (a.radius + b.radius) * (1.0 + BOUND_SLACK) - BOUND_SLACK;
-                if bound >= best.clearance {
-                    continue;
+                if best.clearance.is_finite() {
+                    let bound = (ca - fj * b.center).norm() - (a.radius + b.radius) * (1.0 + BOUND_SLACK) - BOUND_SLACK;
+                    if bound >= best.clearance {
+                        continue;
+                    }
                 }
                 let found = match (a.axis, b.axis) {
                     (Some((a0, a1, ra)), Some((b0, b1, rb))) => {
