@@ -45,7 +45,9 @@ paper's circle and rectangle, circle_pose (the circle with the flange held at on
 pose targets) and workcell (a table, a shelf, a pole and the floor, capsule links,
 self-collision, a downward tool free about its axis); panda (the Franka Panda with the hulls of
 its collision meshes, a table, two boxes and a shelf, self-collision), once with the obstacles
-and once without them, and write into OUT:
+and once without them; and arc, a path planning problem (the PA-10 around its base, which
+greedy tracking from the facing start cannot follow: tracked greedily and planned whole,
+arc_greedy_* and arc_plan_* figures and pages, arc.json); and write into OUT:
   <scenario>_arm.png        arm postures, desired and reached flange path, obstacle
   <scenario>_joints.png     joint angles with their limits, joint speeds against their limits
   <scenario>_error.png      flange position (and orientation) error per waypoint (log scale)
@@ -146,7 +148,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     demo.add_argument(
         "--scenario",
-        choices=("circle", "rectangle", "circle_pose", "workcell", "panda", "all"),
+        choices=("circle", "rectangle", "circle_pose", "workcell", "panda", "arc", "all"),
         default="all",
         help="which scenario to run (default: all)",
     )
@@ -198,7 +200,7 @@ def _demo(args: argparse.Namespace) -> int:
     matplotlib.use("Agg")
     from rnnik import metrics, plot, scenarios
 
-    names = scenarios.NAMES if args.scenario == "all" else (args.scenario,)
+    names = scenarios.NAMES if args.scenario == "all" else () if args.scenario == "arc" else (args.scenario,)
     out: Path = args.out
     problem = _writable_folder(out)
     if problem is not None:
@@ -221,6 +223,12 @@ def _demo(args: argparse.Namespace) -> int:
                 print(f"wrote {path}")
             if not args.no_html:
                 _demo_view(scenario, run.trajectory, out / f"{name}_view.html")
+    if args.scenario in ("all", "arc"):
+        from rnnik.plan_cli import demo_arc
+
+        demo_arc(out, figures=not args.no_figures, html=not args.no_html, dpi=args.dpi)
+    if not rows:
+        return 0
     metrics_path = out / "metrics.json"
     metrics_path.write_text(json.dumps(rows, indent=2) + "\n", encoding="utf-8")
     print(f"wrote {metrics_path}")

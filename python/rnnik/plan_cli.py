@@ -227,3 +227,78 @@ def _figures(args: argparse.Namespace, robot: Any, obstacles: Any, targets: Any,
             print(f"wrote {out / 'plan_view.html'}")
         except ImportError as error:
             print(f"no viewer page: {error}")
+
+
+def arc_scenario() -> tuple[Any, float]:
+    """The demo's path-planning problem: the PA-10's flange along a horizontal arc around its
+    base from 10 to 340 degrees of azimuth (radius 0.5 m, height 0.6 m, 120 waypoints, steps of
+    at most 0.1 rad). The base joint turns +-177 degrees, so the arm facing the first waypoint
+    (where a greedy tracker starts) runs out of range near the end of the arc, while the arm
+    leaning back over its shoulder covers it all.
+
+    Returns:
+        The scenario (its ``q0`` the facing start) and the largest joint step (rad).
+    """
+    import rnnik
+    from rnnik.scenarios import Scenario
+
+    phi = np.radians(np.linspace(10.0, 340.0, 120))
+    positions = np.stack([0.5 * np.cos(phi), 0.5 * np.sin(phi), np.full(len(phi), 0.6)], axis=1)
+    robot = rnnik.Robot.pa10()
+    facing = rnnik.Solver(robot, restarts=16).solve(positions[0], [0.17, 0.5, 0.0, 1.0, 0.0, 0.5, 0.0])
+    scenario = Scenario(name="arc", robot=robot, obstacles=(), waypoints=positions, positions=positions,
+                        q0=facing.q, dt=1.0, safety_margin=0.01)
+    return scenario, 0.1
+
+
+def demo_arc(out: Path, *, figures: bool = True, html: bool = True, dpi: int = 120) -> dict[str, Any]:
+    """The demo's path-planning part: the arc of ``arc_scenario`` tracked greedily from the
+    facing start (it fails) and planned whole (``Solver.plan``); writes ``arc_greedy_*`` and
+    ``arc_plan_*`` figures and viewer pages and ``arc.json``.
+
+    Returns:
+        What ``arc.json`` holds: the greedy track's first failing waypoint, the plan's validity,
+        its branches, re-seeding rounds and cost.
+    """
+    import rnnik
+
+    scenario, step = arc_scenario()
+    robot = scenario.robot
+    stepped = rnnik.Solver(robot.with_limits(velocity=np.full(robot.dof, step)))
+    greedy = stepped.track(scenario.waypoints, scenario.q0, dt=1.0)
+    failing = np.flatnonzero(~greedy.converged)
+    plan = rnnik.Solver(robot, restarts=16).plan(scenario.waypoints, max_joint_step=step)
+    summary = {
+        "waypoints": len(scenario.waypoints),
+        "max_joint_step": step,
+        "greedy_first_failure": int(failing[0]) if len(failing) else None,
+        "greedy_converged": int(greedy.converged.sum()),
+        "plan_valid": plan.valid,
+        "plan_branches": len(plan.report["branches"]),
+        "plan_recoveries": plan.report["recoveries"],
+        "plan_cost": plan.report["cost"],
+        "plan_max_step": float(np.max(np.abs(np.diff(plan.trajectory.q, axis=0)))) if len(plan.trajectory) > 1 else None,
+    }
+    (out / "arc.json").write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
+    print(f"wrote {out / 'arc.json'}")
+    for label, traj in (("greedy", greedy), ("plan", plan.trajectory)):
+        if figures:
+            import matplotlib
+
+            matplotlib.use("Agg")
+            from rnnik import plot
+
+            for path in plot.save_scenario_figures(scenario, traj, out, prefix=f"arc_{label}", dpi=dpi):
+                print(f"wrote {path}")
+        if html:
+            try:
+                from rnnik import viewer
+
+                viewer.write_html(out / f"arc_{label}_view.html", robot, traj, (), title=f"arc: {label}")
+                print(f"wrote {out / f'arc_{label}_view.html'}")
+            except ImportError as error:
+                print(f"no viewer page: {error}")
+    print(f"arc: greedy tracking fails at waypoint {summary['greedy_first_failure']} of {summary['waypoints']}; "
+          f"the plan is {'valid' if plan.valid else 'not valid'} ({summary['plan_branches']} branches, "
+          f"{summary['plan_recoveries']} re-seeding rounds)")
+    return summary

@@ -97,3 +97,16 @@ def test_format_table() -> None:
     table = cli.format_table([{"scenario": "a", "x": 1.0, "y": None, "z": 1e-12}])
     assert "x" in table and "-" in table and "1.00e-12" in table
     assert cli.format_table([]) == ""
+
+
+def test_demo_plans_the_arc_greedy_tracking_cannot_follow(demo_out) -> None:
+    out, result = demo_out
+    assert result.returncode == 0, result.stderr
+    arc = json.loads((out / "arc.json").read_text())
+    assert arc["greedy_first_failure"] is not None and arc["greedy_converged"] < arc["waypoints"]
+    assert arc["plan_valid"] is True
+    assert arc["plan_max_step"] <= arc["max_joint_step"] * (1 + 1e-12)
+    for label in ("greedy", "plan"):
+        for figure in ("arm", "joints", "error", "clearance"):
+            assert (out / f"arc_{label}_{figure}.png").read_bytes()[:8] == PNG_SIGNATURE
+    assert "greedy tracking fails at waypoint" in result.stdout
