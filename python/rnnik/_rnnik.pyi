@@ -171,20 +171,38 @@ class Robot:
             Robot: the Panda.
         """
     @staticmethod
-    def from_urdf_string(xml: str, tip_link: str, base_link: Optional[str] = None) -> Robot:
-        """Loads the serial chain from `base_link` to `tip_link` of a URDF document.
+    def from_urdf_string(
+        xml: str,
+        tip_link: str,
+        base_link: Optional[str] = None,
+        *,
+        collision: _CollisionMode = "segments",
+        package_dirs: Optional[Iterable[Union[str, os.PathLike[str]]]] = None,
+        locked: Optional[dict[str, float]] = None,
+        srdf: Union[str, os.PathLike[str], None] = None,
+    ) -> Robot:
+        """Loads the serial chain from `base_link` to `tip_link` of a URDF document, as `from_urdf`
+        does a file's (relative mesh names are then resolved against `package_dirs` and the
+        current folder).
 
         Args:
             xml (str): the URDF text.
             tip_link (str): the link whose frame is the tip (flange) frame.
             base_link (str | None): the link whose frame is the world frame; None takes the
                 root of the tree.
+            collision (str): `"segments"`, `"hulls"` or `"capsules"` (see `from_urdf`).
+            package_dirs (Sequence[str | os.PathLike] | None): folders where `package://` and
+                relative mesh names are looked for.
+            locked (dict[str, float] | None): joints held at a value (rad or m).
+            srdf (str | os.PathLike | None): an SRDF file whose `<disable_collisions>` pairs are
+                excluded from self-collision.
 
         Returns:
             Robot: the chain.
 
         Raises:
-            UrdfError: malformed text, an unknown link, an unsupported joint, missing limits.
+            UrdfError: malformed text, an unknown link, an unsupported joint, missing limits, a
+                mesh that cannot be found or read, a bad locked joint or SRDF.
         """
     @property
     def name(self) -> str:

@@ -190,3 +190,27 @@ def test_with_limits_round_trip_and_errors():
         robot.with_limits(upper=[1, 2, 3])
     with pytest.raises(rnnik.ModelError, match="lower"):
         robot.with_limits(lower=np.full(7, np.nan))
+
+
+def test_from_urdf_string_reads_bodies_locks_and_srdf_like_from_urdf(tmp_path):
+    # The Panda's URDF text with its meshes found through package_dirs: the same robot as from
+    # the file.
+    xml = PANDA.read_text()
+    text = rnnik.Robot.from_urdf_string(xml, tip_link="panda_grasptarget", collision="hulls",
+                                        package_dirs=[PANDA.parent], locked={"panda_finger_joint1": 0.04,
+                                                                             "panda_finger_joint2": 0.04})
+    file = rnnik.Robot.from_urdf(PANDA, tip_link="panda_grasptarget", collision="hulls",
+                                 locked={"panda_finger_joint1": 0.04, "panda_finger_joint2": 0.04})
+    q = np.array([0.3, -0.5, 0.2, -2.0, 0.4, 1.8, 0.7])
+    assert text.collision_geometry == "hulls"
+    placed_text, placed_file = text.link_bodies(q), file.link_bodies(q)
+    assert [name for name, _ in placed_text] == [name for name, _ in placed_file]
+    for (_, a), (_, b) in zip(placed_text, placed_file):
+        for sa, sb in zip(a, b):
+            np.testing.assert_allclose(sa.display_mesh()[0], sb.display_mesh()[0], atol=1e-12)
+    # Without package_dirs the text's meshes are not found, and the error names them.
+    with pytest.raises(rnnik.UrdfError, match="link0.obj"):
+        rnnik.Robot.from_urdf_string(xml, tip_link="panda_grasptarget", collision="hulls", package_dirs=[tmp_path])
+    # Plain segments as before.
+    plain = rnnik.Robot.from_urdf_string(xml, tip_link="panda_grasptarget")
+    assert plain.collision_geometry == "segments" and plain.dof == 7

@@ -162,28 +162,59 @@ impl PyRobot {
         Ok(Self { inner: Robot::panda(collision) })
     }
 
-    /// Loads the serial chain from `base_link` to `tip_link` of a URDF document.
+    /// Loads the serial chain from `base_link` to `tip_link` of a URDF document, as `from_urdf`
+    /// does a file's (relative mesh names are then resolved against `package_dirs` and the
+    /// current folder).
     ///
     /// Args:
     ///     xml (str): the URDF text.
     ///     tip_link (str): the link whose frame is the tip (flange) frame.
     ///     base_link (str | None): the link whose frame is the world frame; None takes the
     ///         root of the tree.
+    ///     collision (str): `"segments"`, `"hulls"` or `"capsules"` (see `from_urdf`).
+    ///     package_dirs (Sequence[str | os.PathLike] | None): folders where `package://` and
+    ///         relative mesh names are looked for.
+    ///     locked (dict[str, float] | None): joints held at a value (rad or m).
+    ///     srdf (str | os.PathLike | None): an SRDF file whose `<disable_collisions>` pairs are
+    ///         excluded from self-collision.
     ///
     /// Returns:
     ///     Robot: the chain.
     ///
     /// Raises:
-    ///     UrdfError: malformed text, an unknown link, an unsupported joint, missing limits.
+    ///     UrdfError: malformed text, an unknown link, an unsupported joint, missing limits, a
+    ///         mesh that cannot be found or read, a bad locked joint or SRDF.
     #[staticmethod]
-    #[pyo3(signature = (xml, tip_link, base_link = None))]
+    #[allow(clippy::too_many_arguments)]
+    #[pyo3(signature = (xml, tip_link, base_link = None, *, collision = "segments", package_dirs = None, locked = None, srdf = None))]
     fn from_urdf_string(
+        py: Python<'_>,
         #[pyo3(from_py_with = convert::argument::xml)] xml: String,
         #[pyo3(from_py_with = convert::argument::tip_link)] tip_link: String,
         #[pyo3(from_py_with = convert::argument::base_link)] base_link: Option<String>,
+        collision: &str,
+        package_dirs: Option<Vec<PathBuf>>,
+        locked: Option<BTreeMap<String, f64>>,
+        srdf: Option<PathBuf>,
     ) -> PyResult<Self> {
-        let robot =
-            guarded(|| Robot::from_urdf_str(&xml, base_link.as_deref(), &tip_link).map_err(BindingError::Urdf))?;
+        let collision: CollisionMode = collision.parse().map_err(BindingError::from)?;
+        if collision == CollisionMode::Segments && package_dirs.is_none() && locked.is_none() && srdf.is_none() {
+            let robot = guarded(|| {
+                Robot::from_urdf_str(&xml, base_link.as_deref(), &tip_link).map_err(BindingError::Urdf)
+            })?;
+            return Ok(Self { inner: robot });
+        }
+        let options = UrdfOptions {
+            base_link,
+            tip_link,
+            collision,
+            package_dirs: package_dirs.unwrap_or_default(),
+            locked: locked.unwrap_or_default(),
+            srdf,
+        };
+        let robot = py.detach(|| {
+            guarded(|| Robot::from_urdf_with(UrdfSource::Xml(&xml), &options).map_err(BindingError::Urdf))
+        })?;
         Ok(Self { inner: robot })
     }
 
