@@ -199,9 +199,8 @@ impl PyRobot {
     ) -> PyResult<Self> {
         let collision: CollisionMode = collision.parse().map_err(BindingError::from)?;
         if collision == CollisionMode::Segments && package_dirs.is_none() && locked.is_none() && srdf.is_none() {
-            let robot = guarded(|| {
-                Robot::from_urdf_str(&xml, base_link.as_deref(), &tip_link).map_err(BindingError::Urdf)
-            })?;
+            let robot =
+                guarded(|| Robot::from_urdf_str(&xml, base_link.as_deref(), &tip_link).map_err(BindingError::Urdf))?;
             return Ok(Self { inner: robot });
         }
         let options = UrdfOptions {
