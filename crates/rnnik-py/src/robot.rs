@@ -70,6 +70,33 @@ fn pose_values(pose: &IsometryMatrix3<f64>) -> Vec<f64> {
     (0..4).flat_map(|i| (0..4).map(move |j| m[(i, j)])).collect()
 }
 
+/// The options of `Robot.from_urdf` and `Robot.from_urdf_string`, from their arguments.
+fn urdf_options(
+    collision: &str,
+    base_link: Option<String>,
+    tip_link: String,
+    package_dirs: Option<Vec<PathBuf>>,
+    locked: Option<BTreeMap<String, f64>>,
+    srdf: Option<PathBuf>,
+) -> PyResult<UrdfOptions> {
+    let collision: CollisionMode = collision.parse().map_err(BindingError::from)?;
+    Ok(UrdfOptions {
+        base_link,
+        tip_link,
+        collision,
+        package_dirs: package_dirs.unwrap_or_default(),
+        locked: locked.unwrap_or_default(),
+        srdf,
+    })
+}
+
+/// A robot from a URDF file or text, the GIL released (hulls and capsule fits take
+/// milliseconds per mesh).
+fn load_urdf(py: Python<'_>, source: UrdfSource<'_>, options: &UrdfOptions) -> PyResult<PyRobot> {
+    let robot = py.detach(|| guarded(|| Robot::from_urdf_with(source, options).map_err(BindingError::Urdf)))?;
+    Ok(PyRobot { inner: robot })
+}
+
 #[pymethods]
 impl PyRobot {
     /// The built-in Mitsubishi PA-10-7C (7 revolute joints, standard DH).
@@ -130,20 +157,8 @@ impl PyRobot {
         locked: Option<BTreeMap<String, f64>>,
         srdf: Option<PathBuf>,
     ) -> PyResult<Self> {
-        let collision: CollisionMode = collision.parse().map_err(BindingError::from)?;
-        let options = UrdfOptions {
-            base_link,
-            tip_link,
-            collision,
-            package_dirs: package_dirs.unwrap_or_default(),
-            locked: locked.unwrap_or_default(),
-            srdf,
-        };
-        // Hulls and capsule fits take milliseconds per mesh.
-        let robot = py.detach(|| {
-            guarded(|| Robot::from_urdf_with(UrdfSource::File(&path), &options).map_err(BindingError::Urdf))
-        })?;
-        Ok(Self { inner: robot })
+        let options = urdf_options(collision, base_link, tip_link, package_dirs, locked, srdf)?;
+        load_urdf(py, UrdfSource::File(&path), &options)
     }
 
     /// The Franka Emika Panda, shipped with its collision meshes: 7 revolute joints from
@@ -197,24 +212,8 @@ impl PyRobot {
         locked: Option<BTreeMap<String, f64>>,
         srdf: Option<PathBuf>,
     ) -> PyResult<Self> {
-        let collision: CollisionMode = collision.parse().map_err(BindingError::from)?;
-        if collision == CollisionMode::Segments && package_dirs.is_none() && locked.is_none() && srdf.is_none() {
-            let robot =
-                guarded(|| Robot::from_urdf_str(&xml, base_link.as_deref(), &tip_link).map_err(BindingError::Urdf))?;
-            return Ok(Self { inner: robot });
-        }
-        let options = UrdfOptions {
-            base_link,
-            tip_link,
-            collision,
-            package_dirs: package_dirs.unwrap_or_default(),
-            locked: locked.unwrap_or_default(),
-            srdf,
-        };
-        let robot = py.detach(|| {
-            guarded(|| Robot::from_urdf_with(UrdfSource::Xml(&xml), &options).map_err(BindingError::Urdf))
-        })?;
-        Ok(Self { inner: robot })
+        let options = urdf_options(collision, base_link, tip_link, package_dirs, locked, srdf)?;
+        load_urdf(py, UrdfSource::Xml(&xml), &options)
     }
 
     /// The robot's name (str).
