@@ -223,3 +223,41 @@ def test_scenario_metrics_read_q0_by_its_strides() -> None:
         assert {k: v for k, v in measured.items() if k != "median_solve_us"} == {
             k: v for k, v in expected.items() if k != "median_solve_us"
         }, name
+
+
+# Entry points of the third stage: plans, retiming, limits, placed link bodies.
+
+
+def _arc(n: int) -> np.ndarray:
+    phi = np.radians(np.linspace(10.0, 100.0, n))
+    return np.stack([0.5 * np.cos(phi), 0.5 * np.sin(phi), np.full(n, 0.6)], axis=1)
+
+
+def test_plan_reads_targets_q0_and_steps_by_their_strides(robot: rnnik.Robot) -> None:
+    solver = rnnik.Solver(robot, restarts=16)
+    targets = _arc(12)
+    q0 = solver.solve(targets[0], [0.17, 0.5, 0.0, 1.0, 0.0, 0.5, 0.0]).q
+    steps = np.full(7, 0.1)
+    assert_same_for_layouts(targets, lambda t: solver.plan(t, max_joint_step=0.1).trajectory.q)
+    poses = np.stack([rnnik.pose(p, rotation=np.diag([1.0, -1.0, -1.0])) for p in targets])
+    assert_same_for_layouts(poses, lambda t: solver.plan(t, max_joint_step=0.1).trajectory.q)
+    assert_same_for_layouts(np.stack([q0, q0]), lambda q: solver.plan(targets, q0=q[0], max_joint_step=0.1).trajectory.q)
+    assert_same_for_layouts(np.stack([steps, steps]), lambda s: solver.plan(targets, max_joint_step=s[1]).trajectory.q)
+
+
+def test_retime_reads_the_path_and_limits_by_their_strides(robot: rnnik.Robot) -> None:
+    q = random_configurations(robot, 6)
+    v, a = np.full(7, 1.5), np.full(7, 4.0)
+    assert_same_for_layouts(q, lambda p: rnnik.retime(p, v, a).times)
+    assert_same_for_layouts(np.stack([v, v]), lambda s: rnnik.retime(q, s[0], a).times)
+    assert_same_for_layouts(np.stack([a, a]), lambda s: rnnik.retime(q, v, s[1]).velocities)
+
+
+def test_limits_and_placed_bodies_read_by_their_strides(robot: rnnik.Robot) -> None:
+    lower = robot.lower + 0.01
+    assert_same_for_layouts(np.stack([lower, lower]), lambda x: robot.with_limits(lower=x[0]).lower)
+    panda = rnnik.Robot.panda(collision="capsules")
+    qs = random_configurations(panda, 3)
+    assert_same_for_layouts(
+        qs, lambda q: np.concatenate([s.display_mesh(6)[0].ravel() for _, shapes in panda.link_bodies(q[1]) for s in shapes])
+    )
