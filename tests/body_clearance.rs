@@ -293,3 +293,65 @@ fn a_panda_path_with_hull_bodies_keeps_the_margin_at_every_waypoint_and_motion()
     println!("smallest clearance {:.4} m, self {:.4} m", track.min_clearance(), track.min_self_clearance());
     let _ = Vector3::<f64>::zeros();
 }
+
+/// The exact signed clearance of two boxes with the same orientation: apart, the norm of the
+/// per-axis gaps; overlapping, minus the smallest per-axis overlap (the penetration depth).
+fn aligned_boxes(ca: Vector3<f64>, ha: Vector3<f64>, cb: Vector3<f64>, hb: Vector3<f64>) -> f64 {
+    let gap = (ca - cb).abs() - ha - hb;
+    if gap.iter().any(|&g| g > 0.0) { gap.map(|g| g.max(0.0)).norm() } else { gap.max() }
+}
+
+#[test]
+fn hull_and_box_bodies_against_a_box_are_exact_on_adversarial_placements() {
+    // A body shape (a box, and the same box as the hull of its corners) placed by a frame, against
+    // a box obstacle of the same orientation: through its centre, tangent to a face, along an
+    // edge, a thin plate, just apart, random; against the exact aligned-box clearance.
+    let mut rng = Rng::new(21);
+    let half = Vector3::new(0.05, 0.03, 0.08);
+    let corners: Vec<Point3<f64>> = (0..8)
+        .map(|k| {
+            Point3::new(
+                if k & 1 == 0 { -half.x } else { half.x },
+                if k & 2 == 0 { -half.y } else { half.y },
+                if k & 4 == 0 { -half.z } else { half.z },
+            )
+        })
+        .collect();
+    let shapes = [
+        Shape::from(Cuboid::new(half.into(), Isometry3::identity())).parry_shape().unwrap(),
+        Shape::from(ConvexHull::new(corners, Isometry3::identity())).parry_shape().unwrap(),
+    ];
+    let mut worst: f64 = 0.0;
+    let mut cases = 0;
+    for k in 0..3_000 {
+        let rotation =
+            UnitQuaternion::from_scaled_axis(Vector3::new(rng.uniform(), rng.uniform(), rng.uniform()) * 3.0);
+        let hb = match k % 3 {
+            0 => Vector3::new(0.2, 0.15, 0.001), // a 2 mm plate
+            1 => Vector3::new(0.1, 0.1, 0.1),
+            _ => Vector3::new(rng.range(0.01, 0.2), rng.range(0.01, 0.2), rng.range(0.01, 0.2)),
+        };
+        let cb = Vector3::new(rng.range(-0.5, 0.5), rng.range(-0.5, 0.5), rng.range(0.0, 0.8));
+        // Offsets of the body from the obstacle, in their common frame.
+        let offset = match k % 5 {
+            0 => Vector3::zeros(),                                // centre on centre
+            1 => Vector3::new(0.0, 0.0, hb.z + half.z),           // tangent to a face
+            2 => Vector3::new(hb.x + half.x, hb.y + half.y, 0.0), // along an edge
+            3 => Vector3::new(0.0, 0.0, hb.z + half.z + 1e-4),    // just apart
+            _ => Vector3::new(rng.range(-0.3, 0.3), rng.range(-0.3, 0.3), rng.range(-0.3, 0.3)),
+        };
+        let obstacle = Obstacle::new(Cuboid::new(hb.into(), Isometry3::from_parts(cb.into(), rotation)));
+        let geometry = obstacle.shape().parry_shape().unwrap();
+        let frame = Isometry3::from_parts((cb + rotation * offset).into(), rotation);
+        let exact = aligned_boxes(offset, half, Vector3::zeros(), hb);
+        for shape in &shapes {
+            let p = rnnik::collision::body_obstacle_proximity(&frame, shape, &obstacle, &geometry).unwrap();
+            // Never above the truth (beyond rounding), and close to it.
+            assert!(p.clearance <= exact + 1e-9, "case {k}: {} > exact {exact}", p.clearance);
+            worst = worst.max((p.clearance - exact).abs());
+            assert!((p.clearance - exact).abs() <= 1e-6, "case {k} ({}): {} vs exact {exact}", shape.kind, p.clearance);
+            cases += 1;
+        }
+    }
+    println!("{cases} cases, worst |error| {worst:.2e} m");
+}

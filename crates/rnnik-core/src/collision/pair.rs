@@ -55,19 +55,122 @@ pub fn shape_proximity(
             return Ok(ShapePairProximity { clearance: distance, point_a, point_b, normal: offset / distance });
         }
     }
-    match query::contact(&pose_a, shape_a, &pose_b, shape_b, 0.0).map_err(unsupported)? {
-        Some(contact) => Ok(ShapePairProximity {
+    let contact = query::contact(&pose_a, shape_a, &pose_b, shape_b, 0.0).map_err(unsupported)?;
+    let mut found = match contact {
+        Some(contact) => ShapePairProximity {
             clearance: contact.dist,
             point_a: from_parry(contact.point1),
             point_b: from_parry(contact.point2),
             normal: -from_parry(contact.normal1).coords,
-        }),
-        // Touching to rounding: no depth to report.
+        },
+        // EPA found no contact although the shapes overlap (it does for a box centred in a box):
+        // the depth comes from the support functions below alone.
         None => {
             let point = from_parry(pose_a.translation);
-            Ok(ShapePairProximity { clearance: 0.0, point_a: point, point_b: point, normal: Vector3::z() })
+            ShapePairProximity { clearance: Real::INFINITY, point_a: point, point_b: point, normal: Vector3::z() }
+        }
+    };
+    // EPA may give no depth, or stop short of it (measured: 0 and 5e-18 m for a box 0.13 m deep
+    // in a box). A point of one shape inside the other at depth `delta` proves a depth of at least
+    // `delta`; when EPA's is shallower than that, the depth is taken from the support functions
+    // (the shortest separating translation along the directions tried, never shallower than the
+    // truth), so an overlap is never reported shallower than a point of it proves.
+    let proven = inside_depth(&pose_a, shape_a, &pose_b, shape_b);
+    // (EPA's depth equal to a proven one up to rounding is kept: it is exact there.)
+    if (found.clearance.is_infinite() || -found.clearance < proven * (1.0 - 1e-9) - 1e-12)
+        && let Some((depth, direction)) = support_depth(&pose_a, shape_a, &pose_b, shape_b)
+    {
+        found.clearance = -depth.max(proven);
+        found.normal = direction;
+    }
+    if !found.clearance.is_finite() {
+        // Neither shape has a support function (meshes): overlapping, by an unknown depth.
+        found.clearance = -Real::EPSILON;
+    }
+    Ok(found)
+}
+
+/// The deepest a point of one shape lies inside the other (m; 0 when none of those tried does):
+/// each shape's origin and its support points along the six axes of both frames. Every overlap
+/// is at least this deep, since moving the shapes apart must carry that point out.
+fn inside_depth(
+    pose_a: &parry3d_f64::math::Pose,
+    a: &dyn parry3d_f64::shape::Shape,
+    pose_b: &parry3d_f64::math::Pose,
+    b: &dyn parry3d_f64::shape::Shape,
+) -> Real {
+    let mut deepest: Real = 0.0;
+    let axes = [parry3d_f64::math::Vector::X, parry3d_f64::math::Vector::Y, parry3d_f64::math::Vector::Z];
+    for (pose_p, p, pose_q, q) in [(pose_a, a, pose_b, b), (pose_b, b, pose_a, a)] {
+        let mut points = vec![pose_p.translation];
+        if let Some(support) = p.as_support_map() {
+            for pose in [pose_a, pose_b] {
+                for axis in axes {
+                    let d = pose.rotation * axis;
+                    points.push(support.support_point(pose_p, d));
+                    points.push(support.support_point(pose_p, -d));
+                }
+            }
+        }
+        for point in points {
+            let projection = q.project_point(pose_q, point, false);
+            if projection.is_inside {
+                deepest = deepest.max((projection.point - point).length());
+            }
         }
     }
+    deepest
+}
+
+/// Directions the support depth tries: the three axes of each shape's frame (both ways) and a
+/// Fibonacci sphere of this many.
+const DEPTH_DIRECTIONS: usize = 64;
+
+/// For two overlapping convex shapes, the shortest translation of `a` along the directions tried
+/// (each direction `d` both ways: the overlap of the shapes' projections on it) that separates
+/// them, and that direction (moving `a` along it increases the clearance): no shallower than the
+/// penetration depth, the shortest over every direction. `None` when a shape has no support
+/// function.
+fn support_depth(
+    pose_a: &parry3d_f64::math::Pose,
+    a: &dyn parry3d_f64::shape::Shape,
+    pose_b: &parry3d_f64::math::Pose,
+    b: &dyn parry3d_f64::shape::Shape,
+) -> Option<(Real, Vector3<Real>)> {
+    let (sa, sb) = (a.as_support_map()?, b.as_support_map()?);
+    let mut best: Option<(Real, Vector3<Real>)> = None;
+    let mut consider = |d: parry3d_f64::math::Vector| {
+        let (plus, minus) = (
+            {
+                let a_min = sa.support_point(pose_a, -d).dot(d);
+                let b_max = sb.support_point(pose_b, d).dot(d);
+                b_max - a_min
+            },
+            {
+                let a_max = sa.support_point(pose_a, d).dot(d);
+                let b_min = sb.support_point(pose_b, -d).dot(d);
+                a_max - b_min
+            },
+        );
+        // Separating by moving A along +d takes `plus`; along -d takes `minus`.
+        let (depth, direction) = if plus <= minus { (plus, d) } else { (minus, -d) };
+        if best.is_none_or(|(b, _)| depth < b) {
+            best = Some((depth, Vector3::new(direction.x, direction.y, direction.z)));
+        }
+    };
+    for pose in [pose_a, pose_b] {
+        for axis in [parry3d_f64::math::Vector::X, parry3d_f64::math::Vector::Y, parry3d_f64::math::Vector::Z] {
+            consider(pose.rotation * axis);
+        }
+    }
+    let golden = std::f64::consts::PI * (3.0 - 5.0_f64.sqrt());
+    for i in 0..DEPTH_DIRECTIONS {
+        let z = 1.0 - 2.0 * (i as Real + 0.5) / DEPTH_DIRECTIONS as Real;
+        let r = (1.0 - z * z).sqrt();
+        let phi = golden * i as Real;
+        consider(parry3d_f64::math::Vector::new(r * phi.cos(), r * phi.sin(), z));
+    }
+    best
 }
 
 /// The proximity of a convex link-body shape `a` placed by `world_from_a` to `obstacle`, whose
